@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.22)
+project(metachron VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+option(METACHRON_NATIVE "Tune for the build machine (-march=native)" OFF)
+option(METACHRON_BUILD_SERVER "Build the gRPC daemon and service tests" ON)
+set(METACHRON_REFERENCE_DIR "${CMAKE_SOURCE_DIR}/../shared/reference" CACHE PATH
+    "Reference data (LAMMPS decks and trajectories); tests read it, never copy it")
+
+add_compile_options(-Wall -Wextra)
+if(METACHRON_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(spdlog REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(Protobuf REQUIRED)
+find_package(GTest REQUIRED)
+
+enable_testing()
+
+add_subdirectory(core)
+add_subdirectory(proto)
+add_subdirectory(clients/cli)
+if(METACHRON_BUILD_SERVER)
+  add_subdirectory(server)
+endif()
+add_subdirectory(tests)
+add_subdirectory(bench)

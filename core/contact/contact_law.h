@@ -1,0 +1,144 @@
+#pragma once
+// Granular contact laws (docs: shared/docs/contact.md, model.md §8.2).
+//
+// The decomposition is LAMMPS' own (pair_style granular, 23Jun2022): a normal model, a damping
+// model and a tangential model. They are composed once into a plain ContactLaw (mixed
+// coefficients, no pointers, no virtual calls) and then evaluated per contact by contact_force().
+// The classic `pair_style gran/hooke/history` is a separate constructor that goes through the
+// same entry point, because its history handling differs in detail (contact.md, model.md §8.2).
+//
+// Units are the reference's LAMMPS lj units: mm, mg, ms; force mN, modulus kPa,
+// surface energy and stiffness N/m (= mN/mm). Rotations are inert (omega == 0, contact.md
+// preamble), so every angular-velocity term is dropped and no torque is reported.
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace metachron::contact {
+
+enum class NormalModel { kHooke, kHertz, kHertzMaterial, kDmt, kJkr };
+enum class DampingModel { kVelocity, kMassVelocity, kViscoelastic, kTsuji };
+enum class TangentialModel {
+  kLinearNoHistory,
+  kLinearHistory,
+  kMindlin,
+  kMindlinRescale,
+  kMindlinForce,         // LAMMPS "mindlin/force": the history holds the elastic tangential force
+  kMindlinRescaleForce,  // LAMMPS "mindlin_rescale/force"
+};
+
+// Which sub-models a law composes. Defaults are the robot decks' (model.md §8.2); note that
+// LAMMPS itself defaults the damping to viscoelastic when the keyword is omitted (contact.md §2.1).
+struct ContactModels {
+  NormalModel normal = NormalModel::kDmt;
+  DampingModel damping = DampingModel::kMassVelocity;
+  TangentialModel tangential = TangentialModel::kMindlinRescale;
+  bool limit_damping = false;  // LAMMPS `limit_damping`: clamp an attractive total normal force to 0
+};
+
+// One material's coefficients as a `pair_coeff` / `fix wall/gran` line gives them (contact.md §2.1).
+struct MaterialParams {
+  double youngs_modulus = 0;   // E, kPa (hertz/material, dmt, jkr)
+  double poisson_ratio = 0;    // nu (material models and the NULL tangential stiffness)
+  double normal_stiffness = 0; // k_n given directly (hooke: mN/mm, hertz: mN/mm^2)
+  double cohesion = 0;         // gamma, surface energy N/m (dmt, jkr)
+  double normal_damping = 0;   // eta_n0; for tsuji: the coefficient of restitution in (0, 1]
+  double tangential_stiffness = 0;      // k_t; 0 = NULL (derived, mindlin* + material model only)
+  double tangential_damping_ratio = 0;  // x_gamma_t: gamma_t = x_gamma_t * (normal damping prefactor)
+  double friction = 0;                  // mu_s
+};
+
+// The classic pair style `gran/hooke/history Kn Kt gamma_n gamma_t xmu dampflag` (model.md §8.2).
+// Empty optionals are LAMMPS' NULL: Kt = 2/7 Kn, gamma_t = gamma_n / 2.
+struct HookeHistoryParams {
+  double kn = 0;                   // mN/mm
+  std::optional<double> kt;        // mN/mm
+  double gamma_n = 0;              // 1/ms (multiplied by m_eff)
+  std::optional<double> gamma_t;   // 1/ms (multiplied by m_eff)
+  double xmu = 0;                  // Coulomb coefficient
+  bool dampflag = true;   // false: gamma_t = 0
+  bool limit_damping = false;
+};
+
+// Compiled law: everything that does not depend on the contact geometry, computed once.
+struct ContactLaw {
+  ContactModels models;
+  bool classic_hooke_history = false;  // gran/hooke/history semantics (see contact_force.cpp)
+  bool inclusive_touch = false;        // wall: contact if r^2 <= R^2 (contact.md §2.3), pair: <
+  double k_n = 0;          // hooke: k_n; hertz: k_n per contact radius; material: (4/3) E_eff
+  double jkr_modulus = 0;  // E_eff = (3/4) k_n, the modulus in the JKR relations
+  double cohesion = 0;     // gamma
+  double eta_n0 = 0;       // normal damping coefficient (tsuji: polynomial of restitution)
+  double k_t = 0;          // linear_history: k_T; mindlin*: k_T per contact radius a
+  double tangential_damping_ratio = 0;  // x_gamma_t
+  double hooke_gamma_t = 0;             // classic hooke: gamma_t, multiplied by m_eff
+  double friction = 0;                  // mu_s (xmu)
+};
+
+// Per-contact history (contact.md §2.2): xi is the tangential displacement, or the tangential
+// elastic force for the "/force" variants; a_prev is the contact radius of the last step
+// (mindlin_rescale*). All zeros = a fresh contact. Zero it when the contact opens.
+struct TangentialHistory {
+  double xi[3] = {0, 0, 0};
+  double a_prev = 0;
+};
+
+// What one evaluation produced, for observables (friction force per cilium, slip counts).
+struct ContactForceParts {
+  double normal_elastic = 0;   // F_ne (attraction < 0)
+  double normal_damping = 0;   // F_damp = -eta * v_n
+  double normal_total = 0;     // F_ntot after limit_damping, along n
+  double tangential[3] = {0, 0, 0};  // F_t
+  double critical_force = 0;   // F_scrit = mu * F_n0, the Coulomb cap
+  double contact_radius = 0;   // a
+  bool slipped = false;        // the cap was active this step
+};
+
+// --- compile (contact_law.cpp) ----------------------------------------------------------------
+
+// Problems with one material + model choice, each "field: value, allowed range"; empty if fine.
+// Field names follow the job spec (service.md): the caller prefixes "contact.wall." etc.
+std::vector<std::string> validate_all(const MaterialParams& p, const ContactModels& models);
+// The first problem, or "" when the parameters are usable.
+std::string validate(const MaterialParams& p, NormalModel normal, DampingModel damping,
+                     TangentialModel tangential, bool limit_damping = false);
+std::vector<std::string> validate_all(const HookeHistoryParams& p);
+
+// Particle-particle law. Equal materials give exactly LAMMPS' pair_coeff coefficients
+// (contact.md §2.1); different materials are mixed as pair_granular.rst documents
+// (E_eff, G_eff harmonic; everything else geometric). Preconditions: validate() passed for both.
+ContactLaw make_pair_law(const ContactModels& models, const MaterialParams& a,
+                         const MaterialParams& b);
+// Flat wall (infinite radius and mass) with its own coefficients only, as fix wall/gran takes them.
+// legacy_wall_stiffness = the 23Jun2022 fix wall/gran formulas (contact.md §2.3):
+//   k_n = (4/3) E/(2(1-nu)),  k_t(NULL) = E/4 (2-nu)(1+nu);
+// otherwise the documented infinite-particle limit (contact.md §2.5):
+//   k_n = (4/3) E/(2(1-nu^2)), k_t(NULL) = 8 E/(4(2-nu)(1+nu)).
+ContactLaw make_wall_law(const ContactModels& models, const MaterialParams& wall,
+                         bool legacy_wall_stiffness);
+ContactLaw make_hooke_history_law(const HookeHistoryParams& p);
+
+// DMT 4 pi gamma R, JKR 3 pi gamma R, otherwise 0 (contact.md §2.2 step 3).
+double pulloff_force(const ContactLaw& law, double R_eff);
+// JKR only: the (negative) overlap down to which a touching pair stays in contact; 0 otherwise.
+double jkr_pulloff_overlap(const ContactLaw& law, double R_eff);
+// Contact test in terms of the overlap delta = R_i + R_j - r (pair: strict, wall: inclusive).
+// JKR keeps a pair that was touching in contact beyond zero overlap (pair_granular.cpp).
+bool in_contact(const ContactLaw& law, double delta, double R_eff, bool was_touching);
+
+// --- evaluate (contact_force.cpp) -------------------------------------------------------------
+
+// Force on "this" body from one contact: f_out = F_ntot n + F_t (contact.md §2.2 steps 1-9).
+//   delta    overlap (> 0; JKR may pass a negative one while in_contact() holds)
+//   R_eff    R_i R_j/(R_i+R_j); the wall: R_i
+//   m_eff    m_i m_j/(m_i+m_j); the wall: m_i
+//   n        unit normal from the other body to this one
+//   v_rel    v_this - v_other
+//   setup_step  the first force call of a run: histories are not advanced (mindlin_rescale's
+//               shrink still applies, contact.md §2.3b)
+// No allocation, no virtual call; h is updated in place.
+void contact_force(const ContactLaw& law, double delta, double R_eff, double m_eff,
+                   const double n[3], const double v_rel[3], double dt, bool setup_step,
+                   TangentialHistory& h, double f_out[3], ContactForceParts* parts = nullptr);
+
+}  // namespace metachron::contact

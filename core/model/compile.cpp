@@ -1,0 +1,201 @@
+#include "core/model/compile.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include "core/model/hex8.h"
+#include "core/solver/forces.h"
+
+namespace metachron {
+namespace {
+
+// Selector boxes are inclusive with a small absolute tolerance (1e-9 m = 1e-6 mm) so that
+// exact-equality slabs of the reference decks (y == 2, z == 4.8) select what LAMMPS selects.
+constexpr double kSelectTol = 1e-6;
+
+std::vector<int> select(const HexMesh& mesh, const NodeSelector& s) {
+  std::vector<int> out;
+  for (int i = 0; i < mesh.node_count(); ++i)
+    if (s.box.contains(mesh.nodes[i], kSelectTol)) out.push_back(i);
+  return out;
+}
+
+void build_springs_volume_masses(const Scene& s, Model& m) {
+  const HexMesh& mesh = s.mesh;
+  const int n = mesh.node_count(), ne = mesh.element_count();
+  std::vector<VolumeElement> vol(ne);
+  if (s.coefficients == CoefficientSource::kFile) {
+    if (!s.file) throw std::invalid_argument("file coefficients requested but no data file given");
+    const LammpsData& d = *s.file;
+    if (d.mesh.node_count() != n || d.mesh.element_count() != ne)
+      throw std::invalid_argument("data file does not match the scene mesh");
+    std::vector<SpringPair> pairs;
+    pairs.reserve(d.bonds.size());
+    for (const auto& b : d.bonds) pairs.push_back({b.i, b.j, d.bond_coeff_k[b.type - 1]});
+    m.springs = LatticeSprings(n, pairs);
+    for (int e = 0; e < ne; ++e) {
+      const auto& c = d.element_coeff[e];
+      vol[e] = {mesh.elements[e], c.shear_modulus, c.lame_lambda, c.v0};
+    }
+    m.mass = d.node_masses();
+  } else {
+    std::vector<double> mu(ne);
+    for (int e = 0; e < ne; ++e) mu[e] = s.element_material[e].shear_modulus;
+    m.springs = LatticeSprings(n, derive_springs(mesh, mu));
+    m.mass.assign(n, 0.0);
+    for (int e = 0; e < ne; ++e) {
+      hex8::Nodes xs;
+      for (int a = 0; a < 8; ++a) xs[a] = mesh.nodes[mesh.elements[e][a]];
+      const auto gi = hex8::gauss_integrals(xs);
+      const Material& mat = s.element_material[e];
+      vol[e] = {mesh.elements[e], mat.shear_modulus, mat.lame_lambda, hex8::volume(xs)};
+      for (int a = 0; a < 8; ++a) m.mass[mesh.elements[e][a]] += mat.density * gi.shape[a];
+    }
+  }
+  for (int i = 0; i < n; ++i)
+    if (!(m.mass[i] > 0))
+      throw std::invalid_argument("node " + std::to_string(mesh.external_id(i)) +
+                                  " has no mass (not part of any element, or zero density)");
+  m.volume = VolumeTerm(n, std::move(vol));
+}
+
+void build_constraints(const Scene& s, Model& m) {
+  const int n = m.node_count;
+  m.lock_mask.assign(n, 0);
+  for (const auto& c : s.constraints.clamped)
+    for (int i : select(s.mesh, c)) {
+      if (m.lock_mask[i] != 7) m.clamped.push_back(i);
+      m.lock_mask[i] = 7;
+    }
+  std::sort(m.clamped.begin(), m.clamped.end());
+  for (const auto& l : s.constraints.locks)
+    for (int i : select(s.mesh, l.nodes))
+      m.lock_mask[i] |= (l.x ? 1 : 0) | (l.y ? 2 : 0) | (l.z ? 4 : 0);
+  for (int i = 0; i < n; ++i)
+    if (m.lock_mask[i]) m.locked.push_back(i);
+  m.inv_mass.resize(n);
+  for (int i = 0; i < n; ++i) m.inv_mass[i] = m.lock_mask[i] == 7 ? 0.0 : 1.0 / m.mass[i];
+  if (static_cast<int>(m.clamped.size()) == n) throw std::invalid_argument("every node is clamped");
+}
+
+void build_cilia(Model& m) {
+  const HexMesh& mesh = m.mesh;
+  const int nc = mesh.cilium_count();
+  m.cilia.assign(nc, {});
+  std::vector<int> cil_of(mesh.node_count(), -1);
+  std::vector<bool> in_body(mesh.node_count(), false);
+  for (int e = 0; e < mesh.element_count(); ++e) {
+    const int p = mesh.element_part[e];
+    for (int a : mesh.elements[e]) {
+      if (p >= 0) cil_of[a] = p;
+      else in_body[a] = true;
+    }
+  }
+  for (int i = 0; i < mesh.node_count(); ++i)
+    if (cil_of[i] >= 0) m.cilia[cil_of[i]].nodes.push_back(i);
+  for (auto& c : m.cilia) {
+    for (int i : c.nodes)
+      if (in_body[i]) c.root_nodes.push_back(i);
+    if (c.root_nodes.empty())
+      for (int i : c.nodes)
+        if (m.lock_mask[i] == 7) c.root_nodes.push_back(i);
+    Vec3 centroid, root;
+    for (int i : c.nodes) centroid += mesh.nodes[i];
+    centroid *= 1.0 / c.nodes.size();
+    if (c.root_nodes.empty()) {
+      // Free cilium: take the lowest layer as its root.
+      double zmin = INFINITY;
+      for (int i : c.nodes) zmin = std::min(zmin, mesh.nodes[i].z);
+      for (int i : c.nodes)
+        if (mesh.nodes[i].z <= zmin + kSelectTol) c.root_nodes.push_back(i);
+    }
+    for (int i : c.root_nodes) root += mesh.nodes[i];
+    root *= 1.0 / c.root_nodes.size();
+    Vec3 axis = centroid - root;
+    const double len = norm(axis);
+    if (len == 0) { c.tip_nodes = c.nodes; continue; }
+    axis *= 1.0 / len;
+    double pmax = -INFINITY;
+    for (int i : c.nodes) pmax = std::max(pmax, dot(mesh.nodes[i] - root, axis));
+    for (int i : c.nodes)
+      if (dot(mesh.nodes[i] - root, axis) >= pmax - 1e-3 * pmax) c.tip_nodes.push_back(i);
+  }
+}
+
+}  // namespace
+
+Model compile(const Scene& s) {
+  check_mesh(s.mesh);
+  const int ne = s.mesh.element_count();
+  if (static_cast<int>(s.element_material.size()) != ne)
+    throw std::invalid_argument("one material per element required");
+  if (static_cast<int>(s.element_magnetization.size()) != ne)
+    throw std::invalid_argument("one magnetization per element required");
+  Model m;
+  m.node_count = s.mesh.node_count();
+  m.mesh = s.mesh;
+  if (m.mesh.element_part.empty()) m.mesh.element_part.assign(ne, kSubstratePart);
+  m.reference.resize(m.node_count);
+  for (int i = 0; i < m.node_count; ++i) m.reference[i] = s.mesh.nodes[i] + s.placement_offset;
+  build_springs_volume_masses(s, m);
+  m.magnetic = MagneticLoad(s.mesh, s.element_magnetization);
+  m.field = s.field;
+  m.gravity_force.assign(3 * m.node_count, 0.0);
+  for (int i = 0; i < m.node_count; ++i)
+    for (int d = 0; d < 3; ++d) m.gravity_force[3 * i + d] = m.mass[i] * s.gravity[d];
+  build_constraints(s, m);
+  build_cilia(m);
+  m.solver = s.solver;
+  m.output = s.output;
+  if (m.solver.threads < 1) m.solver.threads = 1;
+  const double omega = estimate_omega_max(m);
+  m.stable_time_step = 2.0 / omega;
+  // Velocity Verlet is stable for omega*dt < 2; half of that leaves room for the stiffening of
+  // large deformations and the drag term. The decks run 7-14x below the limit (model.md §10).
+  m.time_step = s.solver.time_step > 0 ? s.solver.time_step : 0.5 * m.stable_time_step;
+  return m;
+}
+
+double estimate_omega_max(const Model& m, int iterations) {
+  const int n3 = 3 * m.node_count;
+  ForceWorkspace ws(m);
+  std::vector<double> x0(n3), xp(n3), xm(n3), fp(n3), fm(n3), u(n3), w(n3);
+  for (int i = 0; i < m.node_count; ++i)
+    for (int d = 0; d < 3; ++d) x0[3 * i + d] = m.reference[i][d];
+  std::vector<double> sqrt_inv_m(n3);
+  for (int i = 0; i < n3; ++i) sqrt_inv_m[i] = std::sqrt(m.inv_mass[i / 3]);
+  std::mt19937_64 rng(12345);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  for (int i = 0; i < n3; ++i) u[i] = uni(rng) * (sqrt_inv_m[i] > 0 ? 1.0 : 0.0);
+  double lambda = 0;
+  const double eps = 1e-6;  // mm; forces are smooth, central differences are O(eps^2)
+  for (int it = 0; it < iterations; ++it) {
+    double nu = 0;
+    for (double q : u) nu += q * q;
+    nu = std::sqrt(nu);
+    if (nu == 0) break;
+    for (double& q : u) q /= nu;
+    // w = M^-1/2 K M^-1/2 u, K v = -(f(x0 + eps v) - f(x0 - eps v)) / (2 eps)
+    for (int i = 0; i < n3; ++i) {
+      const double v = sqrt_inv_m[i] * u[i];
+      xp[i] = x0[i] + eps * v;
+      xm[i] = x0[i] - eps * v;
+    }
+    internal_forces(m, ws, xp.data(), fp.data());
+    internal_forces(m, ws, xm.data(), fm.data());
+    double rq = 0;
+    for (int i = 0; i < n3; ++i) {
+      w[i] = -sqrt_inv_m[i] * (fp[i] - fm[i]) / (2 * eps);
+      rq += u[i] * w[i];
+    }
+    lambda = rq;
+    u.swap(w);
+  }
+  if (!(lambda > 0)) throw std::invalid_argument("lattice has no positive stiffness (check moduli)");
+  return std::sqrt(lambda);
+}
+
+}  // namespace metachron

@@ -1,0 +1,57 @@
+#pragma once
+// Zero-rest-length lattice springs: the isochoric neo-Hookean part (mu/2)(I1 - 3) of each hex,
+// represented exactly by pair springs k_ab = -(mu/2) L_ab (model.md §3; LAMMPS convention
+// E = K r^2, so the force on a is -2K (x_a - x_b)).
+//
+// Because every spring has rest length zero, the spring force is linear in the positions:
+// f_a = sum_b w_ab (x_b - x_a) with w_ab = 2 K_ab. It is stored as a symmetric CSR adjacency
+// (both directions), so a force evaluation is a row-parallel sparse product with no scatter,
+// deterministic for any thread count.
+#include <vector>
+
+#include "core/mesh/hex_mesh.h"
+
+namespace metachron {
+
+struct SpringPair {
+  int i, j;    // 0-based, i < j
+  double k;    // K of E = K r^2 (LAMMPS bond_style harmonic, r0 = 0)
+};
+
+// Exact per-pair coefficients from 2x2x2-Gauss integrals, summed over the elements sharing the
+// pair; pairs sorted by (i, j). One entry per node pair that shares at least one element.
+std::vector<SpringPair> derive_springs(const HexMesh& mesh, const std::vector<double>& element_mu);
+
+// Matlab uniquetol(k, tol_rel) as the reference used it (model.md §3): tolerance
+// tol_rel * max|k|; sorted ascending, each cluster is opened by its smallest value and holds
+// every value within tolerance of that opener; the representative is the opener.
+// Returns the representatives (ascending) and each input's 0-based cluster index.
+struct Clustering {
+  std::vector<double> representatives;
+  std::vector<int> cluster_of;
+};
+Clustering cluster_uniquetol(const std::vector<double>& values, double tol_rel);
+
+class LatticeSprings {
+ public:
+  LatticeSprings() = default;
+  LatticeSprings(int node_count, const std::vector<SpringPair>& pairs);
+
+  // f += spring forces at positions x (3N interleaved). Rows split over `threads`.
+  void add_forces(const double* x, double* f, int threads) const;
+  // Elastic energy sum K |x_i - x_j|^2.
+  double energy(const double* x) const;
+
+  int node_count() const { return static_cast<int>(row_start_.size()) - 1; }
+  int pair_count() const { return static_cast<int>(col_.size()) / 2; }
+  const std::vector<int>& row_start() const { return row_start_; }
+  const std::vector<int>& col() const { return col_; }
+  const std::vector<double>& weight() const { return w_; }  // 2K per directed entry
+
+ private:
+  std::vector<int> row_start_{0};
+  std::vector<int> col_;
+  std::vector<double> w_;
+};
+
+}  // namespace metachron

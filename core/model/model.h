@@ -1,0 +1,41 @@
+#pragma once
+// The compiled, immutable model (MuJoCo's mjModel): everything computed once per job.
+// Solvers read it; nothing writes it after compile().
+#include <cstdint>
+#include <vector>
+
+#include "core/model/lattice_springs.h"
+#include "core/model/magnetic_load.h"
+#include "core/model/volume_term.h"
+#include "core/scene/scene.h"
+
+namespace metachron {
+
+struct CiliumInfo {
+  std::vector<int> nodes;       // all nodes of the cilium
+  std::vector<int> tip_nodes;   // tip face: nodes farthest from the root along the cilium axis
+  std::vector<int> root_nodes;  // nodes shared with the substrate (or clamped)
+};
+
+struct Model {
+  int node_count = 0;
+  std::vector<Vec3> reference;      // reference coordinates + placement offset (mm)
+  std::vector<double> mass;         // per node (mg)
+  std::vector<double> inv_mass;     // 0 for clamped nodes
+  LatticeSprings springs;
+  VolumeTerm volume;
+  MagneticLoad magnetic;
+  FieldProgram field;
+  std::vector<double> gravity_force;  // 3N, mN (m_a * g)
+  std::vector<int> clamped;           // node indices
+  std::vector<std::uint8_t> lock_mask;  // per node: bit 0 x, bit 1 y, bit 2 z force zeroed (clamped: 7)
+  std::vector<int> locked;            // nodes with a non-zero lock_mask, for the hot loop
+  std::vector<CiliumInfo> cilia;
+  HexMesh mesh;                       // for observers / export (reference coordinates, no offset)
+  SolverSettings solver;
+  OutputSettings output;
+  double time_step = 0;               // ms, resolved (automatic or given)
+  double stable_time_step = 0;        // ms, 2/omega_max estimate of the linearised model
+};
+
+}  // namespace metachron

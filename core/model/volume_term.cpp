@@ -1,0 +1,78 @@
+#include "core/model/volume_term.h"
+
+#include <cmath>
+
+#include "core/model/hex8.h"
+
+namespace metachron {
+
+VolumeTerm::VolumeTerm(int n, std::vector<VolumeElement> elements) : elements_(std::move(elements)) {
+  std::vector<int> count(n + 1, 0);
+  for (const auto& el : elements_)
+    for (int a = 0; a < 8; ++a) ++count[el.nodes[a] + 1];
+  incidence_start_.assign(n + 1, 0);
+  for (int i = 0; i < n; ++i) incidence_start_[i + 1] = incidence_start_[i] + count[i + 1];
+  incidence_.assign(incidence_start_[n], 0);
+  std::vector<int> fill(incidence_start_.begin(), incidence_start_.end() - 1);
+  for (int e = 0; e < element_count(); ++e)
+    for (int a = 0; a < 8; ++a) incidence_[fill[elements_[e].nodes[a]]++] = e * 8 + a;
+}
+
+int VolumeTerm::add_forces(const double* x, double* f, double* scratch, int threads) const {
+  const int ne = element_count();
+  int inverted = -1;
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+#pragma omp for schedule(static)
+    for (int e = 0; e < ne; ++e) {
+      const VolumeElement& el = elements_[e];
+      double xe[24];
+      for (int a = 0; a < 8; ++a) {
+        const double* p = x + 3 * el.nodes[a];
+        xe[3 * a] = p[0]; xe[3 * a + 1] = p[1]; xe[3 * a + 2] = p[2];
+      }
+      double* g = scratch + 24 * e;
+      const double V = hex8::volume_gradient_flat(xe, g);
+      const double J = V / el.v0;
+      if (!(J > 0)) {
+#pragma omp critical
+        inverted = e;
+        for (int q = 0; q < 24; ++q) g[q] = 0;
+        continue;
+      }
+      const double s = (el.shear_modulus - el.lame_lambda * std::log(J)) / J;
+      for (int q = 0; q < 24; ++q) g[q] *= s;
+    }
+    const int n = static_cast<int>(incidence_start_.size()) - 1;
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      double fx = 0, fy = 0, fz = 0;
+      for (int q = incidence_start_[i]; q < incidence_start_[i + 1]; ++q) {
+        const double* g = scratch + 3 * incidence_[q];
+        fx += g[0]; fy += g[1]; fz += g[2];
+      }
+      f[3 * i] += fx; f[3 * i + 1] += fy; f[3 * i + 2] += fz;
+    }
+  }
+  return inverted;
+}
+
+double VolumeTerm::volume(const double* x, int e) const {
+  const VolumeElement& el = elements_[e];
+  double xe[24], g[24];
+  for (int a = 0; a < 8; ++a)
+    for (int d = 0; d < 3; ++d) xe[3 * a + d] = x[3 * el.nodes[a] + d];
+  return hex8::volume_gradient_flat(xe, g);
+}
+
+double VolumeTerm::energy(const double* x) const {
+  double w = 0;
+  for (int e = 0; e < element_count(); ++e) {
+    const auto& el = elements_[e];
+    const double lj = std::log(volume(x, e) / el.v0);
+    w += el.v0 * (-el.shear_modulus * lj + 0.5 * el.lame_lambda * lj * lj);
+  }
+  return w;
+}
+
+}  // namespace metachron

@@ -1,0 +1,45 @@
+#pragma once
+// Per-element volumetric term (the reference's improper_style octa, model.md §4):
+// W_e = v0 [ -mu ln J + (lambda/2) (ln J)^2 ],  J = V_e / v0 (element-averaged volume ratio).
+// Nodal force f_a = ((mu - lambda ln J) / J) dV/dx_a. At J = 1 it cancels the springs'
+// reference tension: the "-mu ln J" part is what makes zero-rest-length springs stress-free.
+//
+// Evaluation is two passes: element forces into a per-element buffer (parallel over
+// elements), then a gather per node through a node->element-slot incidence list (parallel
+// over nodes). No atomics, and the sum order per node is fixed, so results do not depend on
+// the thread count.
+#include <array>
+#include <vector>
+
+#include "core/mesh/hex_mesh.h"
+
+namespace metachron {
+
+struct VolumeElement {
+  Hex nodes;
+  double shear_modulus;  // kPa
+  double lame_lambda;    // kPa
+  double v0;             // reference volume, mm^3
+};
+
+class VolumeTerm {
+ public:
+  VolumeTerm() = default;
+  VolumeTerm(int node_count, std::vector<VolumeElement> elements);
+
+  // f += forces; `scratch` is 24 doubles per element (owned by the caller's workspace).
+  // Returns the index of an element with J <= 0 (inverted), or -1.
+  int add_forces(const double* x, double* f, double* scratch, int threads) const;
+  double energy(const double* x) const;
+  double volume(const double* x, int element) const;
+
+  int element_count() const { return static_cast<int>(elements_.size()); }
+  const std::vector<VolumeElement>& elements() const { return elements_; }
+
+ private:
+  std::vector<VolumeElement> elements_;
+  std::vector<int> incidence_start_;  // per node, into incidence_
+  std::vector<int> incidence_;        // element slot e*8 + a
+};
+
+}  // namespace metachron

@@ -1,0 +1,60 @@
+#include "core/observe/output.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+
+namespace metachron {
+
+namespace {
+std::ofstream open_csv(const std::string& path, const char* header) {
+  std::ofstream f(path);
+  if (!f) throw std::runtime_error(path + ": cannot write");
+  f << header << '\n';
+  return f;
+}
+// Results are in SI (m, s, N) like the API.
+std::string g(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.12g", v);
+  return b;
+}
+}  // namespace
+
+ResultWriter::ResultWriter(const std::string& dir) : dir_(dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot create directory: " + ec.message());
+  tips_ = open_csv(dir + "/tips.csv", "frame,time_s,cilium,x_m,y_m,z_m");
+  friction_ = open_csv(dir + "/friction.csv", "frame,time_s,cilium,fx_n,fy_n,fz_n,contact_nodes");
+  centroid_ = open_csv(dir + "/centroid.csv", "frame,time_s,field_angle_deg,x_m,y_m,z_m");
+}
+
+void ResultWriter::write_frame(const Frame& f) {
+  const std::string fr = std::to_string(f.index), t = g(f.time * 1e-3);
+  for (size_t c = 0; c < f.cilia.size(); ++c) {
+    const auto& cf = f.cilia[c];
+    tips_ << fr << ',' << t << ',' << c + 1 << ',' << g(cf.tip.x * 1e-3) << ',' << g(cf.tip.y * 1e-3) << ','
+          << g(cf.tip.z * 1e-3) << '\n';
+    friction_ << fr << ',' << t << ',' << c + 1 << ',' << g(cf.contact_force.x * 1e-3) << ','
+              << g(cf.contact_force.y * 1e-3) << ',' << g(cf.contact_force.z * 1e-3) << ',' << cf.contact_nodes
+              << '\n';
+  }
+  centroid_ << fr << ',' << t << ',' << g(f.field_angle * 180.0 / 3.14159265358979323846) << ','
+            << g(f.centroid.x * 1e-3) << ',' << g(f.centroid.y * 1e-3) << ',' << g(f.centroid.z * 1e-3) << '\n';
+}
+
+void ResultWriter::write_summary(const Summary& s) {
+  std::ofstream f(dir_ + "/summary.json");
+  f << summary_json(s);
+  if (!f) throw std::runtime_error(dir_ + "/summary.json: write failed");
+}
+
+void ResultWriter::flush() {
+  tips_.flush();
+  friction_.flush();
+  centroid_.flush();
+  if (!tips_ || !friction_ || !centroid_) throw std::runtime_error(dir_ + ": write failed");
+}
+
+}  // namespace metachron

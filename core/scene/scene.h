@@ -1,0 +1,84 @@
+#pragma once
+// A Scene is everything the user chose, already validated and in core units (mm, mg, ms):
+// geometry, materials, magnetization, field program, constraints, solver settings.
+// compile() (model/compile.h) turns it into an immutable Model. The protobuf JobSpec is
+// translated into a Scene by the spec library (scene/spec_*); the core itself never sees protobuf.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/mesh/hex_mesh.h"
+#include "core/mesh/lammps_data.h"
+#include "core/util/vec3.h"
+
+namespace metachron {
+
+struct Material {
+  double shear_modulus = 0;  // mu, kPa
+  double lame_lambda = 0;    // lambda, kPa
+  double density = 0;        // g/cm^3
+};
+
+// Where the lattice coefficients come from.
+enum class CoefficientSource {
+  kDerived,  // exact: 2x2x2-Gauss springs, exact volumes, lumped masses, unclustered
+  kFile,     // reference parity: the data file's quantised bond coefficients, v0, moduli, masses
+};
+
+// Uniform field of fixed magnitude rotating in the x-z plane.
+struct FieldProgram {
+  double magnitude_t = 0;       // |B|, tesla
+  double rate_rad_per_ms = 0;   // rotation rate, >= 0
+  double initial_angle_rad = 0; // angle from +x toward +z at t = 0
+  bool clockwise = false;       // clockwise seen from +y... i.e. angle decreasing with time
+};
+
+// A set of nodes picked by a box in the mesh's own coordinates (before placement offset).
+struct NodeSelector {
+  Box box;
+};
+
+struct AxisLock {      // zero the force on the selected nodes along the flagged axes
+  NodeSelector nodes;
+  bool x = false, y = false, z = false;
+};
+
+struct Constraints {
+  std::vector<NodeSelector> clamped;  // position fixed at the reference, velocity zero
+  std::vector<AxisLock> locks;        // force components zeroed after all other forces
+};
+
+enum class SolverMethod { kExplicit, kImplicit };
+
+struct SolverSettings {
+  SolverMethod method = SolverMethod::kExplicit;
+  double time_step = 0;       // ms; 0 = automatic from the linearised stability limit
+  double duration = 0;        // ms
+  double drag_time = 0;       // ms; 0 = no Langevin drag
+  double temperature = 0;     // kT in core energy units (1e-6 J); 0 = deterministic
+  std::uint64_t seed = 1;
+  int threads = 1;
+};
+
+struct OutputSettings {
+  double frame_interval = 0;  // ms; 0 = only first and last frame
+  int full_state_every = 0;   // 0 = never
+};
+
+struct Scene {
+  HexMesh mesh;                      // reference coordinates (mm), parts per element
+  std::vector<Material> element_material;   // one per element
+  // Magnetization of each element in A/m (x-z plane); zero vector = not magnetic.
+  std::vector<Vec3> element_magnetization;
+  CoefficientSource coefficients = CoefficientSource::kDerived;
+  std::optional<LammpsData> file;    // required when coefficients == kFile
+  Vec3 placement_offset;             // mm, added to the reference coordinates at t = 0
+  FieldProgram field;
+  Vec3 gravity;                      // acceleration, mm/ms^2 (e.g. (0,0,-0.0098))
+  Constraints constraints;
+  SolverSettings solver;
+  OutputSettings output;
+};
+
+}  // namespace metachron

@@ -1,0 +1,85 @@
+#include "core/simulation.h"
+
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "core/solver/integrator.h"
+
+namespace metachron {
+
+std::int64_t steps_per_frame(const Model& m) {
+  const double interval = m.output.frame_interval;
+  if (!(interval > 0)) return std::max<std::int64_t>(1, total_steps(m));
+  return std::max<std::int64_t>(1, std::llround(interval / m.time_step));
+}
+
+std::int64_t total_steps(const Model& m) {
+  return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(m.solver.duration / m.time_step - 1e-9)));
+}
+
+namespace {
+void check_finite(const State& s) {
+  for (double q : s.x)
+    if (!std::isfinite(q))
+      throw SimulationError("state became non-finite at t = " + std::to_string(s.time * 1e-3) +
+                            " s: the time step is too large for this model");
+}
+}  // namespace
+
+RunResult run(const Model& m, const RunHooks& hooks, State* resume_from) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  RunResult out;
+  State s = resume_from ? *resume_from : initial_state(m);
+  auto integrator = make_integrator(m);
+  integrator->setup(s);
+  const std::int64_t per_frame = steps_per_frame(m), total = total_steps(m);
+  const std::int64_t start_step = s.step;
+  SummaryBuilder summary;
+  const int full_every = m.output.full_state_every;
+  auto emit = [&](std::int64_t index) {
+    Frame f = observe(m, s, index, full_every > 0 && index % full_every == 0);
+    summary.add(f);
+    if (index >= hooks.first_frame && hooks.on_frame) hooks.on_frame(f);
+  };
+  std::int64_t frame_index = s.step / per_frame;
+  if (s.step % per_frame == 0 || s.step == total) emit(frame_index);
+  auto last_report = clock::now();
+  bool cancelled = false;
+  while (s.step < total) {
+    integrator->step(s);
+    const bool frame_due = s.step % per_frame == 0 || s.step == total;
+    if (frame_due) {
+      check_finite(s);
+      emit(s.step % per_frame == 0 ? s.step / per_frame : frame_index + 1);
+      frame_index = s.step / per_frame;
+    }
+    if ((s.step & 255) == 0 || frame_due) {
+      if (hooks.cancelled && hooks.cancelled()) { cancelled = true; break; }
+      const auto now = clock::now();
+      if (hooks.on_progress && (now - last_report > std::chrono::milliseconds(200) || s.step == total)) {
+        last_report = now;
+        Progress p;
+        p.time = s.time;
+        p.duration = m.solver.duration;
+        p.step = s.step;
+        p.total_steps = total;
+        p.frames = frame_index + 1;
+        p.wall_seconds = std::chrono::duration<double>(now - t0).count();
+        const double done = double(s.step - start_step) / double(std::max<std::int64_t>(1, total - start_step));
+        p.eta_seconds = done > 0 ? p.wall_seconds * (1 - done) / done : 0;
+        hooks.on_progress(p);
+      }
+    }
+  }
+  check_finite(s);
+  out.status = cancelled ? RunStatus::kCancelled : RunStatus::kCompleted;
+  out.summary = summary.finish(m);
+  out.summary.solver = integrator->name();
+  out.summary.wall_seconds = std::chrono::duration<double>(clock::now() - t0).count();
+  out.final_state = std::move(s);
+  return out;
+}
+
+}  // namespace metachron

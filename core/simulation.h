@@ -1,0 +1,43 @@
+#pragma once
+// Runs a compiled model from t = 0 to its duration, handing frames to a sink. This is what the
+// CLI's `run`, the daemon's workers and the tests call.
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "core/model/model.h"
+#include "core/observe/frame.h"
+#include "core/observe/summary.h"
+#include "core/solver/state.h"
+
+namespace metachron {
+
+struct Progress {
+  double time = 0, duration = 0;   // ms
+  std::int64_t step = 0, total_steps = 0, frames = 0;
+  double wall_seconds = 0, eta_seconds = 0;
+};
+
+struct RunHooks {
+  std::function<void(const Frame&)> on_frame;           // every frame, in order
+  std::function<void(const Progress&)> on_progress;     // about every 0.2 s of wall time
+  std::function<bool()> cancelled;                      // polled every few hundred steps
+  std::int64_t first_frame = 0;  // resume: frames before this are not emitted (state must match)
+};
+
+enum class RunStatus { kCompleted, kCancelled };
+
+struct RunResult {
+  RunStatus status = RunStatus::kCompleted;
+  Summary summary;
+  State final_state;
+};
+
+// Number of steps between frames and in total for the model's settings.
+std::int64_t steps_per_frame(const Model& model);
+std::int64_t total_steps(const Model& model);
+
+// Throws SimulationError (with time and reason) if the run diverges.
+RunResult run(const Model& model, const RunHooks& hooks, State* resume_from = nullptr);
+
+}  // namespace metachron

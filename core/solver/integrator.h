@@ -1,0 +1,42 @@
+#pragma once
+// Time integrators: plain objects that advance a State under an immutable Model. The explicit
+// velocity-Verlet integrator is the reference one; an implicit solver will sit beside it.
+#include <memory>
+#include <string>
+
+#include "core/model/model.h"
+#include "core/solver/forces.h"
+#include "core/solver/state.h"
+
+namespace metachron {
+
+class Integrator {
+ public:
+  virtual ~Integrator() = default;
+  virtual std::string name() const = 0;
+  // First force evaluation at the state's (x, v, t), as LAMMPS' run setup.
+  virtual void setup(State& state) = 0;
+  // One step of the model's time step.
+  virtual void step(State& state) = 0;
+};
+
+// Velocity Verlet in LAMMPS' order: v += dt/2 f/m; x += dt v; f(x, v_half, t + dt);
+// v += dt/2 f/m. Clamped nodes are reset to their reference position with zero velocity.
+class ExplicitVerlet final : public Integrator {
+ public:
+  explicit ExplicitVerlet(const Model& model);
+  std::string name() const override { return "explicit-verlet"; }
+  void setup(State& state) override;
+  void step(State& state) override;
+
+ private:
+  const Model& model_;
+  ForceWorkspace ws_;
+};
+
+std::unique_ptr<Integrator> make_integrator(const Model& model);
+
+// Fresh state at the reference configuration (placement offset applied), zero velocity, t = 0.
+State initial_state(const Model& model);
+
+}  // namespace metachron
