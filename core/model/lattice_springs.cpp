@@ -89,23 +89,8 @@ LatticeSprings::LatticeSprings(int n, const std::vector<SpringPair>& pairs) {
 
 void LatticeSprings::add_forces(const double* x, double* f, int threads) const {
   const int n = node_count();
-  const int* rs = row_start_.data();
-  const int* cl = col_.data();
-  const double* w = w_.data();
 #pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
-  for (int a = 0; a < n; ++a) {
-    const double xa = x[3 * a], ya = x[3 * a + 1], za = x[3 * a + 2];
-    double fx = 0, fy = 0, fz = 0;
-    for (int q = rs[a]; q < rs[a + 1]; ++q) {
-      const int b = cl[q];
-      fx += w[q] * (x[3 * b] - xa);
-      fy += w[q] * (x[3 * b + 1] - ya);
-      fz += w[q] * (x[3 * b + 2] - za);
-    }
-    f[3 * a] += fx;
-    f[3 * a + 1] += fy;
-    f[3 * a + 2] += fz;
-  }
+  for (int a = 0; a < n; ++a) accumulate(a, x, f[3 * a], f[3 * a + 1], f[3 * a + 2]);
 }
 
 double LatticeSprings::energy(const double* x) const {

@@ -39,6 +39,17 @@ class LatticeSprings {
 
   // f += spring forces at positions x (3N interleaved). Rows split over `threads`.
   void add_forces(const double* x, double* f, int threads) const;
+  // Spring force on one node added to (fx, fy, fz): the row kernel of the fused force pass.
+  void accumulate(int a, const double* x, double& fx, double& fy, double& fz) const {
+    const double xa = x[3 * a], ya = x[3 * a + 1], za = x[3 * a + 2];
+    for (int q = row_start_[a]; q < row_start_[a + 1]; ++q) {
+      const double* xb = x + 3 * col_[q];
+      const double w = w_[q];
+      fx += w * (xb[0] - xa);
+      fy += w * (xb[1] - ya);
+      fz += w * (xb[2] - za);
+    }
+  }
   // Elastic energy sum K |x_i - x_j|^2.
   double energy(const double* x) const;
 

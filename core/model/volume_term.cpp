@@ -18,41 +18,36 @@ VolumeTerm::VolumeTerm(int n, std::vector<VolumeElement> elements) : elements_(s
     for (int a = 0; a < 8; ++a) incidence_[fill[elements_[e].nodes[a]]++] = e * 8 + a;
 }
 
-int VolumeTerm::add_forces(const double* x, double* f, double* scratch, int threads) const {
+void VolumeTerm::element_forces(const double* x, double* scratch, int& inverted) const {
   const int ne = element_count();
+#pragma omp for schedule(static)
+  for (int e = 0; e < ne; ++e) {
+    const VolumeElement& el = elements_[e];
+    double xe[24];
+    for (int a = 0; a < 8; ++a) {
+      const double* p = x + 3 * el.nodes[a];
+      xe[3 * a] = p[0]; xe[3 * a + 1] = p[1]; xe[3 * a + 2] = p[2];
+    }
+    double* g = scratch + 24 * e;
+    const double J = hex8::volume_gradient_flat(xe, g) / el.v0;
+    // "Negative volume!" in the reference; here the caller reports it with context.
+    const double s = J > 0 ? (el.shear_modulus - el.lame_lambda * std::log(J)) / J : 0.0;
+    if (!(J > 0)) {
+#pragma omp atomic write
+      inverted = e;
+    }
+    for (int q = 0; q < 24; ++q) g[q] *= s;
+  }
+}
+
+int VolumeTerm::add_forces(const double* x, double* f, double* scratch, int threads) const {
   int inverted = -1;
+  const int n = static_cast<int>(incidence_start_.size()) - 1;
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
+    element_forces(x, scratch, inverted);
 #pragma omp for schedule(static)
-    for (int e = 0; e < ne; ++e) {
-      const VolumeElement& el = elements_[e];
-      double xe[24];
-      for (int a = 0; a < 8; ++a) {
-        const double* p = x + 3 * el.nodes[a];
-        xe[3 * a] = p[0]; xe[3 * a + 1] = p[1]; xe[3 * a + 2] = p[2];
-      }
-      double* g = scratch + 24 * e;
-      const double V = hex8::volume_gradient_flat(xe, g);
-      const double J = V / el.v0;
-      if (!(J > 0)) {
-#pragma omp critical
-        inverted = e;
-        for (int q = 0; q < 24; ++q) g[q] = 0;
-        continue;
-      }
-      const double s = (el.shear_modulus - el.lame_lambda * std::log(J)) / J;
-      for (int q = 0; q < 24; ++q) g[q] *= s;
-    }
-    const int n = static_cast<int>(incidence_start_.size()) - 1;
-#pragma omp for schedule(static)
-    for (int i = 0; i < n; ++i) {
-      double fx = 0, fy = 0, fz = 0;
-      for (int q = incidence_start_[i]; q < incidence_start_[i + 1]; ++q) {
-        const double* g = scratch + 3 * incidence_[q];
-        fx += g[0]; fy += g[1]; fz += g[2];
-      }
-      f[3 * i] += fx; f[3 * i + 1] += fy; f[3 * i + 2] += fz;
-    }
+    for (int i = 0; i < n; ++i) gather(i, scratch, f[3 * i], f[3 * i + 1], f[3 * i + 2]);
   }
   return inverted;
 }

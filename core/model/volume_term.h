@@ -31,6 +31,20 @@ class VolumeTerm {
   // Returns the index of an element with J <= 0 (inverted), or -1.
   int add_forces(const double* x, double* f, double* scratch, int threads) const;
   double energy(const double* x) const;
+
+  // The two passes, for use inside an enclosing parallel region (orphaned `omp for`; serial
+  // when called outside one). element_forces fills scratch and, if an element is inverted,
+  // stores its index in `inverted` (which must be shared by the region); gather adds node i's
+  // share.
+  void element_forces(const double* x, double* scratch, int& inverted) const;
+  void gather(int i, const double* scratch, double& fx, double& fy, double& fz) const {
+    for (int q = incidence_start_[i]; q < incidence_start_[i + 1]; ++q) {
+      const double* g = scratch + 3 * incidence_[q];
+      fx += g[0];
+      fy += g[1];
+      fz += g[2];
+    }
+  }
   double volume(const double* x, int element) const;
 
   int element_count() const { return static_cast<int>(elements_.size()); }

@@ -32,27 +32,34 @@ void ExplicitVerlet::step(State& s) {
   double* v = s.v.data();
   double* f = s.f.data();
   const double* im = m.inv_mass.data();
-  for (int i = 0; i < n; ++i) {
-    const double h = half * im[i];
-    for (int d = 0; d < 3; ++d) {
-      v[3 * i + d] += h * f[3 * i + d];
-      x[3 * i + d] += dt * v[3 * i + d];
-    }
-  }
-  // fix move linear 0 0 0: clamped nodes sit at their reference with zero velocity.
-  for (int i : m.clamped)
-    for (int d = 0; d < 3; ++d) {
-      x[3 * i + d] = m.reference[i][d];
-      v[3 * i + d] = 0.0;
-    }
-  ++s.step;
+  const std::int64_t next = s.step + 1;
   // Time from the step count (as LAMMPS' elapsed time), not accumulated, so it never drifts.
-  s.time = static_cast<double>(s.step) * dt;
-  compute_forces(m, ws_, {x, v, s.time, s.step, dt}, f);
-  for (int i = 0; i < n; ++i) {
-    const double h = half * im[i];
-    for (int d = 0; d < 3; ++d) v[3 * i + d] += h * f[3 * i + d];
+  const ForceInputs in{x, v, static_cast<double>(next) * dt, next, dt};
+  int inverted = -1;
+  // One parallel region per step: kick + drift, element pass, node pass + kick.
+#pragma omp parallel num_threads(m.solver.threads) if (m.solver.threads > 1)
+  {
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      const double h = half * im[i];
+      for (int d = 0; d < 3; ++d) {
+        v[3 * i + d] += h * f[3 * i + d];
+        x[3 * i + d] += dt * v[3 * i + d];
+      }
+      if (m.lock_mask[i] == 7) {  // fix move linear 0 0 0: clamped at the reference, at rest
+        for (int d = 0; d < 3; ++d) {
+          x[3 * i + d] = m.reference[i][d];
+          v[3 * i + d] = 0.0;
+        }
+      }
+    }
+    force_pass(m, ws_, in, f, v, half, inverted);
   }
+  s.step = next;
+  s.time = in.time;
+  if (inverted >= 0)
+    throw SimulationError("element " + std::to_string(inverted + 1) + " inverted at t = " +
+                          std::to_string(s.time * 1e-3) + " s: the time step is too large or the loads too strong");
 }
 
 std::unique_ptr<Integrator> make_integrator(const Model& model) {

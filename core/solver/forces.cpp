@@ -36,43 +36,77 @@ void internal_forces(const Model& m, ForceWorkspace& ws, const double* x, double
   check_inverted(m.volume.add_forces(x, f, ws.element_scratch.data(), threads));
 }
 
+void force_pass(const Model& m, ForceWorkspace& ws, const ForceInputs& in, double* f, double* kick_v, double kick,
+                int& inverted) {
+  double* scratch = ws.element_scratch.data();
+  m.volume.element_forces(in.x, scratch, inverted);  // ends with a barrier
+  const int n = m.node_count;
+  const Vec3 B = m.field.magnitude_t != 0 ? field_vector(m.field, in.time) : Vec3();
+  const double* q = m.magnetic.weight().data();
+  const double* g = m.gravity_force.data();
+  const bool drag = m.solver.drag_time > 0;
+  const double tau = m.solver.drag_time, kT = m.solver.temperature;
+  const bool noisy = drag && kT > 0;
+  const std::uint8_t* lock = m.lock_mask.data();
+#pragma omp for schedule(static)
+  for (int i = 0; i < n; ++i) {
+    // Fixed sum order per node: gravity, springs, volume term, magnetic, drag/noise.
+    double fx = g[3 * i], fy = g[3 * i + 1], fz = g[3 * i + 2];
+    m.springs.accumulate(i, in.x, fx, fy, fz);
+    m.volume.gather(i, scratch, fx, fy, fz);
+    fx += q[i] * B.x;
+    fy += q[i] * B.y;
+    fz += q[i] * B.z;
+    if (drag) {
+      // fix langevin: F = -(m/tau) v + sqrt(24 kT m / (tau dt)) (U - 1/2) per component.
+      const double mi = m.mass[i], c = mi / tau;
+      const double* v = in.v + 3 * i;
+      fx -= c * v[0];
+      fy -= c * v[1];
+      fz -= c * v[2];
+      if (noisy) {
+        const double amp = std::sqrt(24.0 * kT * mi / (tau * in.dt));
+        const std::uint64_t k = 3ull * static_cast<std::uint64_t>(i);
+        fx += amp * (noise_uniform(m.solver.seed, in.step, k) - 0.5);
+        fy += amp * (noise_uniform(m.solver.seed, in.step, k + 1) - 0.5);
+        fz += amp * (noise_uniform(m.solver.seed, in.step, k + 2) - 0.5);
+      }
+    }
+    // setforce-style constraints act last, on the total (model.md §8.1: fix order).
+    if (const std::uint8_t mask = lock[i]) {
+      if (mask & 1) fx = 0;
+      if (mask & 2) fy = 0;
+      if (mask & 4) fz = 0;
+    }
+    f[3 * i] = fx;
+    f[3 * i + 1] = fy;
+    f[3 * i + 2] = fz;
+    if (kick_v) {
+      const double h = kick * m.inv_mass[i];
+      kick_v[3 * i] += h * fx;
+      kick_v[3 * i + 1] += h * fy;
+      kick_v[3 * i + 2] += h * fz;
+    }
+  }
+}
+
 void compute_forces(const Model& m, ForceWorkspace& ws, const ForceInputs& in, double* f, ForceBreakdown* parts) {
-  const int n = m.node_count, n3 = 3 * n;
-  const int threads = m.solver.threads;
+  const int n3 = 3 * m.node_count;
   if (parts) {
     for (auto* v : {&parts->springs, &parts->volume, &parts->magnetic, &parts->gravity, &parts->drag})
       v->assign(n3, 0.0);
-    m.springs.add_forces(in.x, parts->springs.data(), threads);
-    check_inverted(m.volume.add_forces(in.x, parts->volume.data(), ws.element_scratch.data(), threads));
-    m.magnetic.add_forces(field_vector(m.field, in.time), parts->magnetic.data());
+    m.springs.add_forces(in.x, parts->springs.data(), 1);
+    check_inverted(m.volume.add_forces(in.x, parts->volume.data(), ws.element_scratch.data(), 1));
+    if (m.field.magnitude_t != 0) m.magnetic.add_forces(field_vector(m.field, in.time), parts->magnetic.data());
     for (int i = 0; i < n3; ++i) parts->gravity[i] = m.gravity_force[i];
+    if (m.solver.drag_time > 0)
+      for (int i = 0; i < n3; ++i) parts->drag[i] = -(m.mass[i / 3] / m.solver.drag_time) * in.v[i];
   }
-  // Sum order per node is fixed (springs, volume, magnetic, gravity, drag), whatever the threads.
-  std::copy(m.gravity_force.begin(), m.gravity_force.end(), f);
-  m.springs.add_forces(in.x, f, threads);
-  check_inverted(m.volume.add_forces(in.x, f, ws.element_scratch.data(), threads));
-  if (m.field.magnitude_t != 0) m.magnetic.add_forces(field_vector(m.field, in.time), f);
-  if (m.solver.drag_time > 0) {
-    // fix langevin: F = -(m/tau) v + sqrt(24 kT m / (tau dt)) (U - 1/2) per component.
-    const double tau = m.solver.drag_time, kT = m.solver.temperature;
-    const bool noisy = kT > 0;
-    for (int i = 0; i < n; ++i) {
-      const double mi = m.mass[i];
-      const double amp = noisy ? std::sqrt(24.0 * kT * mi / (tau * in.dt)) : 0.0;
-      for (int d = 0; d < 3; ++d) {
-        double fd = -(mi / tau) * in.v[3 * i + d];
-        if (noisy) fd += amp * (noise_uniform(m.solver.seed, in.step, 3ull * i + d) - 0.5);
-        f[3 * i + d] += fd;
-        if (parts) parts->drag[3 * i + d] = fd;
-      }
-    }
-  }
-  // setforce-style constraints act last, on the total (model.md §8.1: fix order).
-  for (int i : m.locked) {
-    const std::uint8_t mask = m.lock_mask[i];
-    for (int d = 0; d < 3; ++d)
-      if (mask & (1u << d)) f[3 * i + d] = 0.0;
-  }
+  int inverted = -1;
+  const int threads = m.solver.threads;
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  force_pass(m, ws, in, f, nullptr, 0.0, inverted);
+  check_inverted(inverted);
 }
 
 }  // namespace metachron

@@ -20,7 +20,8 @@ struct ForceWorkspace {
   std::vector<double> element_scratch;  // 24 per element
 };
 
-// Optional per-term output, each 3N (for parity checks against LAMMPS force breakdowns).
+// Optional per-term output, each 3N (for parity checks against LAMMPS force breakdowns;
+// the drag part is the deterministic drag only).
 struct ForceBreakdown {
   std::vector<double> springs, volume, magnetic, gravity, drag;
 };
@@ -36,6 +37,14 @@ struct ForceInputs {
 // f = total force (overwritten). Throws SimulationError on an inverted element.
 void compute_forces(const Model& model, ForceWorkspace& ws, const ForceInputs& in, double* f,
                     ForceBreakdown* parts = nullptr);
+
+// The fused per-step force evaluation, to be called by every thread of an enclosing parallel
+// region (or serially): f_i = gravity + springs + volume term + magnetic + drag/noise, then the
+// axis locks; if kick_v is given, also v_i += kick * f_i / m_i. One element pass and one node
+// pass with a fixed summation order, so the result is bit-identical for any thread count.
+// An inverted element's index is stored in `inverted` (shared by the region; -1 stays -1).
+void force_pass(const Model& model, ForceWorkspace& ws, const ForceInputs& in, double* f, double* kick_v,
+                double kick, int& inverted);
 
 // Internal (elastic) forces only: springs + volume term. Used for statics and stability.
 void internal_forces(const Model& model, ForceWorkspace& ws, const double* x, double* f);
