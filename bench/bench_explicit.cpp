@@ -49,6 +49,21 @@ Scene crawl_scene(const std::string& dir) {
   return s;
 }
 
+// The robot decks' floor and self contact (model.md §8.2), in core units.
+ContactSettings deck_contact() {
+  ContactSettings c;
+  c.wall.enabled = true;
+  c.wall.material = {1500e3, 0.44, 0, 1.5, 10, 0, 1, 1};
+  c.wall.height = 2.0;
+  c.wall.legacy_wall_stiffness = true;
+  c.self = c.wall;
+  c.self.material.youngs_modulus = 185;
+  c.self.material.poisson_ratio = 0.49;
+  c.self.material.cohesion = 0.01;
+  c.self.legacy_wall_stiffness = false;
+  return c;
+}
+
 double ms_per_step(const Model& m, int steps) {
   State st = initial_state(m);
   ExplicitVerlet vv(m);
@@ -68,16 +83,30 @@ int main(int argc, char** argv) {
     std::printf("crawling 20x1: %d nodes, %d hexes, %d steps per measurement\n", s.mesh.node_count(),
                 s.mesh.element_count(), steps);
     double auto_dt = 0;
+    double base_ms[3] = {0, 0, 0};
     for (int threads : {1, 2}) {
       s.solver.threads = threads;
       const Model m = compile(s);
       auto_dt = m.time_step;
       const double ms = ms_per_step(m, steps);
+      base_ms[threads] = ms;
       const double lammps = threads == 1 ? kLammpsMsPerStep1 : kLammpsMsPerStep2;
       std::printf("  %d thread%s: %.3f ms/step, %.4f us/node-step, %.0f steps/s; LAMMPS %.1f ms/step -> %.1fx per step\n",
                   threads, threads > 1 ? "s" : " ", ms, ms * 1e3 / m.node_count, 1e3 / ms, lammps, lammps / ms);
       std::printf("             simulated time per wall second vs LAMMPS at dt %.1f us: %.0fx (automatic dt %.3f us = %.2fx the deck's)\n",
                   kDeckDt * 1e3, (lammps / ms) * (auto_dt / kDeckDt), auto_dt * 1e3, auto_dt / kDeckDt);
+    }
+    // Contact cost: the same deck with floor and self contact, with the 220 tip nodes touching
+    // the floor from the start (overlap 2e-4 mm, near the adhesive equilibrium).
+    s.contact = deck_contact();
+    s.placement_offset = {0, 0, 2.0 + 0.15 - 2e-4};
+    s.solver.time_step = 3e-4;
+    for (int threads : {1, 2}) {
+      s.solver.threads = threads;
+      const Model m = compile(s);
+      const double ms = ms_per_step(m, steps);
+      std::printf("  with contact, %d thread%s: %.3f ms/step = %.2fx the cost without contact (target <= 1.5x)\n",
+                  threads, threads > 1 ? "s" : " ", ms, ms / base_ms[threads]);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_explicit: %s\n", e.what());

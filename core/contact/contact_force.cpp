@@ -251,13 +251,18 @@ void contact_force(const ContactLaw& law, double delta, double R_eff, double m_e
   // Step 3: the normal force the Coulomb cap refers to. For the adhesive models it is measured
   // from the pull-off point (F_ne + 2 F_pulloff), without the damping term. (23Jun2022's
   // pair_granular.cpp computes the DMT F_pulloff from a local `coh` that only its JKR branch
-  // assigns, i.e. an indeterminate value; we use the documented 4 pi gamma R of contact.md §2.2.)
+  // assigns; models.legacy_friction_cap reproduces that build (coh = 0), otherwise the
+  // documented 4 pi gamma R of contact.md §2.2 is used.)
   double f_n0;
   switch (law.models.normal) {
     case NormalModel::kDmt:
+      if (law.models.legacy_friction_cap) {
+        f_n0 = std::fabs(ne.force);
+        break;
+      }
       f_n0 = std::fabs(ne.force + 2.0 * 4.0 * kPi * law.cohesion * R_eff);
       break;
-    case NormalModel::kJkr:
+    case NormalModel::kJkr:  // JKR assigns its cohesion before the cap: no legacy difference
       f_n0 = std::fabs(ne.force + 2.0 * 3.0 * kPi * law.cohesion * R_eff);
       break;
     default:

@@ -34,6 +34,11 @@ struct ContactModels {
   DampingModel damping = DampingModel::kMassVelocity;
   TangentialModel tangential = TangentialModel::kMindlinRescale;
   bool limit_damping = false;  // LAMMPS `limit_damping`: clamp an attractive total normal force to 0
+  // The Coulomb cap of DMT/JKR as the 2021-2022 LAMMPS builds compute it: their F_pulloff in
+  // the cap reads a cohesion variable that only the JKR branch assigns, which is zero in
+  // practice for DMT, so F_n0 = |F_ne| instead of |F_ne + 2 F_pulloff|. The reference
+  // trajectories (crawling_anti_6d/det) match this and not the documented cap (docs/contact.md).
+  bool legacy_friction_cap = false;
 };
 
 // One material's coefficients as a `pair_coeff` / `fix wall/gran` line gives them (contact.md §2.1).

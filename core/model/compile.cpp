@@ -94,8 +94,10 @@ void build_cilia(Model& m) {
       else in_body[a] = true;
     }
   }
-  for (int i = 0; i < mesh.node_count(); ++i)
+  for (int i = 0; i < mesh.node_count(); ++i) {
     if (cil_of[i] >= 0) m.cilia[cil_of[i]].nodes.push_back(i);
+    else m.body_nodes.push_back(i);
+  }
   for (auto& c : m.cilia) {
     for (int i : c.nodes)
       if (in_body[i]) c.root_nodes.push_back(i);
@@ -125,6 +127,68 @@ void build_cilia(Model& m) {
   }
 }
 
+contact::ContactLaw compile_law(const ContactChoice& c, const char* where, bool wall) {
+  std::vector<std::string> problems;
+  if (c.classic_hooke_history) problems = contact::validate_all(c.hooke);
+  else problems = contact::validate_all(c.material, c.models);
+  if (!problems.empty()) {
+    std::string msg;
+    for (const auto& p : problems) msg += (msg.empty() ? "" : "; ") + std::string(where) + p;
+    throw std::invalid_argument(msg);
+  }
+  if (c.classic_hooke_history) return contact::make_hooke_history_law(c.hooke);
+  return wall ? contact::make_wall_law(c.models, c.material, c.legacy_wall_stiffness)
+              : contact::make_pair_law(c.models, c.material, c.material);
+}
+
+void build_contact(const Scene& s, Model& m) {
+  const ContactSettings& c = s.contact;
+  if (!(c.node_diameter > 0)) throw std::invalid_argument("contact.node_diameter_m must be > 0");
+  if (c.wall.enabled) {
+    m.wall.enabled = true;
+    m.wall.law = compile_law(c.wall, "contact.wall.", true);
+    m.wall.height = c.wall.height;
+    m.wall.radius = 0.5 * c.node_diameter;
+  }
+  if (c.self.enabled) {
+    m.self.enabled = true;
+    m.self.law = compile_law(c.self, "contact.self.", false);
+    m.self.radius = 0.5 * c.node_diameter;
+    m.self.skin = c.node_diameter;  // LAMMPS decks: neighbor 0.3 bin
+    build_exclusions(m.self, m.springs, std::max(0, c.excluded_bond_hops));
+  }
+}
+
+// Tangent stiffness of a contact law near its working point: for adhesive laws twice the
+// overlap of adhesive equilibrium (where a resting node sits), otherwise 1e-3 of the radius.
+double contact_stiffness(const contact::ContactLaw& law, double R) {
+  auto normal = [&](double delta) {
+    contact::TangentialHistory h;
+    const double n[3] = {0, 0, 1}, v[3] = {0, 0, 0};
+    double f[3];
+    contact::contact_force(law, delta, R, 1.0, n, v, 0.0, true, h, f);
+    return f[2];
+  };
+  double delta = 1e-3 * R;
+  if (contact::pulloff_force(law, R) > 0) {
+    double lo = 0, hi = R;
+    for (int k = 0; k < 200 && normal(hi) < 0; ++k) hi *= 2;
+    for (int k = 0; k < 200; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (normal(mid) < 0 ? lo : hi) = mid;
+    }
+    delta = 2 * hi;
+  }
+  const double h = 1e-3 * delta;
+  const double kn = (normal(delta + h) - normal(delta - h)) / (2 * h);
+  // Tangential spring k_t (linear) or k_t a (Mindlin) is of the same order; take the larger.
+  const double a = std::sqrt(R * delta);
+  const bool mindlin = law.models.tangential != contact::TangentialModel::kLinearHistory &&
+                       law.models.tangential != contact::TangentialModel::kLinearNoHistory;
+  const double kt = law.classic_hooke_history ? law.k_t : (mindlin ? law.k_t * a : law.k_t);
+  return std::max(kn, kt);
+}
+
 }  // namespace
 
 Model compile(const Scene& s) {
@@ -148,10 +212,16 @@ Model compile(const Scene& s) {
     for (int d = 0; d < 3; ++d) m.gravity_force[3 * i + d] = m.mass[i] * s.gravity[d];
   build_constraints(s, m);
   build_cilia(m);
+  build_contact(s, m);
   m.solver = s.solver;
   m.output = s.output;
   if (m.solver.threads < 1) m.solver.threads = 1;
-  const double omega = estimate_omega_max(m);
+  double omega = estimate_omega_max(m);
+  // Contact is often stiffer than the lattice (model.md §10): the lightest node on the floor.
+  const double m_min = *std::min_element(m.mass.begin(), m.mass.end());
+  if (m.wall.enabled) omega = std::max(omega, std::sqrt(contact_stiffness(m.wall.law, m.wall.radius) / m_min));
+  if (m.self.enabled)
+    omega = std::max(omega, std::sqrt(contact_stiffness(m.self.law, 0.5 * m.self.radius) / (0.5 * m_min)));
   m.stable_time_step = 2.0 / omega;
   // Velocity Verlet is stable for omega*dt < 2; half of that leaves room for the stiffening of
   // large deformations and the drag term. The decks run 7-14x below the limit (model.md §10).

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/contact/self_contact.h"
+#include "core/contact/wall_contact.h"
 #include "core/model/lattice_springs.h"
 #include "core/model/magnetic_load.h"
 #include "core/model/volume_term.h"
@@ -26,11 +28,14 @@ struct Model {
   VolumeTerm volume;
   MagneticLoad magnetic;
   FieldProgram field;
+  WallContact wall;
+  SelfContact self;
   std::vector<double> gravity_force;  // 3N, mN (m_a * g)
   std::vector<int> clamped;           // node indices
   std::vector<std::uint8_t> lock_mask;  // per node: bit 0 x, bit 1 y, bit 2 z force zeroed (clamped: 7)
   std::vector<int> locked;            // nodes with a non-zero lock_mask, for the hot loop
   std::vector<CiliumInfo> cilia;
+  std::vector<int> body_nodes;        // nodes of no cilium (substrate / body)
   HexMesh mesh;                       // for observers / export (reference coordinates, no offset)
   SolverSettings solver;
   OutputSettings output;

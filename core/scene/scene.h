@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "core/contact/contact_settings.h"
 #include "core/mesh/hex_mesh.h"
 #include "core/mesh/lammps_data.h"
 #include "core/util/vec3.h"
@@ -77,6 +78,7 @@ struct Scene {
   FieldProgram field;
   Vec3 gravity;                      // acceleration, mm/ms^2 (e.g. (0,0,-0.0098))
   Constraints constraints;
+  ContactSettings contact;
   SolverSettings solver;
   OutputSettings output;
 };

@@ -19,7 +19,8 @@ State initial_state(const Model& m) {
 ExplicitVerlet::ExplicitVerlet(const Model& model) : model_(model), ws_(model) {}
 
 void ExplicitVerlet::setup(State& s) {
-  compute_forces(model_, ws_, {s.x.data(), s.v.data(), s.time, s.step, model_.time_step}, s.f.data());
+  // LAMMPS' run setup: forces at the current (full-step) velocities; histories not advanced.
+  compute_forces(model_, ws_, {s.x.data(), s.v.data(), s.time, s.step, model_.time_step, true, &s}, s.f.data());
   s.forces_valid = true;
 }
 
@@ -34,7 +35,7 @@ void ExplicitVerlet::step(State& s) {
   const double* im = m.inv_mass.data();
   const std::int64_t next = s.step + 1;
   // Time from the step count (as LAMMPS' elapsed time), not accumulated, so it never drifts.
-  const ForceInputs in{x, v, static_cast<double>(next) * dt, next, dt};
+  const ForceInputs in{x, v, static_cast<double>(next) * dt, next, dt, false, &s};
   int inverted = -1;
   // One parallel region per step: kick + drift, element pass, node pass + kick.
 #pragma omp parallel num_threads(m.solver.threads) if (m.solver.threads > 1)
@@ -53,6 +54,8 @@ void ExplicitVerlet::step(State& s) {
         }
       }
     }
+#pragma omp single
+    prepare_contact(m, in);  // serial: pair list and node-node forces (implicit barrier)
     force_pass(m, ws_, in, f, v, half, inverted);
   }
   s.step = next;

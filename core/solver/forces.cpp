@@ -36,6 +36,21 @@ void internal_forces(const Model& m, ForceWorkspace& ws, const double* x, double
   check_inverted(m.volume.add_forces(x, f, ws.element_scratch.data(), threads));
 }
 
+void prepare_contact(const Model& m, const ForceInputs& in) {
+  if (!in.contact) return;
+  State& s = *in.contact;
+  const int n = m.node_count;
+  if (m.wall.enabled && s.wall.history.size() != static_cast<size_t>(n)) {
+    s.wall.history.assign(n, {});
+    s.wall.force.assign(3 * n, 0.0);
+    s.wall.touching.assign(n, 0);
+  }
+  if (m.self.enabled) {
+    update_pair_list(m.self, in.x, n, s.self);
+    self_contact_forces(m.self, in.x, in.v, m.mass.data(), n, in.dt, in.setup, s.self);
+  }
+}
+
 void force_pass(const Model& m, ForceWorkspace& ws, const ForceInputs& in, double* f, double* kick_v, double kick,
                 int& inverted) {
   double* scratch = ws.element_scratch.data();
@@ -48,6 +63,8 @@ void force_pass(const Model& m, ForceWorkspace& ws, const ForceInputs& in, doubl
   const double tau = m.solver.drag_time, kT = m.solver.temperature;
   const bool noisy = drag && kT > 0;
   const std::uint8_t* lock = m.lock_mask.data();
+  const bool wall = m.wall.enabled && in.contact;
+  const double* pair_f = m.self.enabled && in.contact ? in.contact->self.force.data() : nullptr;
 #pragma omp for schedule(static)
   for (int i = 0; i < n; ++i) {
     // Fixed sum order per node: gravity, springs, volume term, magnetic, drag/noise.
@@ -71,6 +88,19 @@ void force_pass(const Model& m, ForceWorkspace& ws, const ForceInputs& in, doubl
         fy += amp * (noise_uniform(m.solver.seed, in.step, k + 1) - 0.5);
         fz += amp * (noise_uniform(m.solver.seed, in.step, k + 2) - 0.5);
       }
+    }
+    if (pair_f) {
+      fx += pair_f[3 * i];
+      fy += pair_f[3 * i + 1];
+      fz += pair_f[3 * i + 2];
+    }
+    if (wall) {  // fix wall/gran, post_force after addforce and langevin
+      WallContactState& w = in.contact->wall;
+      double* fw = w.force.data() + 3 * i;
+      wall_force(m.wall, in.x[3 * i + 2], in.v + 3 * i, m.mass[i], in.dt, in.setup, w.history[i], fw, w.touching[i]);
+      fx += fw[0];
+      fy += fw[1];
+      fz += fw[2];
     }
     // setforce-style constraints act last, on the total (model.md §8.1: fix order).
     if (const std::uint8_t mask = lock[i]) {
@@ -102,6 +132,7 @@ void compute_forces(const Model& m, ForceWorkspace& ws, const ForceInputs& in, d
     if (m.solver.drag_time > 0)
       for (int i = 0; i < n3; ++i) parts->drag[i] = -(m.mass[i / 3] / m.solver.drag_time) * in.v[i];
   }
+  prepare_contact(m, in);
   int inverted = -1;
   const int threads = m.solver.threads;
 #pragma omp parallel num_threads(threads) if (threads > 1)

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/model/model.h"
+#include "core/solver/state.h"
 
 namespace metachron {
 
@@ -31,7 +32,9 @@ struct ForceInputs {
   const double* v;    // velocity seen by velocity-dependent forces (LAMMPS: half-step)
   double time;        // ms, for the field program
   std::int64_t step;  // for the noise stream
-  double dt;          // ms, for the noise amplitude
+  double dt;          // ms, for the noise amplitude and the contact histories
+  bool setup = false;           // first evaluation of a run: contact histories are not advanced
+  State* contact = nullptr;     // contact histories to use and update; null = no contact
 };
 
 // f = total force (overwritten). Throws SimulationError on an inverted element.
@@ -45,6 +48,10 @@ void compute_forces(const Model& model, ForceWorkspace& ws, const ForceInputs& i
 // An inverted element's index is stored in `inverted` (shared by the region; -1 stays -1).
 void force_pass(const Model& model, ForceWorkspace& ws, const ForceInputs& in, double* f, double* kick_v,
                 double kick, int& inverted);
+
+// Serial part of contact, run before force_pass: sizes the wall state, updates the pair list
+// and computes node-node contact forces into state.self.force.
+void prepare_contact(const Model& model, const ForceInputs& in);
 
 // Internal (elastic) forces only: springs + volume term. Used for statics and stability.
 void internal_forces(const Model& model, ForceWorkspace& ws, const double* x, double* f);

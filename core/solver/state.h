@@ -3,6 +3,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/contact/self_contact.h"
+#include "core/contact/wall_contact.h"
+
 namespace metachron {
 
 struct State {
@@ -12,6 +15,8 @@ struct State {
   std::vector<double> v;      // velocities, mm/ms (end of step)
   std::vector<double> f;      // total force of the last evaluation, mN
   bool forces_valid = false;  // f matches (x, time); set by the integrator's setup
+  WallContactState wall;      // floor contact histories and last forces (when enabled)
+  SelfContactState self;      // node-node candidate pairs with their histories (when enabled)
 };
 
 }  // namespace metachron

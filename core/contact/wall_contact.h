@@ -1,0 +1,45 @@
+#pragma once
+// Floor contact: every node is a sphere of radius R against the plane z = height
+// (fix wall/gran ... zplane height NULL: lower wall only). Per-node and local, so it runs inside
+// the fused node pass; the tangential history lives in the State, one slot per node.
+#include <cstdint>
+#include <vector>
+
+#include "core/contact/contact_law.h"
+
+namespace metachron {
+
+struct WallContact {
+  bool enabled = false;
+  contact::ContactLaw law;
+  double height = 0;   // mm
+  double radius = 0;   // node radius, mm
+};
+
+// Per-node contact state and the last evaluation's result (for observables).
+struct WallContactState {
+  std::vector<contact::TangentialHistory> history;  // N
+  std::vector<double> force;                        // 3N, mN, last evaluation
+  std::vector<std::uint8_t> touching;               // N
+};
+
+// Force of the floor on node i (added to f3), updating its history (contact.md §2.3).
+inline void wall_force(const WallContact& w, double z, const double* v, double m, double dt, bool setup,
+                       contact::TangentialHistory& h, double* f3, std::uint8_t& touching) {
+  // zplane lo/hi with hi = NULL: dz = z - lo; the normal points from the plane to the node, and
+  // a node whose centre sank below the plane is pushed further down, as in LAMMPS.
+  const double dz = z - w.height;
+  const double r = std::abs(dz);
+  const double delta = w.radius - r;
+  if (!contact::in_contact(w.law, delta, w.radius, touching != 0) || r == 0) {
+    h = {};
+    touching = 0;
+    f3[0] = f3[1] = f3[2] = 0;
+    return;
+  }
+  touching = 1;
+  const double n[3] = {0, 0, dz > 0 ? 1.0 : -1.0};
+  contact::contact_force(w.law, delta, w.radius, m, n, v, dt, setup, h, f3);
+}
+
+}  // namespace metachron
