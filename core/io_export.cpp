@@ -80,7 +80,10 @@ void write_deck(const Scene& scene, const Model& m, const std::string& path, boo
   f << "fix 3 all addforce v_fx 0.0 v_fz\n";
   auto ids = [&](const std::vector<int>& nodes) {
     std::string s;
-    for (int i : nodes) s += " " + std::to_string(m.mesh.external_id(i));
+    for (int i : nodes) {
+      s += ' ';  // appended piecewise: "literal" + std::string trips GCC 12's -Wrestrict (PR 105329)
+      s += std::to_string(m.mesh.external_id(i));
+    }
     return s;
   };
   if (!m.clamped.empty()) f << "group clamped id" << ids(m.clamped) << "\nfix 5 clamped move linear 0 0 0\n";

@@ -37,7 +37,9 @@ Summary SummaryBuilder::finish(const Model& m) const {
   s.centroid_start = first_.centroid;
   s.centroid_end = last_.centroid;
   s.displacement_x = last_.centroid.x - first_.centroid.x;
-  s.displacement_per_cycle = s.field_cycles > 0 ? s.displacement_x / s.field_cycles : 0.0;
+  // A speed per cycle from a fraction of a cycle would mostly be the stroke's phase, not
+  // locomotion: reported only over at least one full field cycle (NaN -> null otherwise).
+  s.displacement_per_cycle = s.field_cycles >= 1.0 - 1e-9 ? s.displacement_x / s.field_cycles : NAN;
   for (size_t c = 0; c < first_.cilia.size(); ++c) {
     s.tip_start.push_back(first_.cilia[c].tip);
     s.tip_end.push_back(last_.cilia[c].tip);
@@ -54,7 +56,14 @@ std::string num(double v) {
   return b;
 }
 std::string vec_m(const Vec3& v) {  // mm -> m for the SI outputs
-  return "[" + num(v.x * 1e-3) + ", " + num(v.y * 1e-3) + ", " + num(v.z * 1e-3) + "]";
+  std::string s = "[";  // piecewise: avoids GCC 12's false -Wrestrict on "literal" + string
+  s += num(v.x * 1e-3);
+  s += ", ";
+  s += num(v.y * 1e-3);
+  s += ", ";
+  s += num(v.z * 1e-3);
+  s += "]";
+  return s;
 }
 }  // namespace
 

@@ -1,0 +1,64 @@
+// Command-line parsing: `metachron COMMAND [SPEC] [options]`; options may come in any order,
+// as `--opt VALUE` or `--opt=VALUE`.
+#include <cerrno>
+#include <cstdlib>
+
+#include "clients/cli/cli.h"
+
+namespace metachron::cli {
+
+namespace {
+
+int parse_threads(const std::string& text) {
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || errno == ERANGE || v < 1 || v > 64)
+    throw UsageError("--threads: '" + text + "' must be an integer in 1..64");
+  return static_cast<int>(v);
+}
+
+}  // namespace
+
+Args parse_args(int argc, const char* const* argv) {
+  Args a;
+  for (int i = 1; i < argc; ++i) {
+    std::string arg = argv[i];
+    std::optional<std::string> inline_value;
+    if (arg.starts_with("--"))
+      if (const std::size_t eq = arg.find('='); eq != std::string::npos) {
+        inline_value = arg.substr(eq + 1);
+        arg.resize(eq);
+      }
+    // The value of an option: "--opt=VALUE" or the next argument.
+    auto value = [&]() -> std::string {
+      if (inline_value) return *inline_value;
+      if (i + 1 >= argc) throw UsageError(arg + " needs a value");
+      return argv[++i];
+    };
+    if (arg == "-h" || arg == "--help") {
+      a.help = true;
+    } else if (arg == "--out" || arg == "-o") {
+      a.out = value();
+      if (a.out->empty()) throw UsageError("--out needs a directory");
+    } else if (arg == "--set") {
+      a.sets.push_back(value());
+    } else if (arg == "--threads") {
+      a.threads = parse_threads(value());
+    } else if (arg == "--quiet" || arg == "-q") {
+      a.quiet = true;
+    } else if (arg == "--version") {
+      a.command = "version";
+    } else if (arg.size() > 1 && arg[0] == '-') {
+      throw UsageError("unknown option '" + arg + "'");
+    } else if (a.command.empty()) {
+      a.command = arg;
+    } else {
+      a.positional.push_back(arg);
+    }
+  }
+  if (a.command.empty()) a.command = "help";
+  return a;
+}
+
+}  // namespace metachron::cli

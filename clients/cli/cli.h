@@ -1,0 +1,51 @@
+#pragma once
+// The `metachron` command line: parsed arguments, exit codes and the subcommands.
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace metachron::cli {
+
+// Exit codes (docs/service.md): 0 ok, 2 bad usage or spec, 1 any other failure.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitInterrupted = 130;  // SIGINT: the run stopped early, results kept
+
+// Bad command line: exit 2 with the message and a pointer to --help.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A spec that validates but cannot be built or run (compile()'s std::invalid_argument): exit 2.
+class BadInput : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Args {
+  std::string command;                   // "run", "validate", "export-lammps", "help"
+  std::vector<std::string> positional;   // SPEC.json
+  std::optional<std::string> out;        // --out DIR
+  std::vector<std::string> sets;         // --set path=value, in order
+  std::optional<int> threads;            // --threads N
+  bool quiet = false;                    // --quiet: no progress bar, no summary on stdout
+  bool help = false;                     // --help / -h
+};
+
+// argv[1..] -> Args; throws UsageError naming the bad option.
+Args parse_args(int argc, const char* const* argv);
+
+// Usage text: all commands (command empty) or one command's.
+std::string usage(const std::string& command = "");
+
+int cmd_run(const Args& args);
+int cmd_validate(const Args& args);
+int cmd_export_lammps(const Args& args);
+
+// Runs the command, catching everything: no input makes the process crash.
+int dispatch(int argc, const char* const* argv);
+
+}  // namespace metachron::cli

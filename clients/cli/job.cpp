@@ -1,0 +1,49 @@
+#include "clients/cli/job.h"
+
+#include "core/model/compile.h"
+#include "core/spec/validate.h"
+
+namespace metachron::cli {
+
+Job load_job(const Args& args, const std::string& command) {
+  if (args.positional.empty()) throw UsageError(command + ": missing SPEC.json");
+  if (args.positional.size() > 1)
+    throw UsageError(command + ": one SPEC.json expected, got also '" + args.positional[1] + "'");
+  Job job;
+  job.spec_path = args.positional[0];
+  job.spec = spec::load_spec_file(job.spec_path);
+  // Every --set is tried so that all bad overrides are reported together.
+  std::vector<spec::FieldError> errors;
+  for (const auto& s : args.sets) {
+    try {
+      spec::apply_override(job.spec, s);
+    } catch (const spec::SpecError& e) {
+      for (const auto& fe : e.errors()) errors.push_back({fe.path, fe.message + " (in --set " + s + ")"});
+    }
+  }
+  if (!errors.empty()) {
+    // Report the rest of the spec's problems too: one round trip instead of several.
+    for (auto& fe : spec::validate(job.spec)) errors.push_back(std::move(fe));
+    throw spec::SpecError(std::move(errors));
+  }
+  if (args.threads) job.spec.mutable_solver()->set_threads(static_cast<unsigned>(*args.threads));
+  job.options.base_dir = spec::spec_base_dir(job.spec_path);
+  return job;
+}
+
+Scene build_scene(const Job& job) { return spec::to_scene(job.spec, job.options); }
+
+Model compile_model(const Scene& scene) {
+  try {
+    return compile(scene);
+  } catch (const std::invalid_argument& e) {
+    throw BadInput(std::string("cannot build the model: ") + e.what());
+  }
+}
+
+std::string require_out(const Args& args, const std::string& command) {
+  if (!args.out) throw UsageError(command + ": --out DIR is required");
+  return *args.out;
+}
+
+}  // namespace metachron::cli

@@ -1,0 +1,32 @@
+#pragma once
+// What every spec-taking subcommand does first: read SPEC.json, apply --set and --threads,
+// translate to a Scene.
+#include <string>
+
+#include "clients/cli/cli.h"
+#include "core/model/model.h"
+#include "core/scene/scene.h"
+#include "core/spec/spec_io.h"
+#include "core/spec/translate.h"
+
+namespace metachron::cli {
+
+struct Job {
+  std::string spec_path;
+  spec::JobSpec spec;                 // overrides applied
+  spec::TranslateOptions options;     // relative paths against the spec file's directory
+};
+
+// Exactly one SPEC argument; throws UsageError / spec::SpecError.
+Job load_job(const Args& args, const std::string& command);
+
+// to_scene() with the spec file's directory as the base of relative paths.
+Scene build_scene(const Job& job);
+
+// compile(), with its std::invalid_argument turned into BadInput ("cannot build the model: ...").
+Model compile_model(const Scene& scene);
+
+// --out is required by `command`.
+std::string require_out(const Args& args, const std::string& command);
+
+}  // namespace metachron::cli

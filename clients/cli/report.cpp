@@ -1,0 +1,58 @@
+#include "clients/cli/report.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "clients/cli/progress.h"
+
+namespace metachron::cli {
+
+namespace {
+std::string fmt(const char* f, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, f, v);
+  return buf;
+}
+}  // namespace
+
+// Core units are mm and ms; the summary speaks mm for lengths and µs for steps (the natural
+// sizes here) and says so.
+void print_summary(std::ostream& out, const std::string& job_name, const Summary& s,
+                   const std::string& out_dir, bool cancelled) {
+  out << "metachron run";
+  if (!job_name.empty()) out << ": " << job_name;
+  out << (cancelled ? " (stopped early)" : "") << "\n";
+  out << "  mesh        " << s.nodes << " nodes, " << s.elements << " elements, " << s.cilia
+      << (s.cilia == 1 ? " cilium" : " cilia") << "\n";
+  out << "  time step   " << fmt("%.4g", s.time_step * 1e3) << " us used, stable limit "
+      << fmt("%.4g", s.stable_time_step * 1e3) << " us";
+  if (s.time_step > 0 && s.stable_time_step > 0)
+    out << " (" << fmt("%.3g", s.stable_time_step / s.time_step) << "x margin)";
+  out << "\n";
+  const double node_steps = double(s.steps) * s.nodes;
+  out << "  steps       " << s.steps << " in " << format_duration(s.wall_seconds) << " ("
+      << fmt("%.3f", s.wall_seconds) << " s wall, "
+      << fmt("%.3g", node_steps > 0 ? s.wall_seconds * 1e6 / node_steps : 0.0)
+      << " us per node-step), " << s.frames << " frames, " << s.threads
+      << (s.threads == 1 ? " thread" : " threads") << "\n";
+  out << "  simulated   " << fmt("%.6g", s.duration * 1e-3) << " s = "
+      << fmt("%.4g", s.field_cycles) << " field cycles\n";
+  out << "  centroid    dx " << fmt("%+.5g", s.displacement_x) << " mm";
+  if (s.field_cycles > 0)
+    if (std::isfinite(s.displacement_per_cycle))
+      out << ", " << fmt("%+.5g", s.displacement_per_cycle) << " mm per field cycle";
+    else
+      out << " (speed per cycle needs at least one full field cycle)";
+  out << "\n";
+  if (!s.tip_excursion.empty()) {
+    out << "  tip excursion (max distance from start, mm), cilium 1.." << s.tip_excursion.size() << ":";
+    for (std::size_t c = 0; c < s.tip_excursion.size(); ++c) {
+      if (c % 10 == 0) out << "\n   ";
+      out << " " << fmt("%.4f", s.tip_excursion[c]);
+    }
+    out << "\n";
+  }
+  out << "  results     " << out_dir << "/{tips,friction,centroid}.csv, summary.json, spec.json\n";
+}
+
+}  // namespace metachron::cli

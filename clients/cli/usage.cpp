@@ -1,0 +1,47 @@
+#include "clients/cli/cli.h"
+
+namespace metachron::cli {
+
+namespace {
+
+constexpr const char* kRun =
+    "metachron run SPEC.json --out DIR [--set path=value ...] [--threads N] [--quiet]\n"
+    "  Runs the job in this process and writes DIR/tips.csv, friction.csv, centroid.csv,\n"
+    "  summary.json and spec.json (the spec as run, overrides applied). A progress bar is\n"
+    "  shown on a terminal; a short summary is printed at the end. Ctrl-C stops the run\n"
+    "  early and keeps what it wrote (exit 130).\n";
+constexpr const char* kValidate =
+    "metachron validate SPEC.json [--set path=value ...]\n"
+    "  Checks the spec, including what needs the mesh (list lengths, node selections, the\n"
+    "  data file). Prints OK, or every problem as `field.path: reason` (exit 2).\n";
+constexpr const char* kExport =
+    "metachron export-lammps SPEC.json --out DIR [--set path=value ...]\n"
+    "  Writes the compiled model as a LAMMPS data file, per-node magnetic and gravity force\n"
+    "  files and a deck snippet (the reference's layout) and prints the files written.\n";
+constexpr const char* kCommon =
+    "Options:\n"
+    "  --set path=value  override a spec field by its protobuf path, e.g.\n"
+    "                    --set field.magnitude_t=0.04  --set solver.method=EXPLICIT\n"
+    "                    --set magnetization.per_cilium_deg=90,60,30\n"
+    "                    --set constraints.clamped[0].max_m.z=0.001\n"
+    "  --threads N       worker threads (1..64), overrides solver.threads\n"
+    "  --out DIR         output directory (created if needed)\n"
+    "  --quiet           no progress bar and no summary on stdout\n"
+    "  --help            this text\n"
+    "Spec files are protobuf JSON of metachron.v1.JobSpec (proto/metachron/v1/jobspec.proto);\n"
+    "relative paths inside a spec are resolved against the spec file's directory.\n"
+    "Exit codes: 0 ok, 2 bad usage or spec, 1 other failure.\n";
+
+}  // namespace
+
+std::string usage(const std::string& command) {
+  if (command == "run") return std::string(kRun) + "\n" + kCommon;
+  if (command == "validate") return std::string(kValidate) + "\n" + kCommon;
+  if (command == "export-lammps") return std::string(kExport) + "\n" + kCommon;
+  return std::string(
+             "metachron: a fast simulator of magnetic cilia carpets.\n\n"
+             "Commands:\n") +
+         kRun + kValidate + kExport + "\n" + kCommon;
+}
+
+}  // namespace metachron::cli

@@ -1,0 +1,115 @@
+#include "core/spec/translate.h"
+
+#include <algorithm>
+#include <numbers>
+
+#include "core/spec/checks.h"
+#include "core/spec/defaults.h"
+#include "core/spec/translate_internal.h"
+#include "core/spec/validate.h"
+#include "core/util/units.h"
+
+namespace metachron::spec {
+
+using namespace detail;
+
+namespace {
+
+constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+
+std::string mesh_extent(const HexMesh& mesh) {
+  Vec3 lo{INFINITY, INFINITY, INFINITY}, hi{-INFINITY, -INFINITY, -INFINITY};
+  for (const auto& p : mesh.nodes)
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+  std::string s = "the mesh spans";
+  const char* axis = "xyz";
+  for (int k = 0; k < 3; ++k)
+    s += std::string(k ? "," : "") + " " + axis[k] + " [" + format_number(lo[k] / units::kLengthPerM) +
+         ", " + format_number(hi[k] / units::kLengthPerM) + "]";
+  return s + " m";
+}
+
+// A box that selects nothing is almost always a unit slip (mm for m): report it.
+NodeSelector selector(const v1::NodeBox& box, const std::string& path, const HexMesh& mesh,
+                      std::vector<FieldError>& errors) {
+  NodeSelector s{to_box(box)};
+  const double tol = defaults::kSelectToleranceM * units::kLengthPerM;
+  const bool any = std::any_of(mesh.nodes.begin(), mesh.nodes.end(),
+                               [&](const Vec3& p) { return s.box.contains(p, tol); });
+  if (!any) errors.push_back({path, "selects no node (" + mesh_extent(mesh) + ")"});
+  return s;
+}
+
+Constraints translate_constraints(const v1::JobSpec& spec, const GeometryOut& g,
+                                  std::vector<FieldError>& errors) {
+  Constraints c;
+  c.clamped = g.clamps;
+  const auto& k = spec.constraints();
+  for (int i = 0; i < k.clamped_size(); ++i)
+    c.clamped.push_back(selector(k.clamped(i), "constraints.clamped[" + std::to_string(i) + "]",
+                                 g.mesh, errors));
+  for (int i = 0; i < k.locks_size(); ++i) {
+    const auto& l = k.locks(i);
+    c.locks.push_back({selector(l.nodes(), "constraints.locks[" + std::to_string(i) + "].nodes",
+                                g.mesh, errors),
+                       l.x(), l.y(), l.z()});
+  }
+  return c;
+}
+
+FieldProgram translate_field(const v1::Field& f) {
+  FieldProgram p;
+  p.magnitude_t = f.magnitude_t();  // tesla in the core too
+  p.rate_rad_per_ms = f.rotation_rate_deg_per_s() * kRadPerDeg * units::kRatePerHz;
+  p.initial_angle_rad = f.initial_angle_deg() * kRadPerDeg;
+  p.clockwise = f.clockwise();
+  return p;
+}
+
+SolverSettings translate_solver(const v1::Solver& s) {
+  SolverSettings o;
+  o.method = s.method() == v1::Solver::IMPLICIT ? SolverMethod::kImplicit : SolverMethod::kExplicit;
+  o.time_step = s.time_step_s() * units::kTimePerS;
+  o.duration = s.duration_s() * units::kTimePerS;
+  o.drag_time = s.drag_time_s() * units::kTimePerS;
+  o.temperature = s.temperature() * units::kEnergyPerJ;
+  o.seed = s.seed();
+  o.threads = s.threads() == 0 ? 1 : static_cast<int>(s.threads());
+  return o;
+}
+
+}  // namespace
+
+Scene to_scene(const v1::JobSpec& spec, const TranslateOptions& options) {
+  std::vector<FieldError> errors = validate(spec);
+  if (!errors.empty()) throw SpecError(std::move(errors));
+
+  GeometryOut g = translate_geometry(spec, options, errors);
+  if (!g.ok) throw SpecError(std::move(errors));
+
+  Scene scene;
+  scene.element_magnetization = translate_magnetization(spec, g, errors);
+  scene.element_material = translate_materials(spec, g);
+  scene.constraints = translate_constraints(spec, g, errors);
+  if (!errors.empty()) throw SpecError(std::move(errors));
+
+  const auto& off = spec.geometry().placement_offset_m();
+  scene.placement_offset = Vec3{off.x(), off.y(), off.z()} * units::kLengthPerM;
+  scene.field = translate_field(spec.field());
+  if (spec.gravity().enabled()) {
+    const double g_z = spec.gravity().has_g_m_per_s2() ? spec.gravity().g_m_per_s2()
+                                                       : defaults::kGravityMS2;
+    scene.gravity = {0, 0, g_z * units::kAccelPerMS2};
+  }
+  scene.contact = to_contact_settings(spec);
+  scene.solver = translate_solver(spec.solver());
+  scene.output.frame_interval =
+      spec.output().has_frame_interval_s() ? spec.output().frame_interval_s() * units::kTimePerS : 0;
+  scene.output.full_state_every = static_cast<int>(spec.output().full_state_every());
+  scene.coefficients = g.file_coefficients ? CoefficientSource::kFile : CoefficientSource::kDerived;
+  scene.mesh = std::move(g.mesh);
+  if (g.file_coefficients) scene.file = std::move(g.file);
+  return scene;
+}
+
+}  // namespace metachron::spec

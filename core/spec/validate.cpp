@@ -1,0 +1,115 @@
+#include "core/spec/validate.h"
+
+#include "core/spec/checks.h"
+
+namespace metachron::spec {
+
+using namespace detail;
+
+namespace {
+
+void validate_material(const v1::Material& m, const std::string& path, Checker& c) {
+  if (m.has_shear_modulus_pa()) c.check(path + ".shear_modulus_pa", m.shear_modulus_pa(), positive(1e12));
+  if (m.has_lame_lambda_pa()) c.check(path + ".lame_lambda_pa", m.lame_lambda_pa(), positive(1e13));
+  if (m.has_density_kg_m3()) c.check(path + ".density_kg_m3", m.density_kg_m3(), positive(1e5));
+}
+
+void validate_magnetization(const v1::JobSpec& spec, Checker& c) {
+  if (!spec.has_magnetization()) return;
+  const auto& m = spec.magnetization();
+  c.check("magnetization.magnitude_a_per_m", m.magnitude_a_per_m(), non_negative(1e7));
+  using P = v1::Magnetization::PatternCase;
+  switch (m.pattern_case()) {
+    case P::PATTERN_NOT_SET:
+      if (m.magnitude_a_per_m() > 0)
+        c.add("magnetization", "no pattern: set one of uniform_angle_deg, wave, per_cilium_deg");
+      break;
+    case P::kWave:
+      c.check("magnetization.wave.wave_vector_rad_per_m", m.wave().wave_vector_rad_per_m(),
+              magnitude(1e6));
+      break;
+    case P::kPerCiliumDeg:
+      // Item types and finiteness: validate_numbers; the length needs the mesh (translation).
+      if (m.per_cilium_deg().values_size() == 0)
+        c.add("magnetization.per_cilium_deg", "empty list: give one angle (deg) per cilium");
+      break;
+    case P::kUniformAngleDeg:
+      break;
+  }
+}
+
+void validate_field(const v1::JobSpec& spec, Checker& c) {
+  if (!spec.has_field()) return;
+  const auto& f = spec.field();
+  c.check("field.magnitude_t", f.magnitude_t(), non_negative(10));
+  c.check("field.rotation_rate_deg_per_s", f.rotation_rate_deg_per_s(), non_negative(1e6));
+  c.check("field.initial_angle_deg", f.initial_angle_deg(), magnitude(1e6));
+}
+
+void validate_node_box(const v1::NodeBox& box, const std::string& path, Checker& c) {
+  check_bounds(box.min_m(), box.max_m(), path + ".min_m", path + ".max_m", c);
+}
+
+void validate_constraints(const v1::JobSpec& spec, Checker& c) {
+  const auto& k = spec.constraints();
+  for (int i = 0; i < k.clamped_size(); ++i)
+    validate_node_box(k.clamped(i), "constraints.clamped[" + std::to_string(i) + "]", c);
+  for (int i = 0; i < k.locks_size(); ++i) {
+    const std::string path = "constraints.locks[" + std::to_string(i) + "]";
+    validate_node_box(k.locks(i).nodes(), path + ".nodes", c);
+    if (!k.locks(i).x() && !k.locks(i).y() && !k.locks(i).z())
+      c.add(path, "locks no axis: set at least one of x, y, z to true");
+  }
+}
+
+void validate_solver_output(const v1::JobSpec& spec, Checker& c) {
+  const auto& s = spec.solver();
+  const bool duration_ok = c.require("solver.duration_s", s.duration_s(), positive(kMaxDurationS),
+                                     "the simulated time in s");
+  const bool dt_ok = c.check("solver.time_step_s", s.time_step_s(), non_negative(kMaxTimeStepS));
+  if (duration_ok && dt_ok && s.time_step_s() > 0 && s.duration_s() / s.time_step_s() > kMaxSteps)
+    c.add("solver.time_step_s", format_number(s.time_step_s()) + " s over " +
+                                    format_number(s.duration_s()) + " s is " +
+                                    format_number(s.duration_s() / s.time_step_s()) +
+                                    " steps, more than " + format_number(kMaxSteps));
+  c.check("solver.drag_time_s", s.drag_time_s(), non_negative(kMaxDurationS));
+  c.check("solver.temperature", s.temperature(), non_negative(1e-3));
+  if (s.threads() > static_cast<unsigned>(kMaxThreads))
+    c.add("solver.threads", std::to_string(s.threads()) + " must be <= " +
+                                std::to_string(kMaxThreads) + " (allowed 1..64; 0 = default)");
+
+  const auto& o = spec.output();
+  if (o.full_state_every() > kMaxFrames)
+    c.add("output.full_state_every", std::to_string(o.full_state_every()) + " must be <= " +
+                                         format_number(kMaxFrames) + " (0 = never)");
+  if (o.has_frame_interval_s() &&
+      c.check("output.frame_interval_s", o.frame_interval_s(), positive(kMaxDurationS)) &&
+      duration_ok && s.duration_s() / o.frame_interval_s() > kMaxFrames)
+    c.add("output.frame_interval_s",
+          format_number(o.frame_interval_s()) + " s over " + format_number(s.duration_s()) +
+              " s is " + format_number(s.duration_s() / o.frame_interval_s()) +
+              " frames, more than " + format_number(kMaxFrames));
+}
+
+}  // namespace
+
+std::vector<FieldError> validate(const v1::JobSpec& spec) {
+  std::vector<FieldError> out;
+  validate_numbers(spec, out);
+  Checker c(out);
+  if (spec.name().size() > 256)
+    c.add("name", std::to_string(spec.name().size()) + " characters, at most 256");
+  validate_geometry(spec, out);
+  validate_material(spec.materials().cilia(), "materials.cilia", c);
+  validate_material(spec.materials().substrate(), "materials.substrate", c);
+  validate_magnetization(spec, c);
+  validate_field(spec, c);
+  if (spec.gravity().has_g_m_per_s2())
+    c.check("gravity.g_m_per_s2", spec.gravity().g_m_per_s2(), magnitude(1e4));
+  validate_contact(spec, out);
+  validate_constraints(spec, c);
+  validate_solver_output(spec, c);
+  return out;
+}
+
+}  // namespace metachron::spec

@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 (bookworm) packages metachron builds, tests and runs with.
+# Idempotent: does nothing when every package is already installed. Uses sudo when not root.
+# Keep this list in lockstep with the Dockerfile (which runs this script).
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake g++
+  libeigen3-dev libspdlog-dev libgtest-dev libgmock-dev
+  libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc
+  libsqlite3-dev
+  python3 python3-grpcio python3-protobuf python3-numpy
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ "${#missing[@]}" -eq 0 ]; then
+  echo "setup.sh: all ${#PACKAGES[@]} packages are installed"
+  exit 0
+fi
+
+if [ "$(id -u)" -eq 0 ]; then
+  SUDO=()
+elif command -v sudo >/dev/null 2>&1; then
+  SUDO=(sudo)
+else
+  echo "setup.sh: missing packages (${missing[*]}) and neither root nor sudo" >&2
+  exit 1
+fi
+
+echo "setup.sh: installing ${missing[*]}"
+"${SUDO[@]}" apt-get update
+"${SUDO[@]}" env DEBIAN_FRONTEND=noninteractive \
+  apt-get install -y --no-install-recommends "${missing[@]}"

@@ -1,0 +1,359 @@
+// The job spec as users write it: protobuf JSON files, --set overrides, validation messages.
+#include <cmath>
+#include <fstream>
+
+#include <google/protobuf/util/message_differencer.h>
+
+#include "tests/spec/spec_test_util.h"
+
+namespace metachron::spec {
+namespace {
+
+using namespace testing;
+using google::protobuf::util::MessageDifferencer;
+
+// ---- JSON ------------------------------------------------------------------------------------
+
+TEST(SpecJson, RoundTripKeepsEveryField) {
+  const JobSpec a = load_spec_file(example("crawl_anti_6d_reference.json"));
+  ASSERT_EQ(a.magnetization().per_cilium_deg().values_size(), 20);
+  const std::string json = to_json(a);
+  EXPECT_NE(json.find("\"per_cilium_deg\""), std::string::npos);  // snake_case names
+  EXPECT_NE(json.find("\"magnitude_t\""), std::string::npos);
+  const JobSpec b = parse_spec_json(json);
+  EXPECT_TRUE(MessageDifferencer::Equals(a, b)) << json;
+}
+
+TEST(SpecJson, RoundTripThroughAFile) {
+  JobSpec a = load_spec_file(example("single_cilium_reference.json"));
+  const auto path = std::filesystem::temp_directory_path() / "metachron_roundtrip.json";
+  save_spec_file(a, path.string());
+  EXPECT_TRUE(MessageDifferencer::Equals(a, load_spec_file(path.string())));
+  std::filesystem::remove(path);
+}
+
+TEST(SpecJson, UnsetOptionalsStayUnset) {
+  const JobSpec s = parse_spec_json(R"({"materials": {"cilia": {"shear_modulus_pa": 0}}})");
+  EXPECT_TRUE(s.materials().cilia().has_shear_modulus_pa());  // explicit 0 differs from unset
+  EXPECT_FALSE(s.materials().cilia().has_lame_lambda_pa());
+  EXPECT_FALSE(s.output().has_frame_interval_s());
+}
+
+TEST(SpecJson, UnknownFieldIsAnErrorNamingIt) {
+  auto errors = errors_of([] { parse_spec_json(R"({"field": {"magnitude_tt": 0.04}})"); });
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_TRUE(has_error(errors, "field.magnitude_tt", "did you mean 'magnitude_t'"));
+
+  errors = errors_of([] { parse_spec_json(R"({"solverr": {}})"); });
+  EXPECT_TRUE(has_error(errors, "solverr", "unknown field"));
+
+  errors = errors_of([] {
+    parse_spec_json(R"({"constraints": {"clamped": [{}, {"max_m": {"w": 1}}]}})");
+  });
+  EXPECT_TRUE(has_error(errors, "constraints.clamped[1].max_m.w", "unknown field"));
+}
+
+TEST(SpecJson, BadValuesNameTheField) {
+  auto errors = errors_of([] { parse_spec_json(R"({"geometry": {"carpet": {"orientation": "SIDEWAYS"}}})"); });
+  EXPECT_TRUE(has_error(errors, "geometry.carpet.orientation", "UPRIGHT_CLAMPED, INVERTED_ON_FLOOR"));
+  errors = errors_of([] { parse_spec_json(R"({"field": {"magnitude_t": "strong"}})"); });
+  EXPECT_TRUE(has_error(errors, "field.magnitude_t", "expected a number"));
+  errors = errors_of([] { parse_spec_json(R"({"solver": {"threads": -2}})"); });
+  EXPECT_TRUE(has_error(errors, "solver.threads", "non-negative integer"));
+  errors = errors_of([] { parse_spec_json(R"({"geometry": {"carpet": {}, "single_cilium": {}}})"); });
+  EXPECT_TRUE(has_error(errors, "geometry", "only one of carpet, single_cilium, lammps_data"));
+}
+
+TEST(SpecJson, SyntaxErrorsAndMissingFilesAreSpecErrors) {
+  EXPECT_FALSE(errors_of([] { parse_spec_json(R"({"field": )"); }).empty());
+  EXPECT_FALSE(errors_of([] { parse_spec_json("[1, 2]"); }).empty());
+  auto errors = errors_of([] { load_spec_file("/nonexistent/spec.json"); });
+  EXPECT_TRUE(has_error(errors, "", "cannot read spec file"));
+}
+
+TEST(SpecJson, RelativePathsResolveAgainstTheSpecDirectory) {
+  EXPECT_EQ(spec_base_dir("examples/a.json"), "examples");
+  EXPECT_EQ(spec_base_dir("a.json"), ".");
+  EXPECT_EQ(spec_base_dir("/x/y/a.json"), "/x/y");
+}
+
+// ---- --set -----------------------------------------------------------------------------------
+
+TEST(SpecOverride, ScalarsEnumsBoolsCreateNestedMessages) {
+  JobSpec s;
+  apply_override(s, "field.magnitude_t=0.04");
+  apply_override(s, "solver.method=IMPLICIT");
+  apply_override(s, "solver.method=explicit");  // enum names are case-insensitive
+  apply_override(s, "field.clockwise=true");
+  apply_override(s, "solver.seed=18446744073709551615");
+  apply_override(s, "geometry.lammps_data.use_file_coefficients=false");
+  apply_override(s, "name=sweep 3");
+  apply_override(s, "solver.durationS=0.5");  // JSON names work too
+  EXPECT_DOUBLE_EQ(s.field().magnitude_t(), 0.04);
+  EXPECT_EQ(s.solver().method(), v1::Solver::EXPLICIT);
+  EXPECT_TRUE(s.field().clockwise());
+  EXPECT_EQ(s.solver().seed(), 18446744073709551615ull);
+  EXPECT_TRUE(s.geometry().lammps_data().has_use_file_coefficients());
+  EXPECT_FALSE(s.geometry().lammps_data().use_file_coefficients());
+  EXPECT_EQ(s.name(), "sweep 3");
+  EXPECT_DOUBLE_EQ(s.solver().duration_s(), 0.5);
+}
+
+TEST(SpecOverride, ListsVectorsAndItems) {
+  JobSpec s;
+  apply_override(s, "magnetization.per_cilium_deg=90, 60,30");
+  ASSERT_EQ(s.magnetization().per_cilium_deg().values_size(), 3);
+  EXPECT_DOUBLE_EQ(s.magnetization().per_cilium_deg().values(1).number_value(), 60);
+  apply_override(s, "magnetization.per_cilium_deg[1]=45");
+  apply_override(s, "magnetization.per_cilium_deg[3]=0");  // index == size appends
+  ASSERT_EQ(s.magnetization().per_cilium_deg().values_size(), 4);
+  EXPECT_DOUBLE_EQ(s.magnetization().per_cilium_deg().values(1).number_value(), 45);
+  // Another member of the oneof replaces the list.
+  apply_override(s, "magnetization.wave.wave_vector_rad_per_m=-130.9");
+  EXPECT_EQ(s.magnetization().pattern_case(), v1::Magnetization::kWave);
+
+  apply_override(s, "geometry.placement_offset_m=0,0,0.0023");
+  EXPECT_DOUBLE_EQ(s.geometry().placement_offset_m().z(), 0.0023);
+  EXPECT_TRUE(s.geometry().placement_offset_m().has_x());
+
+  apply_override(s, "constraints.clamped[0].max_m.z=0.001");
+  apply_override(s, "constraints.locks[0].y=1");
+  apply_override(s, "constraints.locks[0].nodes.min_m.y=0.002");
+  ASSERT_EQ(s.constraints().clamped_size(), 1);
+  EXPECT_FALSE(s.constraints().clamped(0).max_m().has_x());  // absent = unbounded
+  EXPECT_DOUBLE_EQ(s.constraints().clamped(0).max_m().z(), 0.001);
+  EXPECT_TRUE(s.constraints().locks(0).y());
+  EXPECT_DOUBLE_EQ(s.constraints().locks(0).nodes().min_m().y(), 0.002);
+}
+
+TEST(SpecOverride, ErrorsNameThePath) {
+  JobSpec s;
+  struct Case {
+    const char* assignment;
+    const char* path;
+    const char* text;
+  };
+  const Case cases[] = {
+      {"field.magnitud_t=1", "field.magnitud_t", "did you mean 'magnitude_t'"},
+      {"fieldd.magnitude_t=1", "fieldd", "unknown field"},
+      {"field.magnitude_t=strong", "field.magnitude_t", "expected a number"},
+      {"field.magnitude_t=", "field.magnitude_t", "expected a number"},
+      {"field.clockwise=maybe", "field.clockwise", "true or false"},
+      {"solver.method=FAST", "solver.method", "EXPLICIT, IMPLICIT"},
+      {"solver.threads=-1", "solver.threads", "integer in [0"},
+      {"solver.threads=99999999999", "solver.threads", "integer in [0"},
+      {"field.magnitude_t.x=1", "field.magnitude_t", "not a message"},
+      {"field=1", "field", "is a message"},
+      {"constraints.clamped.max_m.z=1", "constraints.clamped", "list of messages"},
+      {"constraints.clamped[5].max_m.z=1", "constraints.clamped", "past the end"},
+      {"field[0].magnitude_t=1", "field", "not a list"},
+      {"magnetization.per_cilium_deg=1,x", "magnetization.per_cilium_deg", "expected a number"},
+      {"geometry.placement_offset_m=1,2", "geometry.placement_offset_m", "three numbers"},
+      {"field.magnitude_t", "field.magnitude_t", "expected path=value"},
+      {"a..b=1", "a..b", "empty field name"},
+      {"a[x]=1", "a[x]", "malformed index"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.assignment);
+    EXPECT_TRUE(has_error(errors_of([&] { apply_override(s, c.assignment); }), c.path, c.text));
+  }
+  // A failed list override leaves the list as it was.
+  apply_override(s, "magnetization.per_cilium_deg=1,2");
+  (void)errors_of([&] { apply_override(s, "magnetization.per_cilium_deg=3,x"); });
+  EXPECT_EQ(s.magnetization().per_cilium_deg().values_size(), 2);
+}
+
+// ---- validation ------------------------------------------------------------------------------
+
+// A small valid spec (native single cilium) that each table case breaks in one way.
+JobSpec valid_native() {
+  return parse_spec_json(R"({
+    "geometry": {"single_cilium": {"length_m": 0.004, "diameter_m": 0.0008, "mesh_size_m": 0.0002}},
+    "magnetization": {"magnitude_a_per_m": 40000, "uniform_angle_deg": 0},
+    "field": {"magnitude_t": 0.04, "rotation_rate_deg_per_s": 30},
+    "solver": {"duration_s": 0.01},
+    "output": {"frame_interval_s": 0.001}
+  })");
+}
+
+TEST(SpecValidate, TheExamplesAndTheBaseAreValid) {
+  EXPECT_TRUE(validate(valid_native()).empty()) << describe(validate(valid_native()));
+  EXPECT_TRUE(validate(load_spec_file(example("single_cilium_reference.json"))).empty());
+  EXPECT_TRUE(validate(load_spec_file(example("crawl_anti_6d_reference.json"))).empty());
+}
+
+TEST(SpecValidate, MalformedSpecsReportTheFieldPath) {
+  struct Case {
+    const char* name;
+    std::function<void(JobSpec&)> mutate;
+    const char* path;
+    const char* text;
+  };
+  const double nan = std::nan("");
+  const std::vector<Case> cases = {
+      {"missing geometry", [](JobSpec& s) { s.clear_geometry(); }, "geometry", "missing"},
+      {"NaN field", [=](JobSpec& s) { s.mutable_field()->set_magnitude_t(nan); }, "field.magnitude_t", "NaN"},
+      {"inf duration", [](JobSpec& s) { s.mutable_solver()->set_duration_s(INFINITY); },
+       "solver.duration_s", "finite"},
+      {"NaN in a list", [=](JobSpec& s) { apply_override(s, "magnetization.per_cilium_deg=1,nan"); },
+       "magnetization.per_cilium_deg[1]", "NaN"},
+      {"NaN in a box", [=](JobSpec& s) { s.mutable_constraints()->add_clamped()->mutable_max_m()->set_z(nan); },
+       "constraints.clamped[0].max_m.z", "NaN"},
+      {"negative shear modulus",
+       [](JobSpec& s) { s.mutable_materials()->mutable_cilia()->set_shear_modulus_pa(-1); },
+       "materials.cilia.shear_modulus_pa", "-1 must be > 0"},
+      {"zero lambda", [](JobSpec& s) { s.mutable_materials()->mutable_substrate()->set_lame_lambda_pa(0); },
+       "materials.substrate.lame_lambda_pa", "0 must be > 0"},
+      {"negative density", [](JobSpec& s) { s.mutable_materials()->mutable_cilia()->set_density_kg_m3(-5); },
+       "materials.cilia.density_kg_m3", "must be > 0"},
+      {"no duration", [](JobSpec& s) { s.mutable_solver()->set_duration_s(0); }, "solver.duration_s", "missing"},
+      {"negative duration", [](JobSpec& s) { s.mutable_solver()->set_duration_s(-1); }, "solver.duration_s", "must be > 0"},
+      {"absurd duration", [](JobSpec& s) { s.mutable_solver()->set_duration_s(1e5); }, "solver.duration_s", "<= 10000"},
+      {"large time step", [](JobSpec& s) { s.mutable_solver()->set_time_step_s(0.01); }, "solver.time_step_s", "<= 0.001"},
+      {"too many steps", [](JobSpec& s) {
+         s.mutable_solver()->set_duration_s(1e4);
+         s.mutable_solver()->set_time_step_s(1e-12);
+       }, "solver.time_step_s", "steps"},
+      {"zero frame interval", [](JobSpec& s) { s.mutable_output()->set_frame_interval_s(0); },
+       "output.frame_interval_s", "must be > 0"},
+      {"too many frames", [](JobSpec& s) { s.mutable_output()->set_frame_interval_s(1e-12); },
+       "output.frame_interval_s", "frames"},
+      {"threads", [](JobSpec& s) { s.mutable_solver()->set_threads(65); }, "solver.threads", "<= 64"},
+      {"temperature", [](JobSpec& s) { s.mutable_solver()->set_temperature(-1e-9); }, "solver.temperature", ">= 0"},
+      {"field too strong", [](JobSpec& s) { s.mutable_field()->set_magnitude_t(100); }, "field.magnitude_t", "<= 10"},
+      {"negative rate", [](JobSpec& s) { s.mutable_field()->set_rotation_rate_deg_per_s(-30); },
+       "field.rotation_rate_deg_per_s", ">= 0"},
+      {"huge gravity", [](JobSpec& s) { s.mutable_gravity()->set_g_m_per_s2(-1e6); }, "gravity.g_m_per_s2", ""},
+      {"no pattern", [](JobSpec& s) { s.mutable_magnetization()->clear_uniform_angle_deg(); },
+       "magnetization", "no pattern"},
+      {"empty list", [](JobSpec& s) { s.mutable_magnetization()->mutable_per_cilium_deg(); },
+       "magnetization.per_cilium_deg", "empty"},
+      {"string in list", [](JobSpec& s) {
+         s.mutable_magnetization()->mutable_per_cilium_deg()->add_values()->set_string_value("x");
+       }, "magnetization.per_cilium_deg[0]", "must be a number"},
+      {"huge magnetization", [](JobSpec& s) { s.mutable_magnetization()->set_magnitude_a_per_m(1e9); },
+       "magnetization.magnitude_a_per_m", "<= 1e7"},
+      {"mesh too coarse", [](JobSpec& s) { s.mutable_geometry()->mutable_single_cilium()->set_mesh_size_m(0.01); },
+       "geometry.single_cilium.mesh_size_m", "diameter"},
+      {"cilium too long", [](JobSpec& s) { s.mutable_geometry()->mutable_single_cilium()->set_length_m(5); },
+       "geometry.single_cilium.length_m", "< 1"},
+      {"carpet too big", [](JobSpec& s) {
+         apply_override(s, "geometry.carpet.cilia_count=200");
+         apply_override(s, "geometry.carpet.rows=50");
+         for (const char* a : {"cilium_length_m=0.004", "cilium_diameter_m=0.0008", "pitch_m=0.004",
+                               "substrate_thickness_m=0.0008", "substrate_width_m=0.004",
+                               "mesh_size_m=0.0001"})
+           apply_override(s, std::string("geometry.carpet.") + a);
+       }, "geometry.carpet.mesh_size_m", "nodes, at most"},
+      {"carpet pitch", [](JobSpec& s) {
+         for (const char* a : {"cilia_count=8", "cilium_length_m=0.004", "cilium_diameter_m=0.0008",
+                               "pitch_m=0.0008", "substrate_thickness_m=0.0008", "substrate_width_m=0.004",
+                               "mesh_size_m=0.0004"})
+           apply_override(s, std::string("geometry.carpet.") + a);
+       }, "geometry.carpet.pitch_m", "1.05"},
+      {"carpet without cilia", [](JobSpec& s) { s.mutable_geometry()->mutable_carpet(); },
+       "geometry.carpet.cilia_count", "missing"},
+      {"path and content", [](JobSpec& s) {
+         s.mutable_geometry()->mutable_lammps_data()->set_path("a.lam");
+         s.mutable_geometry()->mutable_lammps_data()->set_content("x");
+       }, "geometry.lammps_data", "only one"},
+      {"no path nor content", [](JobSpec& s) { s.mutable_geometry()->mutable_lammps_data(); },
+       "geometry.lammps_data", "missing"},
+      {"content too large", [](JobSpec& s) {
+         s.mutable_geometry()->mutable_lammps_data()->set_content(std::string(kMaxContentBytes + 1, 'x'));
+       }, "geometry.lammps_data.content", "64 MiB"},
+      {"inverted region", [](JobSpec& s) {
+         s.mutable_geometry()->mutable_lammps_data()->set_path("a.lam");
+         s.mutable_geometry()->mutable_lammps_data()->mutable_magnetic_region_min_m()->set_z(0.005);
+         s.mutable_geometry()->mutable_lammps_data()->mutable_magnetic_region_max_m()->set_z(0.004);
+       }, "geometry.lammps_data.magnetic_region_max_m.z", ">= magnetic_region_min_m.z"},
+      {"lock without axis", [](JobSpec& s) { s.mutable_constraints()->add_locks(); },
+       "constraints.locks[0]", "no axis"},
+      {"inverted box", [](JobSpec& s) {
+         auto* b = s.mutable_constraints()->add_clamped();
+         b->mutable_min_m()->set_x(1);
+         b->mutable_max_m()->set_x(0);
+       }, "constraints.clamped[0].max_m.x", ">= min_m.x"},
+      {"placement far away", [](JobSpec& s) { s.mutable_geometry()->mutable_placement_offset_m()->set_z(100); },
+       "geometry.placement_offset_m.z", "<= 10"},
+      {"poisson ratio", [](JobSpec& s) {
+         apply_override(s, "contact.wall.enabled=true");
+         apply_override(s, "contact.wall.youngs_modulus_pa=1.5e9");
+         apply_override(s, "contact.wall.poisson_ratio=0.6");
+       }, "contact.wall.poisson_ratio", "< 0.5"},
+      {"negative friction", [](JobSpec& s) {
+         apply_override(s, "contact.self.enabled=true");
+         apply_override(s, "contact.self.youngs_modulus_pa=185e3");
+         apply_override(s, "contact.self.friction_coefficient=-1");
+       }, "contact.self.friction_coefficient", ">= 0"},
+      {"material model without modulus", [](JobSpec& s) { apply_override(s, "contact.wall.enabled=true"); },
+       "contact.wall.youngs_modulus_pa", "missing"},
+      {"hooke without stiffness", [](JobSpec& s) {
+         apply_override(s, "contact.self.enabled=true");
+         apply_override(s, "contact.self.normal_model=HOOKE");
+       }, "contact.self.normal_stiffness", "missing"},
+      {"default Mindlin stiffness needs a material", [](JobSpec& s) {
+         apply_override(s, "contact.self.enabled=true");
+         apply_override(s, "contact.self.normal_model=HOOKE");
+         apply_override(s, "contact.self.normal_stiffness=8000");
+       }, "contact.self.tangential_stiffness", "material normal model"},
+      {"tsuji restitution", [](JobSpec& s) {
+         for (const char* a : {"enabled=true", "youngs_modulus_pa=1e6", "damping_model=TSUJI", "normal_damping=2"})
+           apply_override(s, std::string("contact.wall.") + a);
+       }, "contact.wall.normal_damping", "<= 1"},
+      {"unknown enum number", [](JobSpec& s) { s.mutable_solver()->set_method(static_cast<v1::Solver::Method>(7)); },
+       "solver.method", "unknown value 7"},
+      {"long name", [](JobSpec& s) { s.set_name(std::string(300, 'n')); }, "name", "at most 256"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    JobSpec s = valid_native();
+    c.mutate(s);
+    EXPECT_TRUE(has_error(validate(s), c.path, c.text));
+  }
+}
+
+TEST(SpecValidate, ReportsEveryProblemAtOnce) {
+  JobSpec s = valid_native();
+  s.mutable_materials()->mutable_cilia()->set_shear_modulus_pa(-1);
+  s.mutable_solver()->set_threads(100);
+  s.mutable_field()->set_magnitude_t(std::nan(""));
+  const auto errors = validate(s);
+  EXPECT_EQ(errors.size(), 3u) << describe(errors);
+  // to_scene refuses with the same list.
+  EXPECT_EQ(errors_of([&] { to_scene(s); }), errors);
+}
+
+TEST(SpecValidate, NonFiniteJsonNumbersAreReported) {
+  // protobuf JSON accepts "NaN" and "Infinity" for doubles; validation must not.
+  const JobSpec s = parse_spec_json(R"({"field": {"magnitude_t": "NaN", "initial_angle_deg": "-Infinity"}})");
+  const auto errors = validate(s);
+  EXPECT_TRUE(has_error(errors, "field.magnitude_t", "NaN"));
+  EXPECT_TRUE(has_error(errors, "field.initial_angle_deg", "-inf"));
+}
+
+TEST(SpecValidate, ClassicHookeHistoryLaw) {
+  // The metachronal deck's pair gran/hooke/history 8000 8000 0 30 1 1 (model.md §8.2).
+  JobSpec s = valid_native();
+  for (const char* a : {"enabled=true", "normal_model=HOOKE", "normal_stiffness=8000",
+                        "tangential_model=HOOKE_HISTORY", "tangential_stiffness=8000",
+                        "tangential_damping_per_s=3e4", "friction_coefficient=1"})
+    apply_override(s, std::string("contact.self.") + a);
+  EXPECT_TRUE(validate(s).empty()) << describe(validate(s));
+  const ContactSettings c = to_contact_settings(s);
+  EXPECT_TRUE(c.self.classic_hooke_history);
+  EXPECT_DOUBLE_EQ(c.self.hooke.kn, 8000);          // N/m = mN/mm
+  EXPECT_DOUBLE_EQ(*c.self.hooke.kt, 8000);
+  EXPECT_DOUBLE_EQ(*c.self.hooke.gamma_t, 30);      // 1/s -> 1/ms
+  EXPECT_DOUBLE_EQ(c.self.hooke.gamma_n, 0);
+  apply_override(s, "contact.self.normal_model=DMT");
+  EXPECT_TRUE(has_error(validate(s), "contact.self.tangential_model", "needs normal_model HOOKE"));
+}
+
+TEST(SpecValidate, UnknownEnumNameInJsonIsReportedAtItsPath) {
+  auto errors = errors_of([] { parse_spec_json(R"({"contact": {"wall": {"normal_model": "HERTZIAN"}}})"); });
+  EXPECT_TRUE(has_error(errors, "contact.wall.normal_model", "DMT"));
+}
+
+}  // namespace
+}  // namespace metachron::spec
