@@ -1,5 +1,6 @@
 #include "core/model/magnetic_load.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/model/hex8.h"
@@ -34,12 +35,19 @@ void MagneticLoad::add_forces(const Vec3& B, double* f) const {
 std::vector<int> MagneticLoad::active_nodes() const { return active_; }
 
 double field_angle(const FieldProgram& field, double t) {
-  return field.initial_angle_rad + (field.clockwise ? -1.0 : 1.0) * field.rate_rad_per_ms * t;
+  const double tau = std::max(0.0, t - field.start_ms);
+  return field.initial_angle_rad + (field.clockwise ? -1.0 : 1.0) * field.rate_rad_per_ms * tau;
 }
 
 Vec3 field_vector(const FieldProgram& field, double t) {
+  if (t < field.start_ms) return {};
+  const double tau = t - field.start_ms;
+  const double b = field.magnitude_t * (field.ramp_ms > 0 && tau < field.ramp_ms ? tau / field.ramp_ms : 1.0);
   const double phi = field_angle(field, t);
-  return {field.magnitude_t * std::cos(phi), 0.0, field.magnitude_t * std::sin(phi)};
+  // In-plane direction (cos phi, 0, sin phi), plane rotated about +x by the tilt.
+  const double c = std::cos(phi), s = std::sin(phi);
+  if (field.tilt_rad == 0) return {b * c, 0.0, b * s};
+  return {b * c, -b * s * std::sin(field.tilt_rad), b * s * std::cos(field.tilt_rad)};
 }
 
 }  // namespace metachron

@@ -27,12 +27,17 @@ enum class CoefficientSource {
   kFile,     // reference parity: the data file's quantised bond coefficients, v0, moduli, masses
 };
 
-// Uniform field of fixed magnitude rotating in the x-z plane.
+// Uniform field rotating in the x-z plane (optionally tilted about x), switched on after a
+// delay (the decks' gravity-only relaxation) and optionally ramped up.
 struct FieldProgram {
   double magnitude_t = 0;       // |B|, tesla
   double rate_rad_per_ms = 0;   // rotation rate, >= 0
-  double initial_angle_rad = 0; // angle from +x toward +z at t = 0
-  bool clockwise = false;       // clockwise seen from +y... i.e. angle decreasing with time
+  double initial_angle_rad = 0; // angle from +x toward +z when the field starts
+  bool clockwise = false;       // angle decreasing with time (from +z toward +x)
+  double start_ms = 0;          // field is zero before this time; angle and ramp count from it
+  double ramp_ms = 0;           // magnitude rises linearly over this time (0 = at once)
+  double tilt_rad = 0;          // rotation plane tilted about +x by this angle (breaks the
+                                // symmetry that makes a single cilium snap to a random side)
 };
 
 // A set of nodes picked by a box in the mesh's own coordinates (before placement offset).

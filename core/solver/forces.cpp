@@ -56,7 +56,7 @@ void force_pass(const Model& m, ForceWorkspace& ws, const ForceInputs& in, doubl
   double* scratch = ws.element_scratch.data();
   m.volume.element_forces(in.x, scratch, inverted);  // ends with a barrier
   const int n = m.node_count;
-  const Vec3 B = m.field.magnitude_t != 0 ? field_vector(m.field, in.time) : Vec3();
+  const Vec3 B = field_vector(m.field, in.time);
   const double* q = m.magnetic.weight().data();
   const double* g = m.gravity_force.data();
   const bool drag = m.solver.drag_time > 0;

@@ -58,6 +58,26 @@ TEST(ModelBehaviour, FieldProgramRotatesBothWays) {
   EXPECT_NEAR(c.x, 0.04, 1e-15);
 }
 
+TEST(ModelBehaviour, FieldStartRampAndTilt) {
+  FieldProgram f;
+  f.magnitude_t = 0.02;
+  f.rate_rad_per_ms = 1e-3;
+  f.start_ms = 300;  // the decks' 0.3 s gravity relaxation
+  f.ramp_ms = 100;
+  EXPECT_EQ(norm(field_vector(f, 299.9)), 0.0);
+  EXPECT_NEAR(field_angle(f, 250), 0.0, 1e-15);
+  EXPECT_NEAR(norm(field_vector(f, 350)), 0.01, 1e-15);
+  EXPECT_NEAR(norm(field_vector(f, 500)), 0.02, 1e-15);
+  EXPECT_NEAR(field_angle(f, 400), 0.1, 1e-15);
+  f.ramp_ms = 0;
+  f.start_ms = 0;
+  f.tilt_rad = 0.1;
+  const Vec3 b = field_vector(f, 1000 * std::numbers::pi / 2);  // phi = 90 deg: tilted toward -y
+  EXPECT_NEAR(b.y, -0.02 * std::sin(0.1), 1e-15);
+  EXPECT_NEAR(b.z, 0.02 * std::cos(0.1), 1e-15);
+  EXPECT_NEAR(norm(b), 0.02, 1e-15);
+}
+
 TEST(ModelBehaviour, ClampedNodesStayAndForcesCanBeLocked) {
   DeckOptions o = single(0);
   o.rate_deg_s = 30;
