@@ -38,12 +38,13 @@ void print_summary(std::ostream& out, const std::string& job_name, const Summary
   out << "  simulated   " << fmt("%.6g", s.duration * 1e-3) << " s = "
       << fmt("%.4g", s.field_cycles) << " field cycles\n";
   out << "  centroid    dx " << fmt("%+.5g", s.displacement_x) << " mm";
-  if (s.field_cycles > 0)
+  if (s.field_cycles > 0) {
     if (std::isfinite(s.displacement_per_cycle)) {
       out << ", " << fmt("%+.5g", s.displacement_per_cycle) << " mm per field cycle";
     } else {
       out << " (speed per cycle needs at least one full field cycle)";
     }
+  }
   out << "\n";
   if (!s.tip_excursion.empty()) {
     out << "  tip excursion (max distance from start, mm), cilium 1.." << s.tip_excursion.size() << ":";
