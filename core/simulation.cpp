@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "core/solver/implicit_euler.h"
 #include "core/solver/integrator.h"
 
 namespace metachron {
@@ -44,10 +45,42 @@ RunResult run(const Model& m, const RunHooks& hooks, State* resume_from) {
     if (index >= hooks.first_frame && hooks.on_frame) hooks.on_frame(f);
   };
   std::int64_t frame_index = s.step / per_frame;
-  if (s.step % per_frame == 0 || s.step == total) emit(frame_index);
+  if (m.solver.method != SolverMethod::kImplicit && (s.step % per_frame == 0 || s.step == total)) emit(frame_index);
   auto last_report = clock::now();
   bool cancelled = false;
-  while (s.step < total) {
+  if (m.solver.method == SolverMethod::kImplicit) {
+    // Adaptive steps: frames at multiples of the frame interval in time, not in steps.
+    auto* implicit = dynamic_cast<ImplicitEuler*>(integrator.get());
+    const double interval = m.output.frame_interval > 0 ? m.output.frame_interval : m.solver.duration;
+    const std::int64_t frames = std::max<std::int64_t>(1, std::llround(std::ceil(m.solver.duration / interval - 1e-9)));
+    std::int64_t k = static_cast<std::int64_t>(std::floor(s.time / interval + 1e-9));
+    if (std::abs(s.time - k * interval) > 1e-9 * interval) throw SimulationError("resume state is not on a frame time");
+    emit(k);
+    for (++k; k <= frames && !cancelled; ++k) {
+      const double target = std::min(m.solver.duration, k * interval);
+      while (s.time < target - 1e-12 * target) {
+        implicit->advance_to(s, std::min(target, s.time + implicit->current_step()));
+        if (hooks.cancelled && hooks.cancelled()) { cancelled = true; break; }
+        const auto now = clock::now();
+        if (hooks.on_progress && now - last_report > std::chrono::milliseconds(200)) {
+          last_report = now;
+          Progress p;
+          p.time = s.time;
+          p.duration = m.solver.duration;
+          p.step = s.step;
+          p.frames = k;
+          p.wall_seconds = std::chrono::duration<double>(now - t0).count();
+          const double done = s.time / m.solver.duration;
+          p.eta_seconds = done > 0 ? p.wall_seconds * (1 - done) / done : 0;
+          hooks.on_progress(p);
+        }
+      }
+      if (cancelled) break;
+      check_finite(s);
+      emit(k);
+    }
+  }
+  while (m.solver.method != SolverMethod::kImplicit && s.step < total) {
     integrator->step(s);
     const bool frame_due = s.step % per_frame == 0 || s.step == total;
     if (frame_due) {

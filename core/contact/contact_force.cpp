@@ -234,7 +234,7 @@ void hooke_history_force(const ContactLaw& law, double delta, double m_eff, cons
 
 void contact_force(const ContactLaw& law, double delta, double R_eff, double m_eff,
                    const double n[3], const double v_rel[3], double dt, bool setup_step,
-                   TangentialHistory& h, double f_out[3], ContactForceParts* parts) {
+                   TangentialHistory& h, double f_out[3], ContactForceParts* parts, double fixed_cap) {
   if (law.classic_hooke_history) {
     hooke_history_force(law, delta, m_eff, n, v_rel, dt, setup_step, h, f_out, parts);
     return;
@@ -268,7 +268,8 @@ void contact_force(const ContactLaw& law, double delta, double R_eff, double m_e
     default:
       f_n0 = std::fabs(f_ntot);
   }
-  const double f_scrit = law.friction * f_n0;
+  // The implicit solver holds the cap fixed within a step (a lagged Coulomb limit).
+  const double f_scrit = fixed_cap >= 0 ? fixed_cap : law.friction * f_n0;
 
   // Step 4: tangential relative velocity (omega == 0: no rolling terms).
   double vt[3];

@@ -144,6 +144,7 @@ bool in_contact(const ContactLaw& law, double delta, double R_eff, bool was_touc
 // No allocation, no virtual call; h is updated in place.
 void contact_force(const ContactLaw& law, double delta, double R_eff, double m_eff,
                    const double n[3], const double v_rel[3], double dt, bool setup_step,
-                   TangentialHistory& h, double f_out[3], ContactForceParts* parts = nullptr);
+                   TangentialHistory& h, double f_out[3], ContactForceParts* parts = nullptr,
+                   double fixed_cap = -1.0);  // >= 0: use this Coulomb cap F_scrit instead
 
 }  // namespace metachron::contact

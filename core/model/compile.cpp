@@ -226,6 +226,10 @@ Model compile(const Scene& s) {
   // Velocity Verlet is stable for omega*dt < 2; half of that leaves room for the stiffening of
   // large deformations and the drag term. The decks run 7-14x below the limit (model.md §10).
   m.time_step = s.solver.time_step > 0 ? s.solver.time_step : 0.5 * m.stable_time_step;
+  if (s.solver.time_step <= 0 && s.output.frame_interval > 0) {
+    // An automatic step divides the frame interval, so frames fall on exact multiples of it.
+    m.time_step = s.output.frame_interval / std::ceil(s.output.frame_interval / m.time_step - 1e-9);
+  }
   return m;
 }
 

@@ -35,6 +35,10 @@ struct ForceInputs {
   double dt;          // ms, for the noise amplitude and the contact histories
   bool setup = false;           // first evaluation of a run: contact histories are not advanced
   State* contact = nullptr;     // contact histories to use and update; null = no contact
+  // Implicit solver: floor contact set and Coulomb caps fixed for the step (per node); null =
+  // the explicit law (contact decided by the overlap, cap from the current normal force).
+  const std::uint8_t* wall_set = nullptr;
+  const double* wall_cap = nullptr;
 };
 
 // f = total force (overwritten). Throws SimulationError on an inverted element.

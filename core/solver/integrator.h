@@ -1,6 +1,8 @@
 #pragma once
 // Time integrators: plain objects that advance a State under an immutable Model. The explicit
 // velocity-Verlet integrator is the reference one; an implicit solver will sit beside it.
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -18,6 +20,10 @@ class Integrator {
   virtual void setup(State& state) = 0;
   // One step of the model's time step.
   virtual void step(State& state) = 0;
+  // Steps until state.time reaches t (ms), landing on it exactly where the integrator can.
+  virtual void advance_to(State& state, double t) {
+    while (state.time < t - 1e-9 * std::max(1.0, std::abs(t))) step(state);
+  }
 };
 
 // Velocity Verlet in LAMMPS' order: v += dt/2 f/m; x += dt v; f(x, v_half, t + dt);

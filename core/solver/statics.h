@@ -1,8 +1,7 @@
 #pragma once
 // Linear statics about the reference state: K u = f for the free degrees of freedom, with K the
-// tangent stiffness of springs + volume term at the reference, applied matrix-free (central
-// differences of the internal forces) inside conjugate gradients. Clamped and axis-locked
-// components are held at zero. For checks against beam theory and the reference (T16).
+// exact tangent stiffness of springs + volume term at the reference (sparse LDL^T). Clamped
+// and axis-locked components are held at zero. For checks against beam theory and T16.
 #include <vector>
 
 #include "core/model/model.h"
@@ -15,8 +14,8 @@ struct StaticsResult {
   double relative_residual = 0;
 };
 
-// Throws SimulationError when CG does not reach `tolerance` within `max_iterations`.
+// Throws SimulationError when the stiffness is singular or the solve inaccurate.
 StaticsResult solve_linear_statics(const Model& model, const std::vector<double>& load,
-                                   double tolerance = 1e-10, int max_iterations = 20000);
+                                   double tolerance = 1e-10, int unused = 0);
 
 }  // namespace metachron

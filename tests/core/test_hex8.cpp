@@ -6,6 +6,7 @@
 
 #include "core/mesh/hex_mesh.h"
 #include "core/model/hex8.h"
+#include "core/model/hex8_hessian.h"
 #include "core/model/lattice_springs.h"
 
 #include <Eigen/Dense>
@@ -64,6 +65,28 @@ TEST(Hex8, GradientMatchesFiniteDifferences) {
       const double fd = (hex8::volume(xp) - hex8::volume(xm)) / (2 * h);
       EXPECT_NEAR(g[a][d], fd, 1e-8);
     }
+}
+
+TEST(Hex8, VolumeHessianMatchesFiniteDifferencesOfTheGradient) {
+  const auto X = distorted(5, 0.1);
+  double x[24], H[24 * 24];
+  for (int a = 0; a < 8; ++a)
+    for (int d = 0; d < 3; ++d) x[3 * a + d] = X[a][d];
+  hex8::volume_hessian_flat(x, H);
+  const double h = 1e-6;
+  for (int q = 0; q < 24; ++q) {
+    double xp[24], xm[24], gp[24], gm[24];
+    std::copy(x, x + 24, xp);
+    std::copy(x, x + 24, xm);
+    xp[q] += h;
+    xm[q] -= h;
+    hex8::volume_gradient_flat(xp, gp);
+    hex8::volume_gradient_flat(xm, gm);
+    for (int r = 0; r < 24; ++r) {
+      EXPECT_NEAR(H[r * 24 + q], (gp[r] - gm[r]) / (2 * h), 1e-8) << r << "," << q;
+      EXPECT_NEAR(H[r * 24 + q], H[q * 24 + r], 1e-14);
+    }
+  }
 }
 
 TEST(Hex8, SpringEnergyIdentity) {

@@ -1,0 +1,65 @@
+#pragma once
+// Implicit (backward-Euler) integrator for the quasi-static regime of the decks: the field
+// turns once in 12 s while the lattice's fastest modes ring at ~0.1 ms, so the explicit step
+// wastes ~10^7 steps per cycle resolving dynamics that the drag kills in 1 ms.
+//
+// Each step solves, for x = x_{n+1} with v = (x - x_n)/h,
+//   R(x) = M (x - x_n - h v_n)/h^2 - F(x, v, t_{n+1}) = 0,
+// where F is the same total force as the explicit solver's (lattice, volume term, magnetic,
+// gravity, Langevin drag, floor and self contact with the same laws and history updates, axis
+// locks). Newton iterations use the exact lattice tangent (springs + volume Hessian), the
+// mass/drag diagonal and each touching node's contact tangent (finite differences of the law);
+// node-node contact is treated explicitly within the Newton loop (its small stiffness is left
+// out of the matrix). The factorization is kept across iterations and steps (modified Newton)
+// and refreshed when convergence slows; the symbolic analysis is done once per job.
+// Contact history is advanced once per accepted step with dt = h, i.e. the tangential
+// displacement xi_{n+1} = xi_n + (x_{n+1} - x_n)_t: the explicit scheme's update summed over
+// the step. Approximations that vanish as h -> 0: inertia and damping are first-order in h
+// (numerical damping of the ~60 Hz bending mode), a stick/slip or touch/release event is
+// resolved at step granularity, and the adhesive jump of DMT at touch-down is taken at the
+// end of the step in which the node reaches the floor.
+#include <memory>
+
+#include "core/solver/integrator.h"
+
+namespace metachron {
+
+struct ImplicitSettings {
+  double max_step = 0;          // ms; 0 = automatic (1/400 of a field period, <= frame interval)
+  double min_step = 1e-4;       // ms; below this the solver gives up with an error
+  double residual_tol = 1e-6;   // ||R||_inf relative to the force scale (external + inertial)
+  double step_tol = 1e-9;       // mm: ||dx||_inf that counts as converged
+  int max_iterations = 25;      // Newton iterations per step
+  double snap_limit = 0.2;      // mm: largest nodal motion per step before the step is halved
+  int refresh_after = 6;        // refactorize when a step needed more iterations than this
+};
+
+class ImplicitEuler final : public Integrator {
+ public:
+  ImplicitEuler(const Model& model, ImplicitSettings settings = {});
+  ~ImplicitEuler() override;
+  std::string name() const override { return "implicit-euler"; }
+  void setup(State& state) override;
+  void step(State& state) override;  // one step of the current size (accepted or retried smaller)
+  void advance_to(State& state, double t) override;
+
+  double current_step() const { return h_; }
+  struct Stats {
+    std::int64_t steps = 0, rejected = 0, iterations = 0, factorizations = 0;
+  };
+  const Stats& stats() const { return stats_; }
+
+ private:
+  struct Impl;
+  bool try_step(State& s, double h);
+  static void anderson_direction(Impl& I, bool restart);
+  const Model& model_;
+  ImplicitSettings cfg_;
+  double h_ = 0, h_max_ = 0;
+  int streak_ = 0;
+  int rounds_ = 0;  // contact-set growth rounds in the current step
+  Stats stats_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace metachron

@@ -1,0 +1,40 @@
+#pragma once
+// Sparse tangent stiffness of the lattice for the implicit solver: the springs' constant part,
+// a mass-proportional diagonal, the volume term's exact Hessian, per-node 3x3 blocks (floor
+// contact), and identity rows for constrained degrees of freedom. The pattern (node pairs that
+// share an element, as 3x3 blocks) is built once per model, so the symbolic factorization can
+// be reused for every assembly.
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/SparseCore>
+
+#include "core/model/model.h"
+
+namespace metachron {
+
+class TangentMatrix {
+ public:
+  explicit TangentMatrix(const Model& model);
+
+  // J = mass_coeff * M + K_springs + K_volume(x) + blocks; constrained dofs get identity rows.
+  // node_blocks: 9 doubles per node (row-major 3x3, added to the diagonal block), or null.
+  void assemble(const Model& model, const double* x, double mass_coeff, const double* node_blocks,
+                int threads);
+  const Eigen::SparseMatrix<double>& matrix() const { return J_; }
+  // Whether dof q (3 * node + axis) is held fixed (clamped node or axis lock).
+  bool fixed(int q) const { return fixed_[q] != 0; }
+
+ private:
+  int index(int a, int b, int i, int j) const;  // value index of (3a+i, 3b+j)
+  Eigen::SparseMatrix<double> J_;
+  std::vector<int> nbr_start_, nbr_;      // per node, sorted neighbours incl. itself
+  std::vector<double> spring_values_;     // constant part, same layout as J_'s values
+  std::vector<int> element_base_;         // per element, 64 (a, b) block bases
+  std::vector<int> fixed_value_index_;    // values to zero for fixed dofs
+  std::vector<int> fixed_diag_index_;     // their diagonal entries (set to 1)
+  std::vector<std::uint8_t> fixed_;
+  std::vector<double> scratch_;           // element Hessians of one batch
+};
+
+}  // namespace metachron
