@@ -154,7 +154,9 @@ void build_contact(const Scene& s, Model& m) {
     m.self.enabled = true;
     m.self.law = compile_law(c.self, "contact.self.", false);
     m.self.radius = 0.5 * c.node_diameter;
-    m.self.skin = c.node_diameter;  // LAMMPS decks: neighbor 0.3 bin
+    // Skin of the Verlet list: a third of the node diameter keeps the candidate list short (the
+    // decks use 0.3 mm with LAMMPS binning); rebuilt whenever a node moved half of it.
+    m.self.skin = c.node_diameter / 3;
     build_exclusions(m.self, m.springs, std::max(0, c.excluded_bond_hops));
   }
 }

@@ -40,6 +40,11 @@ void ResultWriter::write_frame(const Frame& f) {
               << g(cf.contact_force.y * 1e-3) << ',' << g(cf.contact_force.z * 1e-3) << ',' << cf.contact_nodes
               << '\n';
   }
+  // Row "cilium 0" is the substrate / body (nodes of no cilium), so the floor force on the
+  // whole robot is the sum over all rows of a frame.
+  friction_ << fr << ',' << t << ",0," << g(f.substrate.contact_force.x * 1e-3) << ','
+            << g(f.substrate.contact_force.y * 1e-3) << ',' << g(f.substrate.contact_force.z * 1e-3) << ','
+            << f.substrate.contact_nodes << '\n';
   centroid_ << fr << ',' << t << ',' << g(f.field_angle * 180.0 / 3.14159265358979323846) << ','
             << g(f.centroid.x * 1e-3) << ',' << g(f.centroid.y * 1e-3) << ',' << g(f.centroid.z * 1e-3) << '\n';
 }
