@@ -1,12 +1,19 @@
-# metachron container image (docs/service.md "Dockerfile").
+# metachron daemon image (docs/service.md "Dockerfile", docs/service.md in this repository).
 #
-# Build stage: Debian bookworm with exactly CI's packages (scripts/setup.sh, run by .ci/run too).
-# Runtime stage: the binaries plus their shared libraries, a non-root user, a data volume.
-# The daemon `metachrond` is a later issue; until it exists the entrypoint is the CLI
-# (`docker run IMAGE run /data/spec.json --out /data/out`). Swap the ENTRYPOINT for
-# metachrond --listen 0.0.0.0:50051 --data-dir /data when the server lands.
+# Build stage: Debian bookworm with exactly CI's packages (scripts/setup.sh, which .ci/run runs
+# too: one list, so the image and CI cannot drift apart).
+# Runtime stage: the two binaries plus the runtime libraries of those packages, a non-root
+# user, and a volume for the data directory (jobs survive container restarts).
 #
-# Reference data (../shared/reference) is not part of the image: mount it if a spec needs it.
+#   docker build -t metachron .
+#   docker run -d -p 50051:50051 -v metachron-data:/data metachron
+#   metachron submit spec.json --server HOST:50051
+#
+# Inside a container the daemon must listen on all interfaces to be reachable, which is why the
+# default command says 0.0.0.0; give it a token (and TLS) before exposing it beyond a trusted
+# network, e.g. -v $PWD/secrets:/secrets:ro ... --token-file /secrets/token.
+# Reference data (../shared/reference) is not part of the image: mount it and pass
+# --allowed-data-dir if specs name data files by path.
 
 FROM debian:bookworm AS build
 COPY scripts/setup.sh /tmp/setup.sh
@@ -14,16 +21,17 @@ RUN /tmp/setup.sh && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . .
 RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=Release \
- && cmake --build build -j"$(nproc)" --target metachron \
+ && cmake --build build -j"$(nproc)" --target metachron metachrond \
  && install -D -m 0755 build/clients/cli/metachron /out/bin/metachron \
+ && install -D -m 0755 build/server/metachrond /out/bin/metachrond \
  && cp -r examples /out/examples
 
 FROM debian:bookworm-slim AS runtime
-# Runtime libraries of the packages above (protobuf 3.21, spdlog 1.10 + fmt 9, OpenMP, gRPC 1.51,
-# SQLite), so the daemon can land without changing this stage.
+# Runtime libraries of the build packages: gRPC 1.51 (with reflection), protobuf 3.21,
+# spdlog 1.10 + fmt 9, OpenMP, SQLite.
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
-      libprotobuf32 libspdlog1.10 libfmt9 libgomp1 libgrpc++1.51 libsqlite3-0 \
+      libgrpc++1.51 libgrpc29 libprotobuf32 libspdlog1.10 libfmt9 libgomp1 libsqlite3-0 ca-certificates \
  && rm -rf /var/lib/apt/lists/*
 RUN useradd --system --create-home --home-dir /home/metachron --uid 10001 metachron \
  && mkdir -p /data && chown metachron:metachron /data
@@ -32,5 +40,8 @@ COPY --from=build /out/examples/ /usr/local/share/metachron/examples/
 USER metachron
 WORKDIR /data
 VOLUME ["/data"]
-ENTRYPOINT ["metachron"]
-CMD ["--help"]
+EXPOSE 50051
+# SIGTERM (docker stop) drains: running jobs checkpoint and resume when the container restarts.
+STOPSIGNAL SIGTERM
+ENTRYPOINT ["metachrond"]
+CMD ["--listen", "0.0.0.0:50051", "--data-dir", "/data"]

@@ -10,6 +10,7 @@ PACKAGES=(
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc
   libsqlite3-dev
   python3 python3-grpcio python3-protobuf python3-numpy
+  openssl  # the service tests make throwaway TLS certificates
 )
 
 missing=()

@@ -1,0 +1,24 @@
+# The daemon metachrond and its pieces (docs/service.md "The daemon"):
+#   metachron_wire   core <-> API message conversion and the frame record file (also used by the
+#                    CLI's `results` for its resumable download, and by the tests)
+#   metachrond_lib   store (SQLite index + frame files), job manager, admission, service
+#   metachrond       options, signals, health, reflection
+find_package(gRPC CONFIG REQUIRED)
+find_package(SQLite3 REQUIRED)
+
+add_library(metachron_wire STATIC wire.cpp crc32c.cpp frame_log.cpp)
+target_include_directories(metachron_wire PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(metachron_wire PUBLIC metachron_core metachron_grpc)
+
+add_library(metachrond_lib STATIC
+  admission.cpp auth.cpp job_manager.cpp job_runner.cpp job_stream.cpp
+  options.cpp service.cpp store.cpp)
+target_link_libraries(metachrond_lib PUBLIC metachron_wire metachron_spec metachron_grpc SQLite::SQLite3
+                      spdlog::spdlog)
+
+add_executable(metachrond main.cpp)
+# grpc++_reflection registers itself from a static initializer: with --as-needed (Debian's
+# default) the linker drops the library when nothing references it and reflection silently
+# disappears, hence --no-as-needed around it.
+target_link_libraries(metachrond PRIVATE metachrond_lib
+  "-Wl,--no-as-needed" gRPC::grpc++_reflection "-Wl,--as-needed")

@@ -15,3 +15,53 @@ target_compile_definitions(spec_tests PRIVATE
   METACHRON_REFERENCE_DIR="${METACHRON_REFERENCE_DIR}"
   METACHRON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(spec_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# Service tests (tests/service/): metachrond started as a child process on 127.0.0.1 with a
+# port it picks itself, a private data directory per test; each test is bounded in time.
+if(METACHRON_BUILD_SERVER)
+  find_package(gRPC CONFIG REQUIRED)  # imported targets are per directory
+  # grpc.health.v1 and grpc.reflection.v1alpha client stubs (Debian ships neither .proto).
+  set(_svc_gen ${CMAKE_CURRENT_BINARY_DIR}/service_gen)
+  set(_svc_protos health_min reflection_min)
+  set(_svc_gen_files)
+  foreach(_p ${_svc_protos})
+    set(_o ${_svc_gen}/tests/service/proto/${_p})
+    list(APPEND _svc_gen_files ${_o}.pb.cc ${_o}.pb.h ${_o}.grpc.pb.cc ${_o}.grpc.pb.h)
+    add_custom_command(
+      OUTPUT ${_o}.pb.cc ${_o}.pb.h ${_o}.grpc.pb.cc ${_o}.grpc.pb.h
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${_svc_gen}
+      COMMAND protobuf::protoc --proto_path=${PROJECT_SOURCE_DIR} --cpp_out=${_svc_gen} --grpc_out=${_svc_gen}
+        --plugin=protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>
+        ${PROJECT_SOURCE_DIR}/tests/service/proto/${_p}.proto
+      DEPENDS ${PROJECT_SOURCE_DIR}/tests/service/proto/${_p}.proto protobuf::protoc gRPC::grpc_cpp_plugin
+      VERBATIM)
+  endforeach()
+  add_library(service_test_protos STATIC ${_svc_gen_files})
+  target_include_directories(service_test_protos SYSTEM PUBLIC ${_svc_gen})
+  target_link_libraries(service_test_protos PUBLIC gRPC::grpc++)
+  target_compile_options(service_test_protos PRIVATE -w)
+
+  file(GLOB SERVICE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/*.cpp)
+  add_executable(service_tests ${SERVICE_TEST_SOURCES})
+  target_link_libraries(service_tests PRIVATE metachron_wire metachron_spec service_test_protos GTest::gtest_main)
+  target_compile_definitions(service_tests PRIVATE
+    METACHROND_PATH="$<TARGET_FILE:metachrond>"
+    METACHRON_CLI_PATH="$<TARGET_FILE:metachron>"
+    METACHRON_REFERENCE_DIR="${METACHRON_REFERENCE_DIR}")
+  add_dependencies(service_tests metachrond metachron)
+  gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+  # Python client (tests/python/): two daemons, a sweep of three jobs; Debian's /usr/bin/python3
+  # with python3-grpcio and python3-protobuf.
+  add_test(NAME PythonSweepOverTwoDaemons
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_sweep.py)
+  set_tests_properties(PythonSweepOverTwoDaemons PROPERTIES TIMEOUT 120
+    ENVIRONMENT "PYTHONPATH=${METACHRON_PYTHON_DIR};METACHROND=$<TARGET_FILE:metachrond>")
+endif()
+
+# The paper's qualitative results (tip path shapes, wave direction) on reduced sizes, each test
+# under a minute on one core; the full-size runs are bench/paper_checks (docs/validation.md).
+file(GLOB PHYSICS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp)
+add_executable(physics_tests ${PHYSICS_TEST_SOURCES})
+target_link_libraries(physics_tests PRIVATE metachron_spec GTest::gtest_main)
+gtest_discover_tests(physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS physics)

@@ -3,3 +3,14 @@
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(metachron ${CLI_SOURCES})
 target_link_libraries(metachron PRIVATE metachron_spec metachron_core spdlog::spdlog)
+# The daemon commands (submit, status, list, cancel, delete, results) live in remote/ and need
+# the gRPC client; without the server build they answer with an error (remote/off/).
+target_sources(metachron PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/remote/remote_args.cpp)
+if(METACHRON_BUILD_SERVER)
+  file(GLOB CLI_REMOTE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/remote/*.cpp)
+  list(REMOVE_ITEM CLI_REMOTE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/remote/remote_args.cpp)
+  target_sources(metachron PRIVATE ${CLI_REMOTE_SOURCES})
+  target_link_libraries(metachron PRIVATE metachron_wire metachron_grpc)
+else()
+  target_sources(metachron PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/remote/off/remote_off.cpp)
+endif()

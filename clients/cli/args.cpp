@@ -45,10 +45,18 @@ Args parse_args(int argc, const char* const* argv) {
       a.sets.push_back(value());
     } else if (arg == "--threads") {
       a.threads = parse_threads(value());
+    } else if (arg == "--preset") {
+      a.preset = value();
+      if (a.preset->empty()) throw UsageError("--preset needs a name (see metachron presets)");
+    } else if (arg == "--reference-dir") {
+      a.reference_dir = value();
+      if (a.reference_dir->empty()) throw UsageError("--reference-dir needs a directory");
     } else if (arg == "--quiet" || arg == "-q") {
       a.quiet = true;
     } else if (arg == "--version") {
       a.command = "version";
+    } else if (parse_remote_option(arg, value, a.remote)) {
+      // a daemon option (clients/cli/remote/remote_args.cpp)
     } else if (arg.size() > 1 && arg[0] == '-') {
       throw UsageError("unknown option '" + arg + "'");
     } else if (a.command.empty()) {

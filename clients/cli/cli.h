@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "clients/cli/remote/remote_args.h"
+
 namespace metachron::cli {
 
 // Exit codes (docs/service.md): 0 ok, 2 bad usage or spec, 1 any other failure.
@@ -33,6 +35,9 @@ struct Args {
   std::optional<int> threads;            // --threads N
   bool quiet = false;                    // --quiet: no progress bar, no summary on stdout
   bool help = false;                     // --help / -h
+  std::optional<std::string> preset;         // run --preset NAME (instead of SPEC.json)
+  std::optional<std::string> reference_dir;  // --reference-dir DIR: presets on the decks' meshes
+  RemoteArgs remote;                     // --server, --watch, --json, ... (daemon commands)
 };
 
 // argv[1..] -> Args; throws UsageError naming the bad option.
@@ -44,6 +49,8 @@ std::string usage(const std::string& command = "");
 int cmd_run(const Args& args);
 int cmd_validate(const Args& args);
 int cmd_export_lammps(const Args& args);
+int cmd_presets(const Args& args);  // list the presets
+int cmd_preset(const Args& args);   // print one preset's spec JSON
 
 // Runs the command, catching everything: no input makes the process crash.
 int dispatch(int argc, const char* const* argv);

@@ -3,6 +3,7 @@
 #include <csignal>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include <spdlog/spdlog.h>
 
@@ -10,6 +11,7 @@
 #include "clients/cli/progress.h"
 #include "clients/cli/report.h"
 #include "core/observe/output.h"
+#include "core/observe/vtk.h"
 #include "core/simulation.h"
 
 namespace metachron::cli {
@@ -43,11 +45,16 @@ int cmd_run(const Args& args) {
                  model.time_step * 1e-3, model.stable_time_step * 1e-3);
 
   ResultWriter writer(out_dir);
+  std::optional<VtkWriter> vtk;  // full-state frames for ParaView: OUT/vtk/
+  if (model.output.full_state_every > 0) vtk.emplace(out_dir + "/vtk", model);
   spec::save_spec_file(job.spec, out_dir + "/spec.json");  // what ran, overrides included
 
   ProgressBar bar(!args.quiet);
   RunHooks hooks;
-  hooks.on_frame = [&](const Frame& f) { writer.write_frame(f); };
+  hooks.on_frame = [&](const Frame& f) {
+    writer.write_frame(f);
+    if (vtk) vtk->write_frame(f);
+  };
   hooks.on_progress = [&](const Progress& p) { bar.update(p); };
   hooks.cancelled = [] { return g_interrupted.load(); };
   g_interrupted.store(false);

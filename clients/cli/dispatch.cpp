@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include "clients/cli/cli.h"
+#include "clients/cli/remote/remote.h"
 #include "core/spec/spec_error.h"
 
 namespace metachron::cli {
@@ -28,8 +29,18 @@ int route(const Args& args) {
     std::cout << "metachron 0.1.0\n";
     return kExitOk;
   }
+  if (is_remote_command(args.command)) {
+    if (args.help) {
+      std::cout << usage(args.command);
+      return kExitOk;
+    }
+    return cmd_remote(args);
+  }
+  if (args.remote.given())
+    throw UsageError(args.command + ": --server, --watch, --json, ... belong to the daemon commands");
   const bool known = args.command == "run" || args.command == "validate" ||
-                     args.command == "export-lammps";
+                     args.command == "export-lammps" || args.command == "presets" ||
+                     args.command == "preset";
   if (!known) throw UsageError("unknown command '" + args.command + "'");
   if (args.help) {
     std::cout << usage(args.command);
@@ -37,6 +48,8 @@ int route(const Args& args) {
   }
   if (args.command == "run") return cmd_run(args);
   if (args.command == "validate") return cmd_validate(args);
+  if (args.command == "presets") return cmd_presets(args);
+  if (args.command == "preset") return cmd_preset(args);
   return cmd_export_lammps(args);
 }
 

@@ -6,12 +6,19 @@
 namespace metachron::cli {
 
 Job load_job(const Args& args, const std::string& command) {
-  if (args.positional.empty()) throw UsageError(command + ": missing SPEC.json");
-  if (args.positional.size() > 1)
-    throw UsageError(command + ": one SPEC.json expected, got also '" + args.positional[1] + "'");
   Job job;
-  job.spec_path = args.positional[0];
-  job.spec = spec::load_spec_file(job.spec_path);
+  if (args.preset) {
+    if (!args.positional.empty())
+      throw UsageError(command + ": give SPEC.json or --preset NAME, not both");
+    job.spec = preset_spec(*args.preset, args.reference_dir);
+  } else {
+    if (args.reference_dir) throw UsageError(command + ": --reference-dir goes with --preset NAME");
+    if (args.positional.empty()) throw UsageError(command + ": missing SPEC.json (or --preset NAME)");
+    if (args.positional.size() > 1)
+      throw UsageError(command + ": one SPEC.json expected, got also '" + args.positional[1] + "'");
+    job.spec_path = args.positional[0];
+    job.spec = spec::load_spec_file(job.spec_path);
+  }
   // Every --set is tried so that all bad overrides are reported together.
   std::vector<spec::FieldError> errors;
   for (const auto& s : args.sets) {
@@ -27,7 +34,9 @@ Job load_job(const Args& args, const std::string& command) {
     throw spec::SpecError(std::move(errors));
   }
   if (args.threads) job.spec.mutable_solver()->set_threads(static_cast<unsigned>(*args.threads));
-  job.options.base_dir = spec::spec_base_dir(job.spec_path);
+  // A preset's data paths are absolute (preset_spec); a spec file's relative ones resolve
+  // against its directory.
+  if (!job.spec_path.empty()) job.options.base_dir = spec::spec_base_dir(job.spec_path);
   return job;
 }
 

@@ -17,7 +17,11 @@ struct Job {
   spec::TranslateOptions options;     // relative paths against the spec file's directory
 };
 
-// Exactly one SPEC argument; throws UsageError / spec::SpecError.
+// A preset's spec (core/spec/presets.h); reference_dir (made absolute) selects the decks'
+// meshes. Throws spec::SpecError for an unknown name.
+spec::JobSpec preset_spec(const std::string& name, const std::optional<std::string>& reference_dir);
+
+// Exactly one SPEC argument (or --preset NAME); throws UsageError / spec::SpecError.
 Job load_job(const Args& args, const std::string& command);
 
 // to_scene() with the spec file's directory as the base of relative paths.

@@ -1,15 +1,19 @@
 #include "clients/cli/cli.h"
+#include "clients/cli/remote/remote.h"
 
 namespace metachron::cli {
 
 namespace {
 
 constexpr const char* kRun =
-    "metachron run SPEC.json --out DIR [--set path=value ...] [--threads N] [--quiet]\n"
+    "metachron run SPEC.json|--preset NAME [--reference-dir DIR] --out DIR [--set path=value ...]\n"
+    "              [--threads N] [--quiet]\n"
     "  Runs the job in this process and writes DIR/tips.csv, friction.csv, centroid.csv,\n"
     "  summary.json and spec.json (the spec as run, overrides applied). A progress bar is\n"
     "  shown on a terminal; a short summary is printed at the end. Ctrl-C stops the run\n"
-    "  early and keeps what it wrote (exit 130).\n";
+    "  early and keeps what it wrote (exit 130). With output.full_state_every > 0 it also\n"
+    "  writes DIR/vtk/frame_NNNNNN.vtu and DIR/vtk/frames.pvd (ParaView). --preset NAME runs a\n"
+    "  preset (see `metachron presets`) instead of a spec file.\n";
 constexpr const char* kValidate =
     "metachron validate SPEC.json [--set path=value ...]\n"
     "  Checks the spec, including what needs the mesh (list lengths, node selections, the\n"
@@ -18,6 +22,13 @@ constexpr const char* kExport =
     "metachron export-lammps SPEC.json --out DIR [--set path=value ...]\n"
     "  Writes the compiled model as a LAMMPS data file, per-node magnetic and gravity force\n"
     "  files and a deck snippet (the reference's layout) and prints the files written.\n";
+constexpr const char* kPresets =
+    "metachron presets\n"
+    "  Lists the paper's scenarios as presets, one per line: name, then what it sets.\n"
+    "metachron preset NAME [--reference-dir DIR]\n"
+    "  Prints the preset's full spec (protobuf JSON), ready for --set or editing. Without\n"
+    "  --reference-dir: native meshes with the paper's parameters; with it: the reference\n"
+    "  deck's own data file under DIR (the layout of shared/reference), path made absolute.\n";
 constexpr const char* kCommon =
     "Options:\n"
     "  --set path=value  override a spec field by its protobuf path, e.g.\n"
@@ -38,10 +49,12 @@ std::string usage(const std::string& command) {
   if (command == "run") return std::string(kRun) + "\n" + kCommon;
   if (command == "validate") return std::string(kValidate) + "\n" + kCommon;
   if (command == "export-lammps") return std::string(kExport) + "\n" + kCommon;
+  if (command == "presets" || command == "preset") return std::string(kPresets);
+  if (is_remote_command(command)) return remote_usage(command);
   return std::string(
              "metachron: a fast simulator of magnetic cilia carpets.\n\n"
              "Commands:\n") +
-         kRun + kValidate + kExport + "\n" + kCommon;
+         kRun + kValidate + kExport + kPresets + remote_usage("") + "\n" + kCommon;
 }
 
 }  // namespace metachron::cli

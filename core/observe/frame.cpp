@@ -1,8 +1,33 @@
 #include "core/observe/frame.h"
 
+#include <cmath>
+
 #include "core/model/magnetic_load.h"
 
 namespace metachron {
+
+double body_rotation(const Model& m, const std::vector<double>& x) {
+  if (m.body_nodes.empty()) return 0;
+  // 2-D Procrustes: with p the centred reference and q the centred current positions (x, z),
+  // the rotation R(phi) maximising sum q . R p has tan phi = sum (p x q)_y' / sum p . q, where
+  // (p x q)_y' = p_x q_z - p_z q_x is the x-z plane's counter-clockwise (+x -> +z) cross term.
+  Vec3 pc, qc;
+  for (int i : m.body_nodes) {
+    pc += m.reference[i];
+    qc += Vec3(x[3 * i], x[3 * i + 1], x[3 * i + 2]);
+  }
+  const double inv = 1.0 / m.body_nodes.size();
+  pc *= inv;
+  qc *= inv;
+  double cross = 0, dot_sum = 0;
+  for (int i : m.body_nodes) {
+    const Vec3 p = m.reference[i] - pc;
+    const Vec3 q = Vec3(x[3 * i], x[3 * i + 1], x[3 * i + 2]) - qc;
+    cross += p.x * q.z - p.z * q.x;
+    dot_sum += p.x * q.x + p.z * q.z;
+  }
+  return std::atan2(cross, dot_sum);
+}
 
 Frame observe(const Model& m, const State& s, std::int64_t index, bool full_state) {
   Frame f;
@@ -10,6 +35,7 @@ Frame observe(const Model& m, const State& s, std::int64_t index, bool full_stat
   f.step = s.step;
   f.time = s.time;
   f.field_angle = field_angle(m.field, s.time);
+  f.field_time = s.time - m.field.start_ms;
   f.cilia.resize(m.cilia.size());
   for (size_t c = 0; c < m.cilia.size(); ++c) {
     Vec3 tip;
@@ -34,6 +60,7 @@ Frame observe(const Model& m, const State& s, std::int64_t index, bool full_stat
   Vec3 c;
   for (int i = 0; i < m.node_count; ++i) c += Vec3(s.x[3 * i], s.x[3 * i + 1], s.x[3 * i + 2]);
   f.centroid = c * (1.0 / m.node_count);
+  f.body_rotation = body_rotation(m, s.x);
   if (full_state) f.positions = s.x;
   return f;
 }

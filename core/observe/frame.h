@@ -21,12 +21,21 @@ struct Frame {
   std::int64_t step = 0;
   double time = 0;           // ms
   double field_angle = 0;    // rad
+  double field_time = 0;     // ms since the field switched on (negative before: relaxation)
   std::vector<CiliumFrame> cilia;
   CiliumFrame substrate;     // contact on the substrate/body nodes (tip unused)
   Vec3 centroid;             // all nodes, mm
+  // Rotation of the body (the nodes of no cilium: the substrate) about y from its reference
+  // pose, rad in (-pi, pi], by a least-squares fit in the x-z plane; measured like the field
+  // angle (from +x towards +z), so a body turning with a clockwise field has a negative angle.
+  // 0 when there is no body (a single cilium). SummaryBuilder unwraps it across frames.
+  double body_rotation = 0;
   std::vector<double> positions;  // 3N, only on full-state frames
 };
 
 Frame observe(const Model& model, const State& state, std::int64_t index, bool full_state);
+
+// Frame::body_rotation of positions x (3N, mm).
+double body_rotation(const Model& model, const std::vector<double>& x);
 
 }  // namespace metachron

@@ -8,15 +8,41 @@
 
 namespace metachron {
 
+namespace {
+double wrap_pi(double a) { return std::remainder(a, 2 * std::numbers::pi); }  // [-pi, pi]
+}  // namespace
+
 void SummaryBuilder::add(const Frame& f) {
+  const size_t nc = f.cilia.size();
   if (!have_first_) {
     first_ = f;
     first_.positions.clear();
     have_first_ = true;
-    excursion_.assign(f.cilia.size(), 0.0);
+    excursion_.assign(nc, 0.0);
+    cilium_nodes_sum_.assign(nc, 0.0);
+    abs_friction_sum_.assign(nc, 0.0);
+    friction_sum_.assign(nc, Vec3{});
+    last_wrapped_ = f.body_rotation;
   }
-  for (size_t c = 0; c < f.cilia.size() && c < first_.cilia.size(); ++c)
+  for (size_t c = 0; c < nc && c < first_.cilia.size(); ++c) {
     excursion_[c] = std::max(excursion_[c], norm(f.cilia[c].tip - first_.cilia[c].tip));
+    const CiliumFrame& cf = f.cilia[c];
+    cilium_nodes_sum_[c] += cf.contact_nodes;
+    friction_sum_[c] += cf.contact_tangential;
+    abs_friction_sum_[c] += norm(cf.contact_tangential);
+    contact_nodes_sum_ += cf.contact_nodes;
+  }
+  contact_nodes_sum_ += f.substrate.contact_nodes;
+  ++frames_;
+  // Unwrap: the rotation changes by less than half a turn between frames.
+  rotation_ += wrap_pi(f.body_rotation - last_wrapped_);
+  last_wrapped_ = f.body_rotation;
+  max_rotation_ = std::max(max_rotation_, std::abs(rotation_));
+  if (!have_start_ || std::abs(f.field_time) < start_distance_) {
+    have_start_ = true;
+    start_distance_ = std::abs(f.field_time);
+    start_centroid_ = f.centroid;
+  }
   last_ = f;
   last_.positions.clear();
 }
@@ -33,13 +59,30 @@ Summary SummaryBuilder::finish(const Model& m) const {
   s.duration = last_.time - first_.time;
   s.steps = last_.step - first_.step;
   s.frames = last_.index - first_.index + 1;
-  s.field_cycles = m.field.rate_rad_per_ms * s.duration / (2 * std::numbers::pi);
+  // Field-on time: from its start (or the first frame) to the last frame.
+  const double on = last_.time - std::max(first_.time, m.field.start_ms);
+  s.field_cycles = m.field.magnitude_t > 0 ? m.field.rate_rad_per_ms * std::max(0.0, on) / (2 * std::numbers::pi) : 0;
   s.centroid_start = first_.centroid;
   s.centroid_end = last_.centroid;
+  s.centroid_field_start = start_centroid_;
   s.displacement_x = last_.centroid.x - first_.centroid.x;
   // A speed per cycle from a fraction of a cycle would mostly be the stroke's phase, not
   // locomotion: reported only over at least one full field cycle (NaN -> null otherwise).
-  s.displacement_per_cycle = s.field_cycles >= 1.0 - 1e-9 ? s.displacement_x / s.field_cycles : NAN;
+  s.displacement_per_cycle = s.field_cycles >= 1.0 - 1e-9
+                                 ? (last_.centroid.x - start_centroid_.x) / s.field_cycles
+                                 : NAN;
+  s.has_body = !m.body_nodes.empty();
+  s.body_rotation = rotation_;
+  s.max_abs_body_rotation = max_rotation_;
+  s.rolled = s.has_body && max_rotation_ > kRolledAngle;
+  s.has_contact = m.wall.enabled;
+  const double n = static_cast<double>(std::max<std::int64_t>(1, frames_));
+  s.mean_contact_nodes = contact_nodes_sum_ / n;
+  for (size_t c = 0; c < cilium_nodes_sum_.size(); ++c) {
+    s.mean_cilium_contact_nodes.push_back(cilium_nodes_sum_[c] / n);
+    s.mean_friction.push_back(friction_sum_[c] * (1.0 / n));
+    s.mean_abs_friction.push_back(abs_friction_sum_[c] / n);
+  }
   for (size_t c = 0; c < first_.cilia.size(); ++c) {
     s.tip_start.push_back(first_.cilia[c].tip);
     s.tip_end.push_back(last_.cilia[c].tip);
@@ -84,12 +127,31 @@ std::string summary_json(const Summary& s) {
   o << "  \"centroid_start_m\": " << vec_m(s.centroid_start) << ",\n";
   o << "  \"centroid_end_m\": " << vec_m(s.centroid_end) << ",\n";
   o << "  \"displacement_x_m\": " << num(s.displacement_x * 1e-3) << ",\n";
+  o << "  \"centroid_field_start_m\": " << vec_m(s.centroid_field_start) << ",\n";
   o << "  \"displacement_per_cycle_mm\": " << num(s.displacement_per_cycle) << ",\n";
+  constexpr double kDeg = 180 / std::numbers::pi;
+  if (s.has_body)
+    o << "  \"rolling\": {\"body_rotation_deg\": " << num(s.body_rotation * kDeg)
+      << ", \"max_abs_body_rotation_deg\": " << num(s.max_abs_body_rotation * kDeg)
+      << ", \"turns\": " << num(s.body_rotation / (2 * std::numbers::pi))
+      << ", \"rolled\": " << (s.rolled ? "true" : "false") << "},\n";
+  else
+    o << "  \"rolling\": null,\n";
+  if (s.has_contact)
+    o << "  \"contact\": {\"mean_contact_nodes\": " << num(s.mean_contact_nodes) << "},\n";
+  else
+    o << "  \"contact\": null,\n";
   o << "  \"cilia_results\": [";
   for (size_t c = 0; c < s.tip_start.size(); ++c) {
     o << (c ? ",\n" : "\n") << "    {\"cilium\": " << c + 1 << ", \"tip_start_m\": " << vec_m(s.tip_start[c])
-      << ", \"tip_end_m\": " << vec_m(s.tip_end[c]) << ", \"tip_excursion_m\": " << num(s.tip_excursion[c] * 1e-3)
-      << "}";
+      << ", \"tip_end_m\": " << vec_m(s.tip_end[c]) << ", \"tip_excursion_m\": " << num(s.tip_excursion[c] * 1e-3);
+    if (s.has_contact && c < s.mean_friction.size()) {
+      const Vec3 f = s.mean_friction[c] * 1e-3;  // mN -> N
+      o << ", \"mean_contact_nodes\": " << num(s.mean_cilium_contact_nodes[c])
+        << ", \"mean_friction_n\": [" << num(f.x) << ", " << num(f.y) << "]"
+        << ", \"mean_abs_friction_n\": " << num(s.mean_abs_friction[c] * 1e-3);
+    }
+    o << "}";
   }
   o << (s.tip_start.empty() ? "]\n" : "\n  ]\n");
   o << "}\n";

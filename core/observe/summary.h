@@ -1,6 +1,6 @@
 #pragma once
-// Scalars a user reads after a run: displacement per field cycle (crawl speed), tip excursion,
-// timing. Written as summary.json.
+// Scalars a user reads after a run: displacement per field cycle (crawl speed), rolling of the
+// body, contact statistics, tip excursion, timing. Written as summary.json.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -15,16 +15,40 @@ struct Summary {
   double time_step = 0;         // ms
   double stable_time_step = 0;  // ms
   double wall_seconds = 0;
-  double field_cycles = 0;      // rotations of the field during the run
+  // Rotations of the field while it was on (from FieldProgram::start_ms, the robots' 0.3-s
+  // gravity relaxation excluded).
+  double field_cycles = 0;
   Vec3 centroid_start, centroid_end;       // mm
-  double displacement_x = 0;               // mm, centroid
-  double displacement_per_cycle = 0;       // mm per field cycle (crawl speed; sign = direction)
+  Vec3 centroid_field_start;               // mm, at the frame nearest to the field's start
+  double displacement_x = 0;               // mm, centroid, whole run
+  // mm per field cycle (crawl speed; sign = direction): the centroid's x displacement since the
+  // field started over field_cycles. NaN (null) below one full cycle: a fraction of a cycle
+  // measures the stroke's phase, not locomotion.
+  double displacement_per_cycle = 0;
   std::vector<Vec3> tip_start, tip_end;    // per cilium, mm
   std::vector<double> tip_excursion;       // per cilium: max distance from its start, mm
+
+  // Rolling: Frame::body_rotation unwrapped across frames (so frames must be less than half a
+  // turn apart), rad, relative to the first frame. has_body is false for a single cilium.
+  bool has_body = false;
+  double body_rotation = 0;                // at the end
+  double max_abs_body_rotation = 0;        // largest |rotation| during the run
+  bool rolled = false;                     // max |rotation| > kRolledAngle
+
+  // Floor contact, averaged over all frames (has_contact: the wall is enabled).
+  bool has_contact = false;
+  double mean_contact_nodes = 0;           // nodes touching the floor, whole body
+  std::vector<double> mean_cilium_contact_nodes;  // per cilium
+  std::vector<Vec3> mean_friction;         // per cilium: mean tangential (x, y) contact force, mN
+  std::vector<double> mean_abs_friction;   // per cilium: mean |tangential contact force|, mN
   std::string solver;
   int threads = 1;
   int nodes = 0, elements = 0, cilia = 0;
 };
+
+// A body counts as rolled once it has turned by more than a quarter turn either way: a
+// crawling robot rocks by a few degrees per stroke, a rolling one turns over.
+inline constexpr double kRolledAngle = 1.5707963267948966;  // rad, 90 deg
 
 class SummaryBuilder {
  public:
@@ -34,6 +58,15 @@ class SummaryBuilder {
   bool have_first_ = false;
   Frame first_, last_;
   std::vector<double> excursion_;
+  // The frame nearest to the field's start (smallest |Frame::field_time|).
+  bool have_start_ = false;
+  double start_distance_ = 0;
+  Vec3 start_centroid_;
+  double rotation_ = 0, max_rotation_ = 0, last_wrapped_ = 0;
+  std::int64_t frames_ = 0;
+  double contact_nodes_sum_ = 0;
+  std::vector<double> cilium_nodes_sum_, abs_friction_sum_;
+  std::vector<Vec3> friction_sum_;
 };
 
 std::string summary_json(const Summary& s);

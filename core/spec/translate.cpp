@@ -5,6 +5,7 @@
 
 #include "core/spec/checks.h"
 #include "core/spec/defaults.h"
+#include "core/spec/file_masses.h"
 #include "core/spec/translate_internal.h"
 #include "core/spec/validate.h"
 #include "core/util/units.h"
@@ -63,6 +64,9 @@ FieldProgram translate_field(const v1::Field& f) {
   p.rate_rad_per_ms = f.rotation_rate_deg_per_s() * kRadPerDeg * units::kRatePerHz;
   p.initial_angle_rad = f.initial_angle_deg() * kRadPerDeg;
   p.clockwise = f.clockwise();
+  p.start_ms = f.start_time_s() * units::kTimePerS;
+  p.ramp_ms = f.ramp_time_s() * units::kTimePerS;
+  p.tilt_rad = f.tilt_deg() * kRadPerDeg;
   return p;
 }
 
@@ -78,6 +82,15 @@ SolverSettings translate_solver(const v1::Solver& s) {
   return o;
 }
 
+// geometry.lammps_data.mass_source: the file's masses, or re-derived from the densities.
+void apply_mass_source(const v1::LammpsData& g, const std::vector<Material>& material,
+                       GeometryOut& out) {
+  using MS = v1::LammpsData;
+  if (!out.file || g.mass_source() == MS::MASS_SOURCE_UNSPECIFIED || g.mass_source() == MS::FILE)
+    return;
+  rederive_file_masses(*out.file, material, g.mass_source() == MS::DENSITY_QUANTISED);
+}
+
 }  // namespace
 
 Scene to_scene(const v1::JobSpec& spec, const TranslateOptions& options) {
@@ -90,6 +103,7 @@ Scene to_scene(const v1::JobSpec& spec, const TranslateOptions& options) {
   Scene scene;
   scene.element_magnetization = translate_magnetization(spec, g, errors);
   scene.element_material = translate_materials(spec, g);
+  if (g.file_coefficients) apply_mass_source(spec.geometry().lammps_data(), scene.element_material, g);
   scene.constraints = translate_constraints(spec, g, errors);
   if (!errors.empty()) throw SpecError(std::move(errors));
 

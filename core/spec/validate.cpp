@@ -44,6 +44,9 @@ void validate_field(const v1::JobSpec& spec, Checker& c) {
   c.check("field.magnitude_t", f.magnitude_t(), non_negative(10));
   c.check("field.rotation_rate_deg_per_s", f.rotation_rate_deg_per_s(), non_negative(1e6));
   c.check("field.initial_angle_deg", f.initial_angle_deg(), magnitude(1e6));
+  c.check("field.ramp_time_s", f.ramp_time_s(), non_negative(kMaxDurationS));
+  c.check("field.tilt_deg", f.tilt_deg(), magnitude(90));
+  c.check("field.start_time_s", f.start_time_s(), non_negative(kMaxDurationS));
 }
 
 void validate_node_box(const v1::NodeBox& box, const std::string& path, Checker& c) {

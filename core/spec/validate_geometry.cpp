@@ -85,6 +85,13 @@ void validate_lammps(const v1::LammpsData& g, Checker& c) {
                               std::to_string(kMaxContentBytes) + " (64 MiB); use path instead");
   check_bounds(g.magnetic_region_min_m(), g.magnetic_region_max_m(), p + ".magnetic_region_min_m",
                p + ".magnetic_region_max_m", c);
+  using MS = v1::LammpsData;
+  const bool file_coefficients = !g.has_use_file_coefficients() || g.use_file_coefficients();
+  const auto ms = g.mass_source();
+  if (!file_coefficients && ms != MS::MASS_SOURCE_UNSPECIFIED)
+    c.add(p + ".mass_source", MS::MassSource_Name(ms) +
+                                  " needs use_file_coefficients = true (derived coefficients "
+                                  "always lump the densities of `materials`)");
 }
 
 }  // namespace

@@ -1,0 +1,224 @@
+// The paper's checks at full size (docs/validation.md records the numbers), on the presets:
+//   single   single-cilium-0/30/60/90: tip path shape over the second field cycle (Fig. 2:
+//            a "D" at 90 deg, an "8" at 0 deg);
+//   wave     wave-symplectic / wave-antiplectic: direction of the metachronal wave (Fig. 3);
+//   rolling  the 8-cilium robot: does it roll (body rotation)?
+//   crawl    crawl-*: displacement per field cycle (Fig. 5): anti-10d and sym-10d move in
+//            opposite directions, anti-6d is the fastest (paper: about 2.5 mm per cycle).
+// Usage: paper_checks single|wave|rolling|crawl [--method EXPLICIT|IMPLICIT] [--reduced]
+//          [--reference-dir DIR] [--duration-s S] [--period-s P] [--threads N] [--out DIR]
+//          [--only A,B] [--force]
+//   --reduced        the sizes of tests/physics (coarse meshes, 1.2-s field period)
+//   --reference-dir  run the presets on the decks' own meshes instead of the native ones
+//   --duration-s     override the run time (smoke runs); the checks then may not apply
+//   --period-s P     field period P (default the decks' 12.0005 s), same number of cycles
+//   --out DIR        write each run's result files to DIR/<preset>/
+//   --only A,B       run only these presets of the check
+// The crawling and rolling decks need many field cycles of a robot with contact, which the
+// explicit solver cannot do in reasonable time (hours per cycle): `crawl` and `rolling` refuse
+// EXPLICIT at full duration unless --force. Exit status: 0 when every check passes.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+#include <string>
+
+#include "bench/paper_runs.h"
+#include "core/observe/output.h"
+
+using namespace metachron;
+using namespace metachron::paper;
+
+namespace {
+
+constexpr double kDeg = 180 / std::numbers::pi;
+
+struct Options {
+  std::string check, method = "EXPLICIT", reference_dir, out;
+  std::vector<std::string> only;
+  bool reduced = false, force = false;
+  double duration_s = 0, period_s = 0;
+  int threads = 1;
+};
+
+[[noreturn]] void usage(const std::string& why) {
+  std::fprintf(stderr, "paper_checks: %s\nusage: paper_checks single|wave|rolling|crawl "
+               "[--method EXPLICIT|IMPLICIT] [--reduced] [--reference-dir DIR] [--duration-s S] [--period-s P] "
+               "[--threads N] [--out DIR] [--only A,B] [--force]\n", why.c_str());
+  std::exit(2);
+}
+
+Options parse(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) usage(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--method") o.method = value();
+    else if (a == "--reference-dir") o.reference_dir = value();
+    else if (a == "--out") o.out = value();
+    else if (a == "--only") {
+      const std::string list = value();
+      for (size_t b = 0, e; b <= list.size(); b = e + 1) {
+        e = std::min(list.find(',', b), list.size());
+        if (e > b) o.only.push_back(list.substr(b, e - b));
+      }
+    }
+    else if (a == "--duration-s") o.duration_s = std::atof(value().c_str());
+    else if (a == "--period-s") o.period_s = std::atof(value().c_str());
+    else if (a == "--threads") o.threads = std::atoi(value().c_str());
+    else if (a == "--reduced") o.reduced = true;
+    else if (a == "--force") o.force = true;
+    else if (o.check.empty() && a[0] != '-') o.check = a;
+    else usage("unknown argument '" + a + "'");
+  }
+  if (o.check.empty()) usage("which check?");
+  if (o.method != "EXPLICIT" && o.method != "IMPLICIT") usage("--method must be EXPLICIT or IMPLICIT");
+  return o;
+}
+
+// The preset's spec with the options and the check's own settings applied.
+spec::JobSpec make(const Options& o, const std::string& name, std::vector<std::string> sets) {
+  sets.push_back("solver.method=" + o.method);
+  sets.push_back("solver.threads=" + std::to_string(o.threads));
+  spec::JobSpec s = preset(name, sets, o.reference_dir);
+  if (o.period_s > 0) {  // the same number of field cycles at another period
+    const double cycles = (s.solver().duration_s() - s.field().start_time_s()) *
+                          s.field().rotation_rate_deg_per_s() / 360;
+    s.mutable_field()->set_rotation_rate_deg_per_s(360 / o.period_s);
+    s.mutable_solver()->set_duration_s(s.field().start_time_s() + cycles * o.period_s);
+    s.mutable_output()->set_frame_interval_s(std::min(s.output().frame_interval_s(), o.period_s / 240));
+  }
+  if (o.duration_s > 0) s.mutable_solver()->set_duration_s(o.duration_s);
+  return s;
+}
+
+// --only a,b: run just these presets.
+bool selected(const Options& o, const std::string& name) {
+  return o.only.empty() || std::find(o.only.begin(), o.only.end(), name) != o.only.end();
+}
+
+Run execute(const Options& o, const spec::JobSpec& s) {
+  std::printf("  running %s (%s, %g s simulated)...\n", s.preset().c_str(), o.method.c_str(),
+              s.solver().duration_s());
+  std::fflush(stdout);
+  Run r = run_spec(s);
+  if (!o.out.empty()) {
+    ResultWriter w(o.out + "/" + s.preset());
+    for (const auto& f : r.frames) w.write_frame(f);
+    w.write_summary(r.summary);
+    w.flush();
+  }
+  return r;
+}
+
+int failures = 0;
+void verdict(bool ok, const std::string& what) {
+  std::printf("  %s  %s\n", ok ? "PASS" : "FAIL", what.c_str());
+  failures += !ok;
+}
+
+// Deterministic (no noise) with a 5-deg tilt of the rotation plane: the tilt picks the side to
+// which the cilium snaps, which the deck leaves to its thermal noise (tests/physics explains).
+void single(const Options& o) {
+  std::vector<std::string> sets{"solver.temperature=0", "field.tilt_deg=5", "output.frame_interval_s=0.02"};
+  if (o.reduced)
+    for (const char* s : {"geometry.single_cilium.mesh_size_m=0.0004", "field.rotation_rate_deg_per_s=300",
+                          "solver.duration_s=2.4", "output.frame_interval_s=0.005"})
+      sets.push_back(s);
+  std::printf("preset             crossings  significant  lobes (mm^2, winding)          wall s\n");
+  for (const std::string name : {"single-cilium-0", "single-cilium-30", "single-cilium-60", "single-cilium-90"}) {
+    if (!selected(o, name)) continue;
+    const Run r = execute(o, make(o, name, sets));
+    const PathShape s = path_shape(tip_path_xz(r, 0, r.period_ms));  // the second cycle
+    std::printf("%-18s %9d  %11d  ", name.c_str(), s.crossings, s.significant_crossings);
+    for (size_t k = 0; k < s.lobe_areas.size(); ++k) std::printf("%.3f (%+d) ", s.lobe_areas[k], s.lobe_winding[k]);
+    std::printf("  %.0f\n", r.wall_seconds);
+    if (name == "single-cilium-90") verdict(s.lobe_areas.size() == 1 && s.significant_crossings == 0, "90 deg: a D (one loop, no crossing)");
+    if (name == "single-cilium-0") verdict(s.lobe_areas.size() == 2, "0 deg: an 8 (two lobes)");
+  }
+}
+
+void wave(const Options& o) {
+  std::vector<std::string> sets{"solver.temperature=0", "output.frame_interval_s=0.05"};
+  if (o.reduced)
+    for (const char* s : {"geometry.carpet.mesh_size_m=0.0008", "geometry.carpet.cilia_count=5",
+                          "contact.self.enabled=false", "field.rotation_rate_deg_per_s=300",
+                          "solver.duration_s=1.5", "output.frame_interval_s=0.005"})
+      sets.push_back(s);
+  std::printf("preset             next upright +1  -1   phase step (deg)   wall s\n");
+  for (const std::string name : {"wave-symplectic", "wave-antiplectic"}) {
+    if (!selected(o, name)) continue;
+    const Run r = execute(o, make(o, name, sets));
+    // From a quarter cycle (the start from rest) to the end of the run (the deck: one cycle).
+    const double end = r.frames.empty() ? 0 : r.frames.back().field_time;
+    const WaveDirection w = paper::wave(r, 0.25 * r.period_ms, std::min(end, 1.25 * r.period_ms));
+    std::printf("%-18s %15d %4d   %16.1f   %.0f\n", name.c_str(), w.next_plus, w.next_minus,
+                w.phase_step * kDeg, r.wall_seconds);
+    const int want = name == "wave-symplectic" ? +1 : -1;
+    verdict(w.direction() == want, name + (want > 0 ? ": travels +x" : ": travels -x"));
+  }
+}
+
+bool refuse_explicit(const Options& o) {
+  if (o.reduced) usage("--reduced: no reduced variant of the robots (their checks need many cycles)");
+  if (o.method == "EXPLICIT" && o.duration_s == 0 && !o.force) {
+    std::printf("  refusing EXPLICIT at full duration (hours per field cycle): use --method IMPLICIT, "
+                "--duration-s for a smoke run, or --force\n");
+    return true;
+  }
+  return false;
+}
+
+void rolling(const Options& o) {
+  if (refuse_explicit(o)) return;
+  const Run r = execute(o, make(o, "rolling", {}));
+  const Summary& s = r.summary;
+  std::printf("rolling: body rotation %.1f deg (max |.| %.1f), %.2f turns, rolled %s, "
+              "displacement %.3f mm per cycle, %.0f s\n", s.body_rotation * kDeg,
+              s.max_abs_body_rotation * kDeg, s.body_rotation / (2 * std::numbers::pi),
+              s.rolled ? "yes" : "no", s.displacement_per_cycle, r.wall_seconds);
+  if (o.duration_s == 0) verdict(s.rolled, "the robot rolls");
+}
+
+void crawl(const Options& o) {
+  if (refuse_explicit(o)) return;
+  std::printf("preset           mm per cycle   rolled  contact nodes   wall s\n");
+  double anti6 = 0, anti10 = 0, sym10 = 0, fastest = 0;
+  std::string fastest_name;
+  for (const std::string name : {"crawl-anti-0d", "crawl-anti-6d", "crawl-anti-10d", "crawl-anti-20d",
+                                 "crawl-sym-6d", "crawl-sym-10d", "crawl-sym-20d"}) {
+    if (!selected(o, name)) continue;
+    const Run r = execute(o, make(o, name, {}));
+    const double v = r.summary.displacement_per_cycle;
+    std::printf("%-16s %12.3f   %6s  %13.1f   %.0f\n", name.c_str(), v, r.summary.rolled ? "yes" : "no",
+                r.summary.mean_contact_nodes, r.wall_seconds);
+    if (name == "crawl-anti-6d") anti6 = v;
+    if (name == "crawl-anti-10d") anti10 = v;
+    if (name == "crawl-sym-10d") sym10 = v;
+    if (std::abs(v) > fastest) fastest = std::abs(v), fastest_name = name;
+  }
+  if (o.duration_s > 0) return;  // a smoke run: no cycles to compare
+  verdict(anti10 * sym10 < 0, "anti-10d and sym-10d crawl in opposite directions");
+  verdict(fastest_name == "crawl-anti-6d", "anti-6d is the fastest (" + fastest_name + ")");
+  std::printf("  anti-6d: %.2f mm per cycle (paper: about 2.5)\n", anti6);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Options o = parse(argc, argv);
+  try {
+    if (o.check == "single") single(o);
+    else if (o.check == "wave") wave(o);
+    else if (o.check == "rolling") rolling(o);
+    else if (o.check == "crawl") crawl(o);
+    else usage("unknown check '" + o.check + "'");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "paper_checks: %s\n", e.what());
+    return 1;
+  }
+  return failures == 0 ? 0 : 1;
+}

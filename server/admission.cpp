@@ -1,0 +1,122 @@
+#include "server/admission.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "core/spec/translate.h"
+#include "core/spec/validate.h"
+#include "server/errors.h"
+
+namespace metachron::server {
+
+namespace {
+
+using spec::FieldError;
+
+std::string mib(std::size_t bytes) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g MiB", double(bytes) / double(1 << 20));
+  return b;
+}
+
+// One line per problem; gRPC carries the message in a trailer, so keep it bounded.
+std::string join(const char* what, const std::vector<FieldError>& errors) {
+  std::string out = what;
+  std::size_t shown = 0;
+  for (const auto& e : errors) {
+    if (out.size() > 3000) break;
+    out += shown ? "; " : ": ";
+    out += e.to_string();
+    ++shown;
+  }
+  if (shown < errors.size()) out += "; ... and " + std::to_string(errors.size() - shown) + " more";
+  return out;
+}
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+}  // namespace
+
+std::int64_t expected_frames(double duration_s, double interval_s) {
+  if (!(interval_s > 0) || !(duration_s > 0)) return 2;
+  const double n = duration_s / interval_s;
+  if (!(n < 1e15)) return INT64_MAX;
+  const auto whole = static_cast<std::int64_t>(std::floor(n + 1e-9));
+  return whole + 1 + (n - double(whole) > 1e-9 ? 1 : 0);
+}
+
+std::string check_request_id(const std::string& id) {
+  if (id.size() > 128) return "at most 128 characters, got " + std::to_string(id.size());
+  for (unsigned char c : id)
+    if (c < 0x21 || c > 0x7e) return "printable ASCII without spaces only";
+  return "";
+}
+
+Admitted admit(const v1::JobSpec& spec, const AdmissionOptions& o) {
+  const Limits& lim = o.limits;
+  std::vector<FieldError> too_big;
+  // Checked before anything reads the content: a huge blob is refused, not parsed.
+  const auto& lam = spec.geometry().lammps_data();
+  if (spec.geometry().has_lammps_data() && lam.content().size() > lim.max_content_bytes)
+    throw ApiError(ErrorCode::kResourceExhausted,
+                   "job exceeds this daemon's limits: geometry.lammps_data.content: " + mib(lam.content().size()) +
+                       " given; this daemon accepts at most " + mib(lim.max_content_bytes) + " (--max-content-bytes)");
+  // The spec on its own first (cheap, no mesh), so that a nonsensical value is reported with its
+  // allowed range rather than as a daemon limit.
+  if (auto errors = spec::validate(spec); !errors.empty())
+    throw ApiError(ErrorCode::kInvalidArgument, join("invalid job spec", errors));
+
+  if (spec.solver().duration_s() > lim.max_duration_s)
+    too_big.push_back({"solver.duration_s", num(spec.solver().duration_s()) + " s; this daemon runs at most " +
+                                                num(lim.max_duration_s) + " s per job (--max-duration-s)"});
+  const double interval = spec.output().has_frame_interval_s() ? spec.output().frame_interval_s() : 0;
+  const std::int64_t frames = expected_frames(spec.solver().duration_s(), interval);
+  if (frames > lim.max_frames)
+    too_big.push_back({"output.frame_interval_s", "gives " + std::to_string(frames) +
+                                                      " frames; this daemon stores at most " +
+                                                      std::to_string(lim.max_frames) + " per job (--max-frames)"});
+  if (!too_big.empty())
+    throw ApiError(ErrorCode::kResourceExhausted, join("job exceeds this daemon's limits", too_big));
+
+  if (spec.geometry().has_lammps_data() && !lam.path().empty() && o.allowed_data_dir.empty())
+    throw ApiError(ErrorCode::kInvalidArgument,
+                   "invalid job spec: geometry.lammps_data.path: this daemon reads no files (it was started "
+                   "without --allowed-data-dir); send the file's bytes in geometry.lammps_data.content");
+
+  spec::TranslateOptions topt;
+  topt.base_dir = o.allowed_data_dir;
+  topt.allowed_root = o.allowed_data_dir;
+  Scene scene;
+  try {
+    scene = spec::to_scene(spec, topt);
+  } catch (const spec::SpecError& e) {
+    throw ApiError(ErrorCode::kInvalidArgument, join("invalid job spec", e.errors()));
+  } catch (const std::exception& e) {  // e.g. bad_alloc on a mesh that validation let through
+    throw ApiError(ErrorCode::kInvalidArgument, std::string("invalid job spec: geometry: ") + e.what());
+  }
+
+  Admitted a;
+  a.nodes = scene.mesh.node_count();
+  a.frames_estimate = frames;
+  if (a.nodes > lim.max_nodes)
+    too_big.push_back({"geometry", "the mesh has " + std::to_string(a.nodes) + " nodes; this daemon accepts at most " +
+                                       std::to_string(lim.max_nodes) + " (--max-nodes)"});
+  // A full-state frame carries 3 doubles per node; it must fit in one message.
+  const std::size_t full_bytes = std::size_t(a.nodes) * 27 + 65536;
+  if (spec.output().full_state_every() > 0 && full_bytes > lim.max_frame_bytes)
+    too_big.push_back({"output.full_state_every",
+                       "full-state frames of " + std::to_string(a.nodes) + " nodes would be about " + mib(full_bytes) +
+                           ", above this daemon's " + mib(lim.max_frame_bytes) + " frame limit; use 0"});
+  if (!too_big.empty())
+    throw ApiError(ErrorCode::kResourceExhausted, join("job exceeds this daemon's limits", too_big));
+
+  const int asked = static_cast<int>(spec.solver().threads());
+  a.threads = asked > 0 ? std::min(asked, lim.max_threads_per_job) : o.default_threads;
+  return a;
+}
+
+}  // namespace metachron::server

@@ -1,0 +1,226 @@
+// Job manager: the workers. Each takes the oldest queued job, builds its model and runs it,
+// storing every frame as it comes; at the end the job's state, summary or error is committed.
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+
+#include "core/model/compile.h"
+#include "core/simulation.h"
+#include "core/solver/forces.h"
+#include "core/spec/translate.h"
+#include "server/errors.h"
+#include "server/job_live.h"
+#include "server/wire.h"
+
+namespace metachron::server {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// A job's failure with the reason clients see.
+struct JobFailure {
+  v1::JobError::Reason reason;
+  std::string message;
+};
+
+void set_progress(v1::JobProgress* p, const Progress& core, std::int64_t frames) {
+  p->set_simulated_time_s(core.time * 1e-3);
+  p->set_duration_s(core.duration * 1e-3);
+  p->set_steps(core.step);
+  p->set_total_steps(core.total_steps);
+  p->set_frames(frames);
+  p->set_wall_time_s(core.wall_seconds);
+  p->set_eta_s(core.eta_seconds);
+  // By simulated time: the implicit solver's steps are adaptive (no total_steps).
+  p->set_fraction(core.duration > 0 ? std::clamp(core.time / core.duration, 0.0, 1.0) : 0.0);
+}
+
+}  // namespace
+
+std::shared_ptr<JobManager::Live> JobManager::next_job() {
+  std::unique_lock lock(mu_);
+  for (;;) {
+    queue_cv_.wait(lock, [&] { return stopping_.load() || !queue_.empty(); });
+    if (stopping_) return nullptr;
+    const std::string id = queue_.front();
+    queue_.pop_front();
+    auto it = live_.find(id);
+    if (it == live_.end()) continue;  // cancelled while queued
+    std::shared_ptr<Live> live = it->second;
+    std::lock_guard job_lock(live->mu);
+    if (live->job.state() != v1::QUEUED) continue;
+    --queued_;
+    live->job.set_state(v1::RUNNING);
+    live->job.set_attempts(live->job.attempts() + 1);
+    *live->job.mutable_start_time() = now_timestamp();
+    live->job.clear_end_time();
+    store_.update(id, live->job);
+    return live;
+  }
+}
+
+void JobManager::worker_loop() {
+  while (auto live = next_job()) {
+    try {
+      run_job(*live);
+    } catch (const std::exception& e) {  // finish() itself failed (the index is unwritable)
+      spdlog::error("{}: {}", describe(live->job), e.what());
+    }
+  }
+}
+
+void JobManager::run_job(Live& live) {
+  const v1::Job start = [&] {
+    std::lock_guard lock(live.mu);
+    return live.job;
+  }();
+  const std::int64_t stored = live.log->count();
+  spdlog::info("{}: started (attempt {}, {} thread{}{})", describe(start), start.attempts(), start.threads(),
+               start.threads() == 1 ? "" : "s",
+               stored > 0 ? ", resuming after " + std::to_string(stored) + " stored frames" : "");
+  std::optional<JobFailure> failure;
+  RunResult result;
+  try {
+    v1::JobSpec spec;
+    const auto bytes = store_.spec(live.id);
+    if (!bytes || !spec.ParseFromString(*bytes)) throw std::runtime_error("the stored spec is unreadable");
+    spec.mutable_solver()->set_threads(start.threads());
+    spec::TranslateOptions topt;
+    topt.base_dir = opt_.admission.allowed_data_dir;
+    topt.allowed_root = opt_.admission.allowed_data_dir;
+    const Model model = compile(spec::to_scene(spec, topt));
+    if (model.solver.method == SolverMethod::kExplicit) {  // fixed steps: the exact counts
+      const std::int64_t per_frame = steps_per_frame(model), total = total_steps(model);
+      std::lock_guard lock(live.mu);
+      auto* p = live.job.mutable_progress();
+      p->set_total_steps(total);
+      p->set_total_frames(total / per_frame + 1 + (total % per_frame ? 1 : 0));
+    }
+
+    RunHooks hooks;
+    // Re-emit the last stored frame too: it must come out bit for bit as stored, or the rerun
+    // is not the run that produced the stored frames (a changed binary or data file).
+    hooks.first_frame = std::max<std::int64_t>(0, stored - 1);
+    auto last_sync = Clock::now();
+    const auto sync_every = std::chrono::duration<double>(opt_.sync_interval_s);
+    hooks.on_frame = [&](const Frame& f) {
+      const std::string bytes = wire::to_proto(f).SerializeAsString();
+      if (f.index < stored) {
+        if (bytes != live.log->read(f.index))
+          throw JobFailure{v1::JobError::INTERNAL, "the rerun does not reproduce stored frame " +
+                                                       std::to_string(f.index) +
+                                                       " (the daemon or the data file changed since it was stored)"};
+        return;
+      }
+      live.log->append(bytes);
+      if (Clock::now() - last_sync >= sync_every) {
+        live.log->sync();
+        last_sync = Clock::now();
+      }
+      std::lock_guard lock(live.mu);
+      auto* p = live.job.mutable_progress();
+      p->set_frames(live.log->count());
+      p->set_simulated_time_s(f.time * 1e-3);
+      p->set_steps(f.step);
+      if (p->duration_s() > 0) p->set_fraction(std::clamp(p->simulated_time_s() / p->duration_s(), 0.0, 1.0));
+      live.cv.notify_all();
+    };
+    hooks.on_progress = [&](const Progress& p) {
+      std::lock_guard lock(live.mu);
+      set_progress(live.job.mutable_progress(), p, live.log->count());
+    };
+    hooks.cancelled = [&] { return live.cancel.load() || stopping_.load(); };
+    result = run(model, hooks);
+  } catch (const JobFailure& f) {
+    failure = f;
+  } catch (const SimulationError& e) {
+    failure = JobFailure{v1::JobError::DIVERGED, e.what()};
+  } catch (const spec::SpecError& e) {  // validated at submit; a data file may have changed since
+    failure = JobFailure{v1::JobError::BAD_MODEL, e.what()};
+  } catch (const std::invalid_argument& e) {
+    failure = JobFailure{v1::JobError::BAD_MODEL, std::string("cannot build the model: ") + e.what()};
+  } catch (const std::bad_alloc&) {
+    failure = JobFailure{v1::JobError::INTERNAL, "out of memory"};
+  } catch (const std::exception& e) {
+    failure = JobFailure{v1::JobError::INTERNAL, e.what()};
+  }
+  try {
+    live.log->sync();  // before the index says the job ended: it never claims unsynced frames
+  } catch (const std::exception& e) {
+    if (!failure) failure = JobFailure{v1::JobError::INTERNAL, e.what()};
+  }
+
+  if (failure) {
+    v1::JobError err;
+    err.set_reason(failure->reason);
+    err.set_message(failure->message);
+    finish(live, v1::FAILED, &err);
+    return;
+  }
+  {
+    std::lock_guard lock(live.mu);
+    wire::to_proto(result.summary, live.job.mutable_summary());
+  }
+  if (result.status == RunStatus::kCompleted) {
+    finish(live, v1::SUCCEEDED, nullptr);
+  } else if (live.cancel) {
+    v1::JobError err;
+    err.set_reason(v1::JobError::CANCELLED_BY_USER);
+    err.set_message("cancelled while running; the frames produced are kept");
+    finish(live, v1::CANCELLED, &err);
+  } else {
+    finish(live, v1::QUEUED, nullptr);  // shutdown: resumed at the next start
+  }
+}
+
+void JobManager::finish(Live& live, v1::JobState state, const v1::JobError* error) {
+  v1::Job done;
+  {
+    std::lock_guard lock(live.mu);
+    v1::Job& job = live.job;
+    job.set_state(state);
+    auto* p = job.mutable_progress();
+    p->set_frames(live.log->count());
+    p->set_eta_s(0);
+    if (state == v1::SUCCEEDED) {
+      p->set_fraction(1);
+      if (p->total_steps() > 0) p->set_steps(p->total_steps());
+      p->set_simulated_time_s(p->duration_s());
+    }
+    if (error)
+      *job.mutable_error() = *error;
+    else
+      job.clear_error();
+    if (state == v1::QUEUED)
+      job.clear_summary();
+    else
+      *job.mutable_end_time() = now_timestamp();
+    store_.update(live.id, job);
+    live.cv.notify_all();
+    done = job;
+  }
+  if (is_terminal(state)) {
+    std::lock_guard lock(mu_);
+    live_.erase(live.id);
+  }
+  const auto wall = done.progress().wall_time_s();
+  switch (state) {
+    case v1::SUCCEEDED:
+      spdlog::info("{}: succeeded, {} frames in {:.3g} s", describe(done), done.progress().frames(), wall);
+      break;
+    case v1::CANCELLED:
+      spdlog::info("{}: cancelled at t = {:.6g} s, {} frames kept", describe(done), done.progress().simulated_time_s(),
+                   done.progress().frames());
+      break;
+    case v1::FAILED:
+      spdlog::warn("{}: failed: {}", describe(done), done.error().message());
+      break;
+    default:
+      spdlog::info("{}: interrupted by shutdown after {} frames; resumes at the next start", describe(done),
+                   done.progress().frames());
+  }
+}
+
+}  // namespace metachron::server

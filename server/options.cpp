@@ -1,0 +1,138 @@
+#include "server/options.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <thread>
+
+namespace metachron::server {
+
+namespace {
+
+long long parse_int(const std::string& opt, const std::string& text, long long lo, long long hi) {
+  char* end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || errno == ERANGE || v < lo || v > hi)
+    throw OptionError(opt + ": '" + text + "' must be an integer in " + std::to_string(lo) + ".." + std::to_string(hi));
+  return v;
+}
+
+double parse_double(const std::string& opt, const std::string& text, double lo, double hi) {
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(v) || v < lo || v > hi)
+    throw OptionError(opt + ": '" + text + "' must be a number in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                      "]");
+  return v;
+}
+
+}  // namespace
+
+std::string daemon_usage() {
+  return R"(metachrond: the metachron job daemon (gRPC service metachron.v1.Simulator).
+
+Usage: metachrond [options]
+  --listen ADDR              address to serve on (default 127.0.0.1:50051; port 0 = pick a free one)
+  --port-file FILE           write the port actually bound to FILE once serving
+  --data-dir DIR             jobs and frames (default ./metachrond-data); survives restarts
+  --workers N                jobs run in parallel (default 1)
+  --threads-per-job N        threads of a job whose spec leaves solver.threads at 0 (default 1)
+  --max-threads-per-job N    cap on solver.threads (default: the number of cores)
+  --max-nodes N              largest mesh accepted (default 200000)
+  --max-duration-s S         longest solver.duration_s accepted (default 3600)
+  --max-frames N             most frames per job (default 100000)
+  --max-queued N             most jobs waiting for a worker (default 64)
+  --max-content-bytes N      largest geometry.lammps_data.content (default 16 MiB)
+  --max-frame-bytes N        largest frame message, full-state frames included (default 4 MiB)
+  --allowed-data-dir DIR     geometry.lammps_data.path may name files under DIR (default: none,
+                             only inline content is accepted)
+  --sync-interval-s S        fdatasync a running job's frames at most every S s (default 1)
+  --tls-cert FILE --tls-key FILE   serve TLS with this PEM certificate chain and key
+  --tls-client-ca FILE       also require client certificates signed by this CA (mTLS)
+  --token-file FILE          require "authorization: Bearer TOKEN" (the file's first line)
+  --log-level LEVEL          trace, debug, info (default), warn, error
+  --help, --version
+Signals: SIGTERM or SIGINT drains: health goes NOT_SERVING, running jobs stop with their frames
+synced and resume at the next start on the same --data-dir, the process exits 0.
+)";
+}
+
+DaemonOptions parse_options(int argc, const char* const* argv) {
+  DaemonOptions o;
+  Limits& lim = o.manager.admission.limits;
+  lim.max_threads_per_job = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  for (int i = 1; i < argc; ++i) {
+    std::string arg = argv[i];
+    std::optional<std::string> inline_value;
+    if (const auto eq = arg.find('='); arg.starts_with("--") && eq != std::string::npos) {
+      inline_value = arg.substr(eq + 1);
+      arg.resize(eq);
+    }
+    auto value = [&]() -> std::string {
+      if (inline_value) return *inline_value;
+      if (i + 1 >= argc) throw OptionError(arg + " needs a value");
+      return argv[++i];
+    };
+    auto path = [&]() {
+      std::string v = value();
+      if (v.empty()) throw OptionError(arg + " needs a non-empty path");
+      return v;
+    };
+    if (arg == "--help" || arg == "-h") {
+      o.help = true;
+    } else if (arg == "--version") {
+      o.version = true;
+    } else if (arg == "--listen") {
+      o.listen = value();
+    } else if (arg == "--port-file") {
+      o.port_file = path();
+    } else if (arg == "--data-dir") {
+      o.data_dir = path();
+    } else if (arg == "--workers") {
+      o.manager.workers = int(parse_int(arg, value(), 1, 256));
+    } else if (arg == "--threads-per-job") {
+      o.manager.admission.default_threads = int(parse_int(arg, value(), 1, 64));
+    } else if (arg == "--max-threads-per-job") {
+      lim.max_threads_per_job = int(parse_int(arg, value(), 1, 64));
+    } else if (arg == "--max-nodes") {
+      lim.max_nodes = parse_int(arg, value(), 1, 200000);
+    } else if (arg == "--max-duration-s") {
+      lim.max_duration_s = parse_double(arg, value(), 1e-9, 1e4);
+    } else if (arg == "--max-frames") {
+      lim.max_frames = parse_int(arg, value(), 2, 10000000);
+    } else if (arg == "--max-queued") {
+      lim.max_queued = int(parse_int(arg, value(), 0, 1000000));
+    } else if (arg == "--max-content-bytes") {
+      lim.max_content_bytes = std::size_t(parse_int(arg, value(), 0, 64ll << 20));
+    } else if (arg == "--max-frame-bytes") {
+      lim.max_frame_bytes = std::size_t(parse_int(arg, value(), 1 << 16, 64ll << 20));
+    } else if (arg == "--allowed-data-dir") {
+      o.manager.admission.allowed_data_dir = path();
+    } else if (arg == "--sync-interval-s") {
+      o.manager.sync_interval_s = parse_double(arg, value(), 0, 3600);
+    } else if (arg == "--tls-cert") {
+      o.tls_cert = path();
+    } else if (arg == "--tls-key") {
+      o.tls_key = path();
+    } else if (arg == "--tls-client-ca") {
+      o.tls_client_ca = path();
+    } else if (arg == "--token-file") {
+      o.token_file = path();
+    } else if (arg == "--log-level") {
+      o.log_level = value();
+    } else {
+      throw OptionError("unknown option '" + arg + "'");
+    }
+  }
+  if (o.tls_cert.empty() != o.tls_key.empty()) throw OptionError("--tls-cert and --tls-key go together");
+  if (!o.tls_client_ca.empty() && o.tls_cert.empty())
+    throw OptionError("--tls-client-ca needs --tls-cert and --tls-key");
+  if (o.manager.admission.default_threads > lim.max_threads_per_job)
+    throw OptionError("--threads-per-job " + std::to_string(o.manager.admission.default_threads) +
+                      " is above --max-threads-per-job " + std::to_string(lim.max_threads_per_job));
+  return o;
+}
+
+}  // namespace metachron::server

@@ -1,0 +1,30 @@
+#pragma once
+// metachrond's command line.
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "server/job_manager.h"
+
+namespace metachron::server {
+
+struct DaemonOptions {
+  std::string listen = "127.0.0.1:50051";  // loopback unless asked otherwise
+  std::string data_dir = "metachrond-data";
+  std::string port_file;                         // write the bound port here (for --listen HOST:0)
+  std::string tls_cert, tls_key, tls_client_ca;  // TLS; a client CA turns on mTLS
+  std::string token_file;                        // bearer token required by every Simulator call
+  std::string log_level = "info";
+  ManagerOptions manager;
+  bool help = false, version = false;
+};
+
+class OptionError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+DaemonOptions parse_options(int argc, const char* const* argv);
+std::string daemon_usage();
+
+}  // namespace metachron::server

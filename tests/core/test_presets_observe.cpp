@@ -1,0 +1,138 @@
+// Observers added with the presets: the body's rotation (rolling detection), contact
+// statistics and field-on cycles in the summary, and the VTK writer.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "core/mesh/generators.h"
+#include "core/model/compile.h"
+#include "core/observe/frame.h"
+#include "core/observe/summary.h"
+#include "core/observe/vtk.h"
+#include "core/solver/integrator.h"
+
+namespace metachron {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+// A small free robot: 2 cilia, coarse mesh, placed 1 mm up.
+Model small_robot() {
+  CarpetParams p;
+  p.cilia_count = 2;
+  p.cilium_length = 1.6;
+  p.mesh_size = 0.8;
+  p.orientation = CarpetParams::kInvertedOnFloor;
+  Scene s;
+  s.mesh = generate_carpet(p).mesh;
+  s.element_material.assign(s.mesh.element_count(), {62.08, 3042, 3.0});
+  s.element_magnetization.assign(s.mesh.element_count(), Vec3{});
+  s.placement_offset = {1, 2, 3};
+  s.field = {0.01, 2 * kPi / 1000, 0, false, 300};  // 1 s period, on after 0.3 s
+  s.solver.duration = 1;
+  return compile(s);
+}
+
+// Positions of the model's reference pose turned by `angle` about y through its centroid
+// (angle counted from +x towards +z, like Frame::body_rotation) and shifted by `shift`.
+std::vector<double> turned(const Model& m, double angle, Vec3 shift = {}) {
+  Vec3 c;
+  for (const Vec3& r : m.reference) c += r;
+  c *= 1.0 / m.node_count;
+  std::vector<double> x(3 * m.node_count);
+  for (int i = 0; i < m.node_count; ++i) {
+    const Vec3 p = m.reference[i] - c;
+    x[3 * i] = c.x + shift.x + std::cos(angle) * p.x - std::sin(angle) * p.z;
+    x[3 * i + 1] = c.y + shift.y + p.y;
+    x[3 * i + 2] = c.z + shift.z + std::sin(angle) * p.x + std::cos(angle) * p.z;
+  }
+  return x;
+}
+
+TEST(PresetsObserve, BodyRotationIsTheBestFitTurnAboutY) {
+  const Model m = small_robot();
+  ASSERT_FALSE(m.body_nodes.empty());
+  for (double a : {0.0, 0.3, -1.2, 3.0})
+    EXPECT_NEAR(body_rotation(m, turned(m, a, {5, 0, -1})), a, 1e-12) << a;
+}
+
+Frame frame_at(const Model& m, double t, double angle, Vec3 shift, int touching) {
+  State s = initial_state(m);
+  s.time = t;
+  s.x = turned(m, angle, shift);
+  Frame f = observe(m, s, 0, false);
+  for (auto& c : f.cilia) {
+    c.contact_nodes = touching;
+    c.contact_tangential = {0.5, 0, 0};
+  }
+  return f;
+}
+
+TEST(PresetsObserve, SummaryDetectsRollingAndCountsCyclesFromTheFieldStart) {
+  Model m = small_robot();
+  m.wall.enabled = true;  // the summary reports contact statistics when there is a floor
+  SummaryBuilder rolling, rocking;
+  // Frames every 50 ms for 1.3 s; the field is on from 0.3 s (one 1-s cycle). The rolling body
+  // turns clockwise by 20 deg per frame (-1.44 turns in all, wrapping through +-180 deg);
+  // the rocking one by +-10 deg. Both crawl +2 mm per cycle after the field starts.
+  for (int k = 0; k <= 26; ++k) {
+    const double t = 50.0 * k, x = t < 300 ? 0.0 : 2.0 * (t - 300) / 1000;
+    rolling.add(frame_at(m, t, -k * 20 * kPi / 180, {x, 0, 0}, 3));
+    rocking.add(frame_at(m, t, (k % 2 ? 10 : -10) * kPi / 180, {x, 0, 0}, 1));
+  }
+  const Summary r = rolling.finish(m), q = rocking.finish(m);
+  EXPECT_NEAR(r.field_cycles, 1.0, 1e-12);
+  EXPECT_NEAR(r.displacement_per_cycle, 2.0, 1e-9);
+  EXPECT_TRUE(r.has_body);
+  EXPECT_NEAR(r.body_rotation, -520 * kPi / 180, 1e-9);
+  EXPECT_TRUE(r.rolled);
+  EXPECT_FALSE(q.rolled);
+  EXPECT_NEAR(q.max_abs_body_rotation, 20 * kPi / 180, 1e-9);  // relative to the first frame
+  // Contact statistics are means over frames (here constant), reported per cilium.
+  ASSERT_EQ(r.mean_cilium_contact_nodes.size(), 2u);
+  EXPECT_DOUBLE_EQ(r.mean_cilium_contact_nodes[1], 3);
+  EXPECT_DOUBLE_EQ(r.mean_friction[0].x, 0.5);
+  EXPECT_DOUBLE_EQ(r.mean_abs_friction[0], 0.5);
+  const std::string json = summary_json(r);
+  EXPECT_NE(json.find("\"rolled\": true"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"mean_friction_n\": [0.0005, 0]"), std::string::npos) << json;
+}
+
+TEST(PresetsObserve, VtkFilesForFullStateFrames) {
+  const Model m = small_robot();
+  const std::string dir = ::testing::TempDir() + "/metachron_vtk_test";
+  std::filesystem::remove_all(dir);
+  VtkWriter w(dir, m);
+  State s = initial_state(m);
+  Frame f = observe(m, s, 0, false);
+  EXPECT_FALSE(w.write_frame(f));  // no positions: not a full-state frame
+  for (int k = 0; k < 3; ++k) {
+    s.time = 10.0 * k;
+    f = observe(m, s, k, true);
+    EXPECT_TRUE(w.write_frame(f));
+  }
+  EXPECT_EQ(w.frames_written(), 3);
+  std::ifstream pvd(dir + "/frames.pvd");
+  std::stringstream text;
+  text << pvd.rdbuf();
+  EXPECT_NE(text.str().find("timestep=\"0.02\" part=\"0\" file=\"frame_000002.vtu\""), std::string::npos)
+      << text.str();
+  ASSERT_TRUE(std::filesystem::exists(dir + "/frame_000001.vtu"));
+  const std::string vtu = vtu_text(m, s.x, 0.02);
+  EXPECT_NE(vtu.find("NumberOfPoints=\"" + std::to_string(m.node_count) + "\" NumberOfCells=\"" +
+                     std::to_string(m.mesh.element_count()) + "\""),
+            std::string::npos);
+  // First point: the reference position in metres (placement included), zero displacement.
+  std::ostringstream first;
+  first << m.reference[0].x * 1e-3;
+  EXPECT_NE(vtu.find("format=\"ascii\">\n" + first.str() + " "), std::string::npos);
+  EXPECT_THROW(vtu_text(m, std::vector<double>(3), 0), std::invalid_argument);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace metachron

@@ -1,0 +1,123 @@
+"""Python client against two real daemons: a sweep of three short jobs returns three summaries;
+frames() yields every frame once, also across a dropped connection.
+
+Run by ctest with /usr/bin/python3 (Debian's python3-grpcio, python3-protobuf); PYTHONPATH is
+the build's python/ directory and $METACHROND the daemon binary."""
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+import grpc
+
+import metachron
+
+
+def tiny_spec(seed, duration_s=0.02):
+    return {
+        "name": f"py-tiny-{seed}",
+        "geometry": {"single_cilium": {"length_m": 0.004, "diameter_m": 0.0008, "mesh_size_m": 0.0004}},
+        "magnetization": {"magnitude_a_per_m": 40000, "uniform_angle_deg": 0},
+        "field": {"magnitude_t": 0.04, "rotation_rate_deg_per_s": 3600},
+        "gravity": {"enabled": True},
+        "solver": {"duration_s": duration_s, "drag_time_s": 0.001, "temperature": 1e-9, "seed": seed},
+        "output": {"frame_interval_s": 0.001},
+    }
+
+
+class Daemon:
+    """metachrond on 127.0.0.1 with a port of its own choosing (--port-file)."""
+
+    def __init__(self, root, name):
+        self.data = os.path.join(root, name)
+        port_file = self.data + ".port"
+        self.log = open(self.data + ".log", "wb")
+        self.proc = subprocess.Popen([os.environ["METACHROND"], "--listen", "127.0.0.1:0", "--port-file", port_file,
+                                      "--data-dir", self.data], stdout=subprocess.DEVNULL, stderr=self.log)
+        deadline = time.monotonic() + 30
+        while not os.path.exists(port_file):
+            if self.proc.poll() is not None or time.monotonic() > deadline:
+                raise RuntimeError(f"metachrond did not start: see {self.data}.log")
+            time.sleep(0.02)
+        with open(port_file, encoding="ascii") as f:
+            self.address = f"127.0.0.1:{int(f.read())}"
+
+    def stop(self):
+        self.proc.send_signal(signal.SIGTERM)
+        try:
+            self.proc.wait(15)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
+        self.log.close()
+
+
+class SweepTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.root = tempfile.mkdtemp(prefix="metachron-py-")
+        cls.daemons = [Daemon(cls.root, "a"), Daemon(cls.root, "b")]
+
+    @classmethod
+    def tearDownClass(cls):
+        for d in cls.daemons:
+            d.stop()
+        shutil.rmtree(cls.root, ignore_errors=True)
+
+    def test_sweep_of_three_jobs_over_two_daemons(self):
+        addresses = [d.address for d in self.daemons]
+        # Dicts and JobSpec messages alike; one --set-style override.
+        specs = [tiny_spec(1), tiny_spec(2), metachron.load_spec(tiny_spec(3))]
+        results = metachron.sweep(specs, addresses, overrides=[{}, {"field.magnitude_t": 0.02}, {}], timeout=90)
+        self.assertEqual(len(results), 3)
+        self.assertEqual([r.address for r in results], [addresses[0], addresses[1], addresses[0]])
+        for r in results:
+            self.assertEqual(r.state, "SUCCEEDED", r.error)
+            self.assertEqual(r.summary["frames"], 21)
+            self.assertEqual(r.summary["cilia"], 1)
+            self.assertGreater(r.summary["cilia_results"][0]["tip_excursion_m"], 0)
+        # Different seeds and fields: different results.
+        self.assertNotEqual(results[0].summary["centroid_end_m"], results[1].summary["centroid_end_m"])
+
+    def test_frames_resume_across_a_dropped_stream(self):
+        with metachron.Client(self.daemons[1].address) as c:
+            name = c.submit(tiny_spec(9, duration_s=0.05))
+            first = []
+            for f in c.frames(name):
+                first.append(f)
+                if len(first) == 10:
+                    break  # the generator closes its stream: a disconnect
+            rest = list(c.frames(name, from_frame=first[-1].index + 1, omit_positions=True))
+            indices = [f.index for f in first + rest]
+            self.assertEqual(indices, list(range(51)))
+            job = c.wait(name, check=True)
+            self.assertEqual(job.progress.frames, 51)
+            self.assertIn(name, [j.name for j in c.list(states=["SUCCEEDED"])])
+
+    def test_bad_spec_is_invalid_argument_with_the_field_path(self):
+        bad = tiny_spec(4)
+        bad["field"]["magnitude_t"] = -1
+        with metachron.Client(self.daemons[0].address) as c:
+            with self.assertRaises(grpc.RpcError) as err:
+                c.submit(bad)
+            self.assertEqual(err.exception.code(), grpc.StatusCode.INVALID_ARGUMENT)
+            self.assertIn("field.magnitude_t", err.exception.details())
+
+
+class ExamplesTest(unittest.TestCase):
+    def test_examples_start(self):
+        """The examples import and parse their options (matplotlib is needed only to plot)."""
+        examples = os.path.join(os.path.dirname(__file__), "..", "..", "clients", "python", "examples")
+        for name in ("wave_sweep.py", "plot_friction.py"):
+            out = subprocess.run([sys.executable, os.path.join(examples, name), "--help"], capture_output=True,
+                                 text=True, timeout=60)
+            self.assertEqual(out.returncode, 0, out.stderr)
+            self.assertIn("usage", out.stdout)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)

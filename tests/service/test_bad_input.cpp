@@ -1,0 +1,264 @@
+// Bad requests get the right status code and a message naming the field; nothing crashes the
+// daemon. Table-driven over malformed specs, then names, pages, tokens and limits.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <functional>
+
+#include "tests/service/harness.h"
+
+namespace metachron::test {
+namespace {
+
+using namespace std::chrono_literals;
+
+grpc::Status try_submit(v1::Simulator::Stub& stub, const v1::JobSpec& spec, const std::string& rid = "",
+                        v1::Job* out = nullptr) {
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + 60s);
+  v1::SubmitJobRequest req;
+  *req.mutable_spec() = spec;
+  req.set_request_id(rid);
+  v1::Job job;
+  const grpc::Status s = stub.SubmitJob(&ctx, req, &job);
+  if (out) *out = job;
+  return s;
+}
+
+v1::JobSpec carpet_spec() {
+  v1::JobSpec s = tiny_spec(0.01, 0.001);
+  auto* c = s.mutable_geometry()->mutable_carpet();
+  c->set_cilia_count(3);
+  c->set_cilium_length_m(0.004);
+  c->set_cilium_diameter_m(0.0008);
+  c->set_pitch_m(0.004);
+  c->set_substrate_thickness_m(0.0008);
+  c->set_substrate_width_m(0.004);
+  c->set_substrate_margin_m(0.002);
+  c->set_mesh_size_m(0.0004);
+  return s;
+}
+
+struct Case {
+  const char* name;
+  std::function<void(v1::JobSpec&)> mutate;
+  grpc::StatusCode code;
+  const char* path;  // must appear in the message
+};
+
+TEST(ServiceBadInput, MalformedSpecsAreRejectedWithTheFieldPath) {
+  TempDir tmp;
+  Daemon daemon(tmp / "data", {"--max-nodes", "5000", "--max-duration-s", "100", "--max-frames", "10000",
+                               "--max-content-bytes", "1048576"});
+  auto stub = daemon.stub();
+  const double nan = std::nan("");
+  const std::vector<Case> cases = {
+      {"missing geometry", [](v1::JobSpec& s) { s.clear_geometry(); }, grpc::StatusCode::INVALID_ARGUMENT, "geometry"},
+      {"missing duration", [](v1::JobSpec& s) { s.mutable_solver()->clear_duration_s(); },
+       grpc::StatusCode::INVALID_ARGUMENT, "solver.duration_s"},
+      {"wrong list length",
+       [](v1::JobSpec& s) {
+         s = carpet_spec();
+         auto* l = s.mutable_magnetization()->mutable_per_cilium_deg();
+         l->add_values()->set_number_value(90);
+         l->add_values()->set_number_value(0);
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "magnetization.per_cilium_deg"},
+      {"NaN", [&](v1::JobSpec& s) { s.mutable_field()->set_magnitude_t(nan); }, grpc::StatusCode::INVALID_ARGUMENT,
+       "field.magnitude_t"},
+      {"infinite vector component",
+       [](v1::JobSpec& s) { s.mutable_geometry()->mutable_placement_offset_m()->set_z(INFINITY); },
+       grpc::StatusCode::INVALID_ARGUMENT, "geometry.placement_offset_m.z"},
+      {"negative modulus", [](v1::JobSpec& s) { s.mutable_materials()->mutable_cilia()->set_shear_modulus_pa(-1); },
+       grpc::StatusCode::INVALID_ARGUMENT, "materials.cilia.shear_modulus_pa"},
+      {"absurd cilia count",
+       [](v1::JobSpec& s) {
+         s = carpet_spec();
+         s.mutable_geometry()->mutable_carpet()->set_cilia_count(4000000000u);
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "geometry.carpet.cilia_count"},
+      {"absurd mesh",
+       [](v1::JobSpec& s) {
+         s.mutable_geometry()->mutable_single_cilium()->set_length_m(0.9);
+         s.mutable_geometry()->mutable_single_cilium()->set_mesh_size_m(0.00004);
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "geometry.single_cilium"},
+      {"mesh above the daemon's node limit",
+       [](v1::JobSpec& s) { s.mutable_geometry()->mutable_single_cilium()->set_mesh_size_m(0.00005); },
+       grpc::StatusCode::RESOURCE_EXHAUSTED, "--max-nodes"},
+      {"absurd duration", [](v1::JobSpec& s) { s.mutable_solver()->set_duration_s(1e300); },
+       grpc::StatusCode::INVALID_ARGUMENT, "solver.duration_s"},
+      {"duration above the daemon's limit", [](v1::JobSpec& s) { s.mutable_solver()->set_duration_s(500); },
+       grpc::StatusCode::RESOURCE_EXHAUSTED, "solver.duration_s"},
+      {"too many frames", [](v1::JobSpec& s) { s.mutable_output()->set_frame_interval_s(1e-6); },
+       grpc::StatusCode::RESOURCE_EXHAUSTED, "output.frame_interval_s"},
+      {"unknown enum", [](v1::JobSpec& s) { s.mutable_solver()->set_method(static_cast<v1::Solver::Method>(42)); },
+       grpc::StatusCode::INVALID_ARGUMENT, "solver.method"},
+      {"unknown contact model",
+       [](v1::JobSpec& s) {
+         s.mutable_contact()->mutable_wall()->set_enabled(true);
+         s.mutable_contact()->mutable_wall()->set_normal_model(static_cast<v1::Contact::NormalModel>(-3));
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "contact.wall.normal_model"},
+      {"huge content",
+       [](v1::JobSpec& s) { s.mutable_geometry()->mutable_lammps_data()->set_content(std::string(2 << 20, 'x')); },
+       grpc::StatusCode::RESOURCE_EXHAUSTED, "geometry.lammps_data.content"},
+      {"garbage content",
+       [](v1::JobSpec& s) {
+         s.mutable_geometry()->mutable_lammps_data()->set_content("not a LAMMPS data file\n\x01\x02");
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "geometry.lammps_data"},
+      {"data path without --allowed-data-dir",
+       [](v1::JobSpec& s) { s.mutable_geometry()->mutable_lammps_data()->set_path("/etc/passwd"); },
+       grpc::StatusCode::INVALID_ARGUMENT, "geometry.lammps_data.path"},
+      {"absurd thread count", [](v1::JobSpec& s) { s.mutable_solver()->set_threads(1000); },
+       grpc::StatusCode::INVALID_ARGUMENT, "solver.threads"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    v1::JobSpec spec = tiny_spec(0.01, 0.001);
+    c.mutate(spec);
+    const grpc::Status s = try_submit(*stub, spec);
+    EXPECT_EQ(s.error_code(), c.code) << s.error_message();
+    EXPECT_NE(s.error_message().find(c.path), std::string::npos) << s.error_message();
+    EXPECT_EQ(s.error_message().find('\n'), std::string::npos) << "one line: " << s.error_message();
+  }
+  // Several problems at once: all of them, each with its path.
+  v1::JobSpec many = tiny_spec(0.01, 0.001);
+  many.mutable_field()->set_magnitude_t(-1);
+  many.mutable_materials()->mutable_cilia()->set_density_kg_m3(nan);
+  const grpc::Status s = try_submit(*stub, many);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("field.magnitude_t"), std::string::npos) << s.error_message();
+  EXPECT_NE(s.error_message().find("materials.cilia.density_kg_m3"), std::string::npos) << s.error_message();
+
+  // A request id must be printable.
+  EXPECT_EQ(try_submit(*stub, tiny_spec(0.01, 0.001), "has space").error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  // Still serving after all of that.
+  EXPECT_NO_THROW(submit(*stub, tiny_spec(0.005, 0.001)));
+}
+
+TEST(ServiceBadInput, DataFilesOnlyFromTheAllowedDirectory) {
+  const std::filesystem::path ref = std::filesystem::path(METACHRON_REFERENCE_DIR) / "single_cilium";
+  if (!std::filesystem::exists(ref / "cilium.lam")) GTEST_SKIP() << "no reference data at " << ref;
+  TempDir tmp;
+  Daemon daemon(tmp / "data", {"--allowed-data-dir", ref.string()});
+  auto stub = daemon.stub();
+  v1::JobSpec spec = tiny_spec(1e-5, 1e-5);
+  spec.mutable_geometry()->mutable_lammps_data()->set_path("../crawling/robot_20x1.lam");
+  grpc::Status s = try_submit(*stub, spec);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("outside the allowed data directory"), std::string::npos) << s.error_message();
+  spec.mutable_geometry()->mutable_lammps_data()->set_path("cilium.lam");
+  spec.mutable_constraints()->add_clamped()->mutable_max_m()->set_z(0.001);
+  s = try_submit(*stub, spec);
+  EXPECT_TRUE(s.ok()) << s.error_message();
+}
+
+TEST(ServiceBadInput, UnknownAndMalformedJobNames) {
+  TempDir tmp;
+  Daemon daemon(tmp / "data");
+  auto stub = daemon.stub();
+  for (const std::string name : {"jobs/000000000000", "nosuchjob"}) {
+    SCOPED_TRACE(name);
+    grpc::ClientContext c1, c2, c3;
+    v1::GetJobRequest g;
+    g.set_name(name);
+    v1::Job j;
+    EXPECT_EQ(stub->GetJob(&c1, g, &j).error_code(), grpc::StatusCode::NOT_FOUND);
+    v1::CancelJobRequest c;
+    c.set_name(name);
+    EXPECT_EQ(stub->CancelJob(&c2, c, &j).error_code(), grpc::StatusCode::NOT_FOUND);
+    v1::DeleteJobRequest d;
+    d.set_name(name);
+    google::protobuf::Empty e;
+    EXPECT_EQ(stub->DeleteJob(&c3, d, &e).error_code(), grpc::StatusCode::NOT_FOUND);
+    grpc::Status s;
+    stream_all(*stub, name, 0, &s);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::NOT_FOUND);
+    EXPECT_NE(s.error_message().find("not found"), std::string::npos);
+  }
+  for (const std::string& name :
+       std::vector<std::string>{"", "jobs/../../etc/passwd", "jobs/ABC", std::string(500, 'a')}) {
+    grpc::ClientContext ctx;
+    v1::GetJobRequest g;
+    g.set_name(name);
+    v1::Job j;
+    const grpc::Status s = stub->GetJob(&ctx, g, &j);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << name;
+    EXPECT_NE(s.error_message().find("name"), std::string::npos);
+  }
+  grpc::Status s;
+  const v1::Job job = submit(*stub, tiny_spec(0.01, 0.001));
+  stream_all(*stub, job.name(), -1, &s);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+}
+
+TEST(ServiceBadInput, RequestIdsPagesAndQueueLimit) {
+  TempDir tmp;
+  Daemon daemon(tmp / "data", {"--max-queued", "2"});
+  auto stub = daemon.stub();
+  // Idempotent retries: the same request id gives the same job, a different spec is refused.
+  const v1::Job a = submit(*stub, tiny_spec(2.0, 0.01, 1), "req-1");
+  const v1::Job a2 = submit(*stub, tiny_spec(2.0, 0.01, 1), "req-1");
+  EXPECT_EQ(a.name(), a2.name());
+  EXPECT_EQ(try_submit(*stub, tiny_spec(2.0, 0.01, 2), "req-1").error_code(), grpc::StatusCode::ALREADY_EXISTS);
+  wait_frames(*stub, a.name(), 1);  // a runs; the next two wait, the one after finds the queue full
+  const v1::Job b = submit(*stub, tiny_spec(0.01, 0.001, 3));
+  const v1::Job c = submit(*stub, tiny_spec(0.01, 0.001, 4));
+  const grpc::Status full = try_submit(*stub, tiny_spec(0.01, 0.001, 5));
+  EXPECT_EQ(full.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(full.error_message().find("--max-queued"), std::string::npos) << full.error_message();
+
+  // Deleting a running job is refused; paging covers every job once, newest first.
+  grpc::ClientContext dctx;
+  v1::DeleteJobRequest del;
+  del.set_name(a.name());
+  google::protobuf::Empty e;
+  EXPECT_EQ(stub->DeleteJob(&dctx, del, &e).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  std::vector<std::string> names;
+  v1::ListJobsRequest lr;
+  lr.set_page_size(2);
+  do {
+    grpc::ClientContext ctx;
+    v1::ListJobsResponse page;
+    ASSERT_TRUE(stub->ListJobs(&ctx, lr, &page).ok());
+    EXPECT_LE(page.jobs_size(), 2);
+    for (const auto& j : page.jobs()) names.push_back(j.name());
+    lr.set_page_token(page.next_page_token());
+  } while (!lr.page_token().empty());
+  EXPECT_EQ(names, (std::vector<std::string>{c.name(), b.name(), a.name()}));
+  {
+    grpc::ClientContext ctx;
+    v1::ListJobsRequest filtered;
+    filtered.add_states(v1::RUNNING);
+    v1::ListJobsResponse page;
+    ASSERT_TRUE(stub->ListJobs(&ctx, filtered, &page).ok());
+    ASSERT_EQ(page.jobs_size(), 1);
+    EXPECT_EQ(page.jobs(0).name(), a.name());
+  }
+  {
+    grpc::ClientContext ctx;
+    v1::ListJobsRequest bad;
+    bad.set_page_token("garbage");
+    v1::ListJobsResponse page;
+    const grpc::Status s = stub->ListJobs(&ctx, bad, &page);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_NE(s.error_message().find("page_token"), std::string::npos);
+  }
+  grpc::ClientContext cctx;
+  v1::CancelJobRequest cancel;
+  cancel.set_name(a.name());
+  v1::Job out;
+  ASSERT_TRUE(stub->CancelJob(&cctx, cancel, &out).ok());
+  EXPECT_EQ(wait_ended(*stub, c.name()).state(), v1::SUCCEEDED);
+  // An ended job can be deleted; then it is gone.
+  grpc::ClientContext d2;
+  del.set_name(b.name());
+  EXPECT_TRUE(stub->DeleteJob(&d2, del, &e).ok());
+  EXPECT_THROW(get_job(*stub, b.name()), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace metachron::test

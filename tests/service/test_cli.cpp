@@ -1,0 +1,195 @@
+// The CLI's daemon commands end to end: submit prints the job name alone, status/list --json
+// print protobuf JSON, results writes the same files as `run` (and resumes a download that was
+// killed), bad input exits 2 and an unreachable daemon 1, each with one line on stderr.
+#include <google/protobuf/util/json_util.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "core/spec/spec_io.h"
+#include "tests/service/harness.h"
+
+namespace metachron::test {
+namespace {
+
+using namespace std::chrono_literals;
+
+struct Cli {
+  int code;
+  std::string out, err;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string quote(const std::string& s) { return "'" + s + "'"; }
+
+Cli cli(const TempDir& tmp, const std::string& args) {
+  const std::string out = tmp / "cli.out", err = tmp / "cli.err";
+  const int rc = std::system((quote(METACHRON_CLI_PATH) + " " + args + " >" + quote(out) + " 2>" + quote(err)).c_str());
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(out), slurp(err)};
+}
+
+std::string without_timing(const std::string& json) {  // wall time differs between runs
+  std::stringstream in(json), out;
+  for (std::string line; std::getline(in, line);)
+    if (line.find("wall_seconds") == std::string::npos && line.find("us_per_node_step") == std::string::npos)
+      out << line << "\n";
+  return out.str();
+}
+
+TEST(ServiceCli, SubmitStatusListResultsMatchRun) {
+  TempDir tmp;
+  Daemon daemon(tmp / "data");
+  const std::string spec_path = tmp / "spec.json";
+  spec::save_spec_file(tiny_spec(0.03, 0.001), spec_path);
+  const std::string server = " --server " + daemon.address();
+
+  Cli sub = cli(tmp, "submit " + quote(spec_path) + server + " --set solver.seed=21");
+  ASSERT_EQ(sub.code, 0) << sub.err;
+  ASSERT_EQ(sub.out.rfind("jobs/", 0), 0u) << sub.out;
+  const std::string job = sub.out.substr(0, sub.out.find('\n'));
+  EXPECT_EQ(sub.out, job + "\n");  // the name alone: job=$(metachron submit ...) works
+
+  Cli watch = cli(tmp, "status " + job + server + " --watch");
+  EXPECT_EQ(watch.code, 0) << watch.err;
+  Cli status = cli(tmp, "status " + job + server + " --json");
+  ASSERT_EQ(status.code, 0) << status.err;
+  v1::Job parsed;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(status.out, &parsed).ok()) << status.out;
+  EXPECT_EQ(parsed.state(), v1::SUCCEEDED);
+  Cli list = cli(tmp, "list --json --state succeeded" + server);
+  ASSERT_EQ(list.code, 0) << list.err;
+  v1::ListJobsResponse jobs;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(list.out, &jobs).ok()) << list.out;
+  ASSERT_EQ(jobs.jobs_size(), 1);
+  EXPECT_EQ(jobs.jobs(0).name(), job);
+
+  Cli res = cli(tmp, "results " + job + server + " --out " + quote(tmp / "remote"));
+  ASSERT_EQ(res.code, 0) << res.err;
+  Cli run = cli(tmp, "run " + quote(spec_path) + " --set solver.seed=21 --quiet --out " + quote(tmp / "local"));
+  ASSERT_EQ(run.code, 0) << run.err;
+  for (const char* f : {"tips.csv", "friction.csv", "centroid.csv"}) {
+    const std::string a = slurp(tmp / ("remote/" + std::string(f))), b = slurp(tmp / ("local/" + std::string(f)));
+    EXPECT_FALSE(a.empty()) << f;
+    EXPECT_TRUE(a == b) << f << " differs between results and run";
+  }
+  EXPECT_EQ(without_timing(slurp(tmp / "remote/summary.json")), without_timing(slurp(tmp / "local/summary.json")));
+  EXPECT_TRUE(std::filesystem::exists(tmp / "remote/spec.json"));
+  // Full-state frames (every 5th): the same VTK files for ParaView.
+  int vtk_files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(tmp / "local/vtk")) {
+    const std::string name = e.path().filename().string();
+    EXPECT_TRUE(slurp(e.path().string()) == slurp(tmp / ("remote/vtk/" + name))) << name;
+    ++vtk_files;
+  }
+  EXPECT_EQ(vtk_files, 8);  // frames 0, 5, ..., 30 and frames.pvd
+  // Run again into the same directory: nothing left to fetch, same files.
+  EXPECT_EQ(cli(tmp, "results " + job + server + " --out " + quote(tmp / "remote")).code, 0);
+  EXPECT_TRUE(slurp(tmp / "remote/tips.csv") == slurp(tmp / "local/tips.csv"));
+}
+
+TEST(ServiceCli, ResultsResumesAKilledDownload) {
+  TempDir tmp;
+  Daemon daemon(tmp / "data");
+  const std::string server = " --server " + daemon.address();
+  auto stub = daemon.stub();
+  // Long enough (about 30 s) that the killed download is certainly mid-job; cancelled below.
+  const v1::Job job = submit(*stub, tiny_spec(2.0, 0.001, 31));
+  wait_frames(*stub, job.name(), 10);
+  // `results` follows the running job; kill it part-way, as a lost terminal would.
+  const std::string out = tmp / "dl";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl(METACHRON_CLI_PATH, METACHRON_CLI_PATH, "results", job.name().c_str(), "--server", daemon.address().c_str(),
+          "--out", out.c_str(), "--quiet", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::this_thread::sleep_for(400ms);
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+  EXPECT_FALSE(std::filesystem::exists(out + "/summary.json"));
+  EXPECT_GT(std::filesystem::file_size(out + "/.frames"), 8u) << "frames arrived before the kill";
+  grpc::ClientContext ctx;
+  v1::CancelJobRequest cancel;
+  cancel.set_name(job.name());
+  v1::Job cancelled;
+  ASSERT_TRUE(stub->CancelJob(&ctx, cancel, &cancelled).ok());
+  const std::int64_t frames = wait_ended(*stub, job.name()).progress().frames();
+  // The second `results` fetches the rest: every frame once, in order.
+  Cli res = cli(tmp, "results " + job.name() + server + " --out " + quote(out));
+  ASSERT_EQ(res.code, 0) << res.err;
+  std::stringstream centroid(slurp(out + "/centroid.csv"));
+  std::string line;
+  std::getline(centroid, line);  // header
+  int n = 0;
+  while (std::getline(centroid, line)) {
+    EXPECT_EQ(line.substr(0, line.find(',')), std::to_string(n)) << line;
+    ++n;
+  }
+  EXPECT_EQ(n, frames);
+  EXPECT_TRUE(std::filesystem::exists(out + "/summary.json"));  // a cancelled job has one too
+  // Another job's results are not mixed into this directory.
+  const v1::Job other = submit(*stub, tiny_spec(0.005, 0.001, 32));
+  Cli clash = cli(tmp, "results " + other.name() + server + " --out " + quote(out));
+  EXPECT_EQ(clash.code, 2);
+  EXPECT_NE(clash.err.find("holds the results of"), std::string::npos) << clash.err;
+}
+
+TEST(ServiceCli, ErrorsAreOneLineWithExitCodes) {
+  TempDir tmp;
+  Daemon daemon(tmp / "data");
+  const std::string server = " --server " + daemon.address();
+  v1::JobSpec bad = tiny_spec(0.01, 0.001);
+  bad.mutable_field()->set_magnitude_t(-3);
+  spec::save_spec_file(bad, tmp / "bad.json");
+  auto one_line = [](const std::string& s) { return !s.empty() && s.find('\n') == s.size() - 1; };
+
+  // The daemon's validation: exit 2, the field path in one line.
+  Cli invalid = cli(tmp, "submit " + quote(tmp / "bad.json") + server);
+  EXPECT_EQ(invalid.code, 2);
+  EXPECT_NE(invalid.err.find("field.magnitude_t"), std::string::npos) << invalid.err;
+  EXPECT_TRUE(one_line(invalid.err)) << invalid.err;
+
+  v1::JobSpec unbounded = tiny_spec(0.01, 0.001);
+  unbounded.mutable_solver()->set_duration_s(5000);
+  spec::save_spec_file(unbounded, tmp / "long.json");
+  Cli limit = cli(tmp, "submit " + quote(tmp / "long.json") + server);
+  EXPECT_EQ(limit.code, 1);  // the spec is fine; this daemon will not run it
+  EXPECT_NE(limit.err.find("solver.duration_s"), std::string::npos) << limit.err;
+  EXPECT_TRUE(one_line(limit.err)) << limit.err;
+
+  spec::save_spec_file(tiny_spec(0.01, 0.001), tmp / "ok.json");
+  Cli bad_set = cli(tmp, "submit " + quote(tmp / "ok.json") + server + " --set field.magnitude_t=-1");
+  EXPECT_EQ(bad_set.code, 2);
+  EXPECT_NE(bad_set.err.find("field.magnitude_t"), std::string::npos) << bad_set.err;
+
+  Cli unknown = cli(tmp, "status jobs/000000000000" + server);
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.err.find("not found"), std::string::npos) << unknown.err;
+  EXPECT_TRUE(one_line(unknown.err)) << unknown.err;
+
+  Cli malformed = cli(tmp, "cancel 'Not A Job'" + server);
+  EXPECT_EQ(malformed.code, 2);
+  EXPECT_TRUE(one_line(malformed.err)) << malformed.err;
+
+  Cli unreachable = cli(tmp, "list --server 127.0.0.1:1");
+  EXPECT_EQ(unreachable.code, 1);
+  EXPECT_NE(unreachable.err.find("cannot reach metachrond"), std::string::npos) << unreachable.err;
+  EXPECT_TRUE(one_line(unreachable.err)) << unreachable.err;
+
+  Cli no_out = cli(tmp, "results jobs/000000000000" + server);
+  EXPECT_EQ(no_out.code, 2);
+  EXPECT_NE(no_out.err.find("--out"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace metachron::test
