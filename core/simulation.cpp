@@ -48,6 +48,21 @@ RunResult run(const Model& m, const RunHooks& hooks, State* resume_from) {
   if (m.solver.method != SolverMethod::kImplicit && (s.step % per_frame == 0 || s.step == total)) emit(frame_index);
   auto last_report = clock::now();
   bool cancelled = false;
+  // Progress at most every 0.2 s of wall time (always when `force`); `done` is the fraction.
+  auto report = [&](std::int64_t frames, std::int64_t steps_total, double done, bool force) {
+    const auto now = clock::now();
+    if (!hooks.on_progress || (!force && now - last_report <= std::chrono::milliseconds(200))) return;
+    last_report = now;
+    Progress p;
+    p.time = s.time;
+    p.duration = m.solver.duration;
+    p.step = s.step;
+    p.total_steps = steps_total;
+    p.frames = frames;
+    p.wall_seconds = std::chrono::duration<double>(now - t0).count();
+    p.eta_seconds = done > 0 ? p.wall_seconds * (1 - done) / done : 0;
+    hooks.on_progress(p);
+  };
   if (m.solver.method == SolverMethod::kImplicit) {
     // Adaptive steps: frames at multiples of the frame interval in time, not in steps.
     auto* implicit = dynamic_cast<ImplicitEuler*>(integrator.get());
@@ -61,19 +76,7 @@ RunResult run(const Model& m, const RunHooks& hooks, State* resume_from) {
       while (s.time < target - 1e-12 * target) {
         implicit->advance_to(s, std::min(target, s.time + implicit->current_step()));
         if (hooks.cancelled && hooks.cancelled()) { cancelled = true; break; }
-        const auto now = clock::now();
-        if (hooks.on_progress && now - last_report > std::chrono::milliseconds(200)) {
-          last_report = now;
-          Progress p;
-          p.time = s.time;
-          p.duration = m.solver.duration;
-          p.step = s.step;
-          p.frames = k;
-          p.wall_seconds = std::chrono::duration<double>(now - t0).count();
-          const double done = s.time / m.solver.duration;
-          p.eta_seconds = done > 0 ? p.wall_seconds * (1 - done) / done : 0;
-          hooks.on_progress(p);
-        }
+        report(k, 0, s.time / m.solver.duration, false);
       }
       if (cancelled) break;
       check_finite(s);
@@ -90,20 +93,8 @@ RunResult run(const Model& m, const RunHooks& hooks, State* resume_from) {
     }
     if ((s.step & 255) == 0 || frame_due) {
       if (hooks.cancelled && hooks.cancelled()) { cancelled = true; break; }
-      const auto now = clock::now();
-      if (hooks.on_progress && (now - last_report > std::chrono::milliseconds(200) || s.step == total)) {
-        last_report = now;
-        Progress p;
-        p.time = s.time;
-        p.duration = m.solver.duration;
-        p.step = s.step;
-        p.total_steps = total;
-        p.frames = frame_index + 1;
-        p.wall_seconds = std::chrono::duration<double>(now - t0).count();
-        const double done = double(s.step - start_step) / double(std::max<std::int64_t>(1, total - start_step));
-        p.eta_seconds = done > 0 ? p.wall_seconds * (1 - done) / done : 0;
-        hooks.on_progress(p);
-      }
+      report(frame_index + 1, total,
+             double(s.step - start_step) / double(std::max<std::int64_t>(1, total - start_step)), s.step == total);
     }
   }
   check_finite(s);
