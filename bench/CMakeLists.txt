@@ -1,3 +1,8 @@
 # paper_checks: the paper's checks at full size on the presets (docs/validation.md).
 add_executable(paper_checks paper_checks.cpp)
 target_link_libraries(paper_checks PRIVATE metachron_spec)
+
+# Explicit steps per second on the 20-cilium crawling robot, 1 and 2 threads, with and without
+# contact, as ratios against the reference LAMMPS figures: build/bench/bench_explicit [REF_DIR] [steps]
+add_executable(bench_explicit bench_explicit.cpp)
+target_link_libraries(bench_explicit PRIVATE metachron_core)
