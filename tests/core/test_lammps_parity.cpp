@@ -22,7 +22,7 @@ using testing::ref;
 
 const char* kCrawl = "trajectories/crawling_anti_6d/";
 const char* kSingle = "trajectories/single_cilium_angle0/";
-// The decks' field rate: vdisplace slope 0.00008333 revolutions per ms (= 29.99988 deg/s).
+// The decks' field rate: vdisplace slope 0.00008333 revolutions per ms (= 29.9988 deg/s).
 constexpr double kDeckRateDegPerS = 0.00008333 * 360.0 * 1000.0;
 
 DeckOptions crawl_relax_deck() {
