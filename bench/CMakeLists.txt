@@ -6,3 +6,8 @@ target_link_libraries(paper_checks PRIVATE metachron_spec)
 # contact, as ratios against the reference LAMMPS figures: build/bench/bench_explicit [REF_DIR] [steps]
 add_executable(bench_explicit bench_explicit.cpp)
 target_link_libraries(bench_explicit PRIVATE metachron_core)
+
+# One field cycle of a crawling preset with each solver (docs/solvers.md):
+# build/bench/bench_solvers [REF_DIR] [--period-s P] ...
+add_executable(bench_solvers bench_solvers.cpp)
+target_link_libraries(bench_solvers PRIVATE metachron_spec)

@@ -60,4 +60,38 @@ inline void wall_force_fixed_set(const WallContact& w, double z, const double* v
   contact::contact_force(w.law, delta, w.radius, m, n, v, dt, false, h, f3, nullptr, cap);
 }
 
+// The implicit solver's smoothed floor friction. With the decks' wall the law's stick spring
+// (k_T a ~ 5e3 mN/mm) reaches the Coulomb cap (~1e-2 mN) after ~1e-6 mm of travel: friction is
+// a sign function of the tangential displacement, which Newton's method cannot follow. Here the
+// tangential force is the smooth saturation
+//   F_t = -cap tanh(|u|/eps) u/|u|,   u = xi_n + dx_t (the history plus the step's travel),
+// whose stick stiffness cap/eps is never above the law's (eps >= cap/(k_T a)). The history is
+// the displacement, kept within |u| <= 3 eps (tanh 3 = 0.995: the slip force) so that a
+// reversal unloads over the same few eps as in the law. The normal force is the law's exactly.
+// What changes against the law: the elastic travel before slip (eps instead of cap/(k_T a)),
+// the force approaching the cap smoothly instead of with a kink, and no tangential damping
+// (eta_t v_t, ~1e-5 of the cap at these velocities).
+inline void wall_force_smoothed(const WallContact& w, double z, const double* v, double m, double dt, bool in_set,
+                                double cap, double eps, contact::TangentialHistory& h, double* f3) {
+  if (!in_set) {
+    h = {};
+    f3[0] = f3[1] = f3[2] = 0;
+    return;
+  }
+  const double delta = std::max(w.radius - std::abs(z - w.height), 1e-14);
+  const double n[3] = {0, 0, z - w.height >= 0 ? 1.0 : -1.0};
+  const double vn[3] = {0, 0, v[2]};
+  contact::TangentialHistory scratch;
+  contact::contact_force(w.law, delta, w.radius, m, n, vn, dt, false, scratch, f3, nullptr, 0.0);  // normal part
+  const double u[2] = {h.xi[0] + v[0] * dt, h.xi[1] + v[1] * dt};
+  const double s = std::hypot(u[0], u[1]);
+  const double per_length = s > 1e-12 * eps ? cap * std::tanh(s / eps) / s : cap / eps;
+  f3[0] = -per_length * u[0];
+  f3[1] = -per_length * u[1];
+  const double keep = s > 3 * eps ? 3 * eps / s : 1.0;
+  h.xi[0] = u[0] * keep;
+  h.xi[1] = u[1] * keep;
+  h.xi[2] = 0;
+}
+
 }  // namespace metachron

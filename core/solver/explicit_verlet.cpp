@@ -67,14 +67,7 @@ void ExplicitVerlet::step(State& s) {
 }
 
 std::unique_ptr<Integrator> make_integrator(const Model& model) {
-  if (model.solver.method == SolverMethod::kImplicit) {
-    // The implicit solver's contact treatment (fixed contact set and lagged Coulomb cap per
-    // step) does not converge reliably yet on the adhesive DMT floor: refuse rather than hang.
-    if (model.wall.enabled || model.self.enabled)
-      throw std::invalid_argument(
-          "solver.method: IMPLICIT does not support contact yet (contact.wall / contact.self enabled); use EXPLICIT");
-    return std::make_unique<ImplicitEuler>(model);
-  }
+  if (model.solver.method == SolverMethod::kImplicit) return std::make_unique<ImplicitEuler>(model);
   return std::make_unique<ExplicitVerlet>(model);
 }
 

@@ -39,6 +39,7 @@ struct ForceInputs {
   // the explicit law (contact decided by the overlap, cap from the current normal force).
   const std::uint8_t* wall_set = nullptr;
   const double* wall_cap = nullptr;
+  const double* wall_eps = nullptr;  // per node: smoothed friction (wall_force_smoothed); null = the law
 };
 
 // f = total force (overwritten). Throws SimulationError on an inverted element.

@@ -1,6 +1,8 @@
 #include "core/solver/implicit_euler.h"
 
 #include <algorithm>
+#include <chrono>
+#include <limits>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -32,6 +34,9 @@ struct ImplicitEuler::Impl {
   double last_l2_current = 0;          // ||R||_2 at the current iterate
   std::vector<std::uint8_t> wall_set;  // floor contact set of the step
   std::vector<double> wall_cap;        // Coulomb cap of the step per node
+  std::vector<double> wall_eps;        // smoothed-friction length of the step per node (mm)
+  std::vector<int> set_nodes;          // nodes of the contact set (local solves)
+  std::vector<double> r_local;         // residuals of the local solves' sweeps, 3N
   WallContactState wall_start;
   SelfContactState self_start;
 };
@@ -48,6 +53,7 @@ ImplicitEuler::ImplicitEuler(const Model& model, ImplicitSettings settings)
                   &impl_->F_try, &impl_->R_try})
     v->assign(n3, 0.0);
   impl_->blocks.assign(9 * model.node_count, 0.0);
+  impl_->r_local.assign(n3, 0.0);
 }
 
 ImplicitEuler::~ImplicitEuler() = default;
@@ -57,6 +63,14 @@ void ImplicitEuler::setup(State& s) {
 }
 
 namespace {
+// Adds the scope's wall time to a counter.
+struct Clock {
+  explicit Clock(double& sink) : sink_(sink), t0_(std::chrono::steady_clock::now()) {}
+  ~Clock() { sink_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  double& sink_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
 double inf_norm_free(const std::vector<double>& r, const TangentMatrix& tm) {
   double m = 0;
   for (size_t q = 0; q < r.size(); ++q)
@@ -102,6 +116,10 @@ bool ImplicitEuler::try_step(State& s, double h) {
   const std::int64_t step1 = s.step + 1;
   const double inv_h = 1.0 / h, inv_h2 = inv_h * inv_h;
   rounds_ = 0;
+  auto reject = [&](int why) {
+    ++stats_.rejected_by[why];
+    return false;
+  };
   I.x_n = s.x;
   I.v_n = s.v;
   I.wall_start = s.wall;
@@ -109,6 +127,8 @@ bool ImplicitEuler::try_step(State& s, double h) {
 
   // R(x) = M (x - x_n - h v_n)/h^2 - F(x, (x - x_n)/h, t1); F includes drag, contact, locks.
   auto evaluate = [&](const std::vector<double>& x, std::vector<double>& F, std::vector<double>& R) {
+    const Clock tick(stats_.eval_seconds);
+    ++stats_.evaluations;
     for (int q = 0; q < n3; ++q) I.v[q] = (x[q] - I.x_n[q]) * inv_h;
     I.work.wall = I.wall_start;
     I.work.self = I.self_start;
@@ -116,6 +136,7 @@ bool ImplicitEuler::try_step(State& s, double h) {
     if (m.wall.enabled) {
       in.wall_set = I.wall_set.data();
       in.wall_cap = I.wall_cap.data();
+      in.wall_eps = I.wall_eps.data();
     }
     compute_forces(m, I.ws, in, F.data());
     for (int q = 0; q < n3; ++q)
@@ -126,33 +147,124 @@ bool ImplicitEuler::try_step(State& s, double h) {
     return inf_norm_free(R, I.tm);
   };
 
-  // Contact tangent of each touching node: -dF_wall/dx by forward differences of the law with
-  // the step-start history (v depends on x through 1/h).
+  // Floor force on node i at position y with the step's set, cap and step-start history.
+  auto node_wall_force = [&](int i, const double* y, double* f) {
+    double vi[3];
+    for (int d = 0; d < 3; ++d) vi[d] = (y[d] - I.x_n[3 * i + d]) * inv_h;
+    contact::TangentialHistory hist = I.wall_start.history[i];
+    wall_force_smoothed(m.wall, y[2], vi, m.mass[i], h, I.wall_set[i] != 0, I.wall_cap[i], I.wall_eps[i], hist, f);
+  };
+  // -dF_wall/dy of node i at y by forward differences (z toward the floor: stays in contact).
+  auto node_wall_tangent = [&](int i, const double* y, const double* f0, double* B) {
+    const double eps = 1e-9;
+    for (int c = 0; c < 3; ++c) {
+      double yp[3] = {y[0], y[1], y[2]}, fp[3];
+      yp[c] -= eps;
+      node_wall_force(i, yp, fp);
+      for (int r = 0; r < 3; ++r) B[3 * r + c] = (fp[r] - f0[r]) / eps;
+    }
+  };
+  // Contact blocks of the global tangent: each set node's law tangent, symmetrised (LDL^T reads
+  // one triangle; the normal-tangential coupling through the contact radius is unsymmetric).
   auto contact_blocks = [&]() {
     std::fill(I.blocks.begin(), I.blocks.end(), 0.0);
     if (!m.wall.enabled) return;
     for (int i = 0; i < n; ++i) {
-      if (!I.work.wall.touching[i]) continue;
-      const double eps = 1e-7;
-      auto wf = [&](const double* xi, double* f) {
-        double vi[3];
-        for (int d = 0; d < 3; ++d) vi[d] = (xi[d] - I.x_n[3 * i + d]) * inv_h;
-        contact::TangentialHistory hist = I.wall_start.history[i];
-        wall_force_fixed_set(m.wall, xi[2], vi, m.mass[i], h, true, I.wall_cap[i], hist, f);
-      };
-      double x0[3] = {I.x[3 * i], I.x[3 * i + 1], I.x[3 * i + 2]}, f0[3];
-      wf(x0, f0);
-      for (int c = 0; c < 3; ++c) {
-        double xp[3] = {x0[0], x0[1], x0[2]}, fp[3];
-        xp[c] -= eps;  // toward the floor for z: stays in contact
-        wf(xp, fp);
-        for (int r = 0; r < 3; ++r) I.blocks[9 * i + 3 * r + c] = (fp[r] - f0[r]) / eps;  // -(dF/dx)
+      if (!I.wall_set[i]) continue;
+      double f0[3], *B = &I.blocks[9 * i];
+      node_wall_force(i, &I.x[3 * i], f0);
+      node_wall_tangent(i, &I.x[3 * i], f0, B);
+      // The normal-tangential coupling (the tangential spring k_T a grows with the overlap) is
+      // one-sided and large right after touch-down (dF_t/dz = F_t/(2 delta)); its symmetric
+      // part would misdirect the step, so it is left out: the local normal solves take care
+      // of z, the global step of the rest.
+      B[2] = B[5] = B[6] = B[7] = 0;
+      B[1] = B[3] = 0.5 * (B[1] + B[3]);
+    }
+  };
+  // Nonlinear elimination of the contact nodes' own equations. The floor law is stiff and
+  // non-smooth (the DMT jump, Hertz stiffness vanishing at zero overlap, a Coulomb cap that
+  // is tiny next to the stick stiffness), which a global Newton step with a reused factorization
+  // cannot follow. After each global update every node in the contact set solves its 3-dof
+  // equation R_i(y) = 0 with its neighbours held: the lattice enters through its (nearly
+  // constant) diagonal block A, the contact law exactly,
+  //   g(y) = R_i(y0) + A (y - y0) - (F_wall(y) - F_wall(y0)),
+  // by a damped Newton iteration on the 3x3 system. The caller re-evaluates R afterwards.
+  auto local_contact_solve = [&](std::vector<double>& x, const std::vector<double>& R, double ltol) {
+    // Nonlinear block Gauss-Seidel over the set: a node's update changes its set neighbours'
+    // residuals through the lattice's off-diagonal blocks (the tip face's nodes are all in
+    // contact and strongly coupled, so solving them independently overshoots).
+    std::vector<int>& set = I.set_nodes;
+    set.clear();
+    for (int i = 0; i < n; ++i)
+      if (I.wall_set[i]) set.push_back(i);
+    for (int i : set)
+      for (int d = 0; d < 3; ++d) I.r_local[3 * i + d] = R[3 * i + d];
+    auto n2 = [](const double* v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); };
+    for (int sweep = 0; sweep < 8; ++sweep) {
+      double worst = 0;
+      for (int i : set) {
+        double* Ri = &I.r_local[3 * i];
+        worst = std::max(worst, std::abs(Ri[2]));
+        if (std::abs(Ri[2]) <= ltol) continue;
+        double A[9];
+        I.tm.diagonal_block(i, A);
+        for (int k = 0; k < 9; ++k) A[k] -= I.blocks[9 * i + k];  // lattice + mass part only
+        // Only the normal (z) equation is eliminated: the normal law is the stiff, non-smooth
+        // part; the tangential one is smooth within its stick/slip branch and its coupling
+        // to the neighbours is what the global step resolves.
+        bool free[3] = {false, false, !I.tm.fixed(3 * i + 2)};
+        const double y0[3] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
+        const double r0[3] = {Ri[0], Ri[1], Ri[2]};
+        double f0[3];
+        node_wall_force(i, y0, f0);
+        auto residual = [&](const double* y, double* g, double* f) {
+          node_wall_force(i, y, f);
+          for (int r = 0; r < 3; ++r) {
+            g[r] = 0;
+            if (!free[r]) continue;
+            g[r] = r0[r] - (f[r] - f0[r]);
+            for (int c = 0; c < 3; ++c) g[r] += A[3 * r + c] * (y[c] - y0[c]);
+          }
+        };
+        double y[3] = {y0[0], y0[1], y0[2]}, g[3], f[3];
+        residual(y, g, f);
+        for (int it = 0; it < 40; ++it) {
+          if (std::max({std::abs(g[0]), std::abs(g[1]), std::abs(g[2])}) <= 0.1 * ltol) break;
+          double B[9];
+          node_wall_tangent(i, y, f, B);
+          Eigen::Matrix3d J;
+          const Eigen::Vector3d gv(g[0], g[1], g[2]);
+          for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c)
+              J(r, c) = free[r] && free[c] ? A[3 * r + c] + B[3 * r + c] : (r == c ? 1.0 : 0.0);
+          const Eigen::Vector3d d = -J.fullPivLu().solve(gv);
+          const double g2 = n2(g);
+          double alpha = 1, yt[3], gt[3], ft[3];
+          bool ok = false;
+          for (int ls = 0; ls < 30; ++ls, alpha *= 0.5) {
+            for (int k = 0; k < 3; ++k) yt[k] = y[k] + (free[k] ? alpha * d[k] : 0.0);
+            residual(yt, gt, ft);
+            if (n2(gt) < (1 - 1e-4 * alpha) * g2) {
+              ok = true;
+              break;
+            }
+          }
+          if (!ok) break;
+          for (int k = 0; k < 3; ++k) y[k] = yt[k], g[k] = gt[k], f[k] = ft[k];
+        }
+        const double dy[3] = {y[0] - y0[0], y[1] - y0[1], y[2] - y0[2]};
+        x[3 * i + 2] = y[2];
+        Ri[2] = g[2];
+        for (const int* j = I.tm.neighbours_begin(i); j != I.tm.neighbours_end(i); ++j) {
+          if (*j == i || !I.wall_set[*j]) continue;
+          double C[9];
+          I.tm.block(*j, i, C);
+          for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c) I.r_local[3 * *j + r] += C[3 * r + c] * dy[c];
+        }
       }
-      // LDL^T reads one triangle: use the symmetric part (the normal-tangential coupling through
-      // the contact radius makes the exact block slightly unsymmetric).
-      double* B = &I.blocks[9 * i];
-      for (int r = 0; r < 3; ++r)
-        for (int c = r + 1; c < 3; ++c) B[3 * r + c] = B[3 * c + r] = 0.5 * (B[3 * r + c] + B[3 * c + r]);
+      if (worst <= ltol) break;
     }
   };
 
@@ -167,10 +279,17 @@ bool ImplicitEuler::try_step(State& s, double h) {
     double f[3];
     contact::contact_force(m.wall.law, delta, m.wall.radius, m.mass[i], nz, vi, h, true, hist, f, &parts);
     I.wall_cap[i] = parts.critical_force;
+    // Smoothed friction: the stick travel is at least cfg_.stick_displacement and never shorter
+    // than the law's own (cap over its stick stiffness at the step-start overlap).
+    const double k = m.wall.law.models.tangential == contact::TangentialModel::kLinearHistory
+                         ? m.wall.law.k_t
+                         : m.wall.law.k_t * std::sqrt(m.wall.radius * std::max(delta, 1e-6));
+    I.wall_eps[i] = std::max(cfg_.stick_displacement, k > 0 ? parts.critical_force / k : 0.0);
   };
   if (m.wall.enabled) {
     I.wall_set.assign(n, 0);
     I.wall_cap.assign(n, 0.0);
+    I.wall_eps.assign(n, cfg_.stick_displacement);
     for (int i = 0; i < n; ++i) {
       const double delta = m.wall.radius - std::abs(I.x_n[3 * i + 2] - m.wall.height);
       const bool was = !s.wall.touching.empty() && s.wall.touching[i];
@@ -178,57 +297,86 @@ bool ImplicitEuler::try_step(State& s, double h) {
     }
   }
   // Predictor: the previous velocity carried over (clamped nodes stay).
-  for (int q = 0; q < n3; ++q) I.x[q] = I.tm.fixed(q) ? I.x_n[q] : I.x_n[q] + h * I.v_n[q];
+  // With the floor the predictor is the last state: extrapolating the velocity drives contact
+  // nodes through the floor and across the friction's stick zone, and in the drag-dominated
+  // regime (1 ms relaxation against steps of milliseconds) x_n is nearly as close anyway.
+  const bool extrapolate = !m.wall.enabled;
+  for (int q = 0; q < n3; ++q) I.x[q] = I.tm.fixed(q) || !extrapolate ? I.x_n[q] : I.x_n[q] + h * I.v_n[q];
+  const double mass_coeff = inv_h2 + (m.solver.drag_time > 0 ? inv_h / m.solver.drag_time : 0.0);
+  // Assembles and factorizes the tangent at the current iterate; false if not positive definite.
+  auto factor = [&]() -> bool {
+    const Clock tick(stats_.factor_seconds);
+    contact_blocks();
+    {
+      const Clock tick2(stats_.assemble_seconds);
+      I.tm.assemble(m, I.x.data(), mass_coeff, I.blocks.data(), m.solver.threads);
+    }
+    if (!I.analyzed) {
+      I.ldlt.analyzePattern(I.tm.matrix());
+      I.analyzed = true;
+    }
+    I.ldlt.factorize(I.tm.matrix());
+    ++stats_.factorizations;
+    I.factor_valid = I.ldlt.info() == Eigen::Success;
+    I.factor_h = h;
+    I.refresh = false;
+    return I.factor_valid;
+  };
+  const bool wall = m.wall.enabled;
   double rnorm;
   try {
     rnorm = evaluate(I.x, I.F, I.R);
-    I.last_l2_current = I.last_l2;
   } catch (const SimulationError&) {
     I.x = I.x_n;  // predictor inverted an element: start from the last state
     rnorm = evaluate(I.x, I.F, I.R);
-    I.last_l2_current = I.last_l2;
   }
   // Force scale: external loads and contact of the step (for a relative residual).
-  double fscale = 0;
-  {
+  // Tiny steps: the inertial term M (x - x_n)/h^2 carries a rounding error of ~eps |x| m/h^2,
+  // below which no iteration can go; the tolerance never asks for less than 100 times that.
+  double x_max = 0, m_max = 0;
+  for (int q = 0; q < n3; ++q) x_max = std::max(x_max, std::abs(I.x_n[q]));
+  for (int i = 0; i < n; ++i) m_max = std::max(m_max, m.mass[i]);
+  const double rounding = 100 * std::numeric_limits<double>::epsilon() * x_max * m_max * inv_h2;
+  auto force_scale = [&]() {
+    double fs = rounding / cfg_.residual_tol;
     const Vec3 B = field_vector(m.field, t1);
     const auto& q = m.magnetic.weight();
     for (int i = 0; i < n; ++i) {
-      fscale = std::max(fscale, std::abs(q[i]) * norm(B));
-      for (int d = 0; d < 3; ++d) fscale = std::max(fscale, std::abs(m.gravity_force[3 * i + d]));
-      if (m.wall.enabled && !I.work.wall.force.empty())
-        for (int d = 0; d < 3; ++d) fscale = std::max(fscale, std::abs(I.work.wall.force[3 * i + d]));
+      fs = std::max(fs, std::abs(q[i]) * norm(B));
+      for (int d = 0; d < 3; ++d) fs = std::max(fs, std::abs(m.gravity_force[3 * i + d]));
+      if (wall && I.wall_set[i])
+        for (int d = 0; d < 3; ++d) fs = std::max(fs, std::abs(I.work.wall.force[3 * i + d]));
     }
-    fscale = std::max(fscale, 1e-9);
+    return std::max(fs, 1e-9);
+  };
+  double tol = cfg_.residual_tol * force_scale();
+  if (wall) {
+    if (!I.analyzed && !factor()) return reject(1);  // the local solves read the lattice blocks
+    local_contact_solve(I.x, I.R, 0.1 * tol);
+    rnorm = evaluate(I.x, I.F, I.R);
+    tol = cfg_.residual_tol * force_scale();
   }
-  const double tol = cfg_.residual_tol * fscale;
-  const double mass_coeff = inv_h2 + (m.solver.drag_time > 0 ? inv_h / m.solver.drag_time : 0.0);
+  I.last_l2_current = I.last_l2;
   int it = 0;
   bool converged = rnorm <= tol;
   // Newton iterations until converged; false = no progress possible (the step is retried).
   auto newton = [&](int max_it) -> bool {
     for (; !converged && it < max_it; ++it) {
+      bool fresh = false;
       if (I.refresh || !I.factor_valid || I.factor_h != h) {
-        contact_blocks();
-        I.tm.assemble(m, I.x.data(), mass_coeff, I.blocks.data(), m.solver.threads);
-        if (!I.analyzed) {
-          I.ldlt.analyzePattern(I.tm.matrix());
-          I.analyzed = true;
-        }
-        I.ldlt.factorize(I.tm.matrix());
-        ++stats_.factorizations;
-        I.factor_valid = I.ldlt.info() == Eigen::Success;
-        I.factor_h = h;
-        I.refresh = false;
-        if (!I.factor_valid) return false;
+        if (!factor()) return reject(1);
+        fresh = true;
       }
       Eigen::Map<const Eigen::VectorXd> Rv(I.R.data(), n3);
       Eigen::Map<Eigen::VectorXd> dxv(I.dx.data(), n3);
-      dxv = -I.ldlt.solve(Rv);
+      {
+        const Clock tick(stats_.solve_seconds);
+        dxv = -I.ldlt.solve(Rv);
+      }
       // Anderson acceleration of the modified-Newton fixed point x <- x - J0^-1 R(x): the
       // factorization is reused over many iterations and steps, and the mixing of the last
       // few updates recovers most of Newton's convergence rate without refactorizing.
-      anderson_direction(I, it == 0);
+      anderson_direction(I, it == 0 || fresh || I.aa_count == 0);
       // Backtracking line search on ||R||_inf.
       double alpha = 1.0, rtry = INFINITY, l2try = INFINITY;
       const double l2 = I.last_l2_current;
@@ -237,6 +385,10 @@ bool ImplicitEuler::try_step(State& s, double h) {
         for (int q = 0; q < n3; ++q) I.x_try[q] = I.x[q] + alpha * I.dx[q];
         try {
           rtry = evaluate(I.x_try, I.F_try, I.R_try);
+          if (wall) {
+            local_contact_solve(I.x_try, I.R_try, 0.1 * tol);
+            rtry = evaluate(I.x_try, I.F_try, I.R_try);
+          }
         } catch (const SimulationError&) {
           rtry = INFINITY;
         }
@@ -250,15 +402,15 @@ bool ImplicitEuler::try_step(State& s, double h) {
       if (!accepted) {
         I.aa_count = 0;  // drop the mixing history with the stale direction
         // No descent with this factorization: refresh it at the current iterate, or give up.
-        if (I.factor_h == h && !I.refresh && it > 0) {
+        if (!fresh) {
           I.refresh = true;
           continue;
         }
         I.refresh = true;
-        return false;
+        return reject(2);
       }
       double dxmax = 0;
-      for (int q = 0; q < n3; ++q) dxmax = std::max(dxmax, std::abs(alpha * I.dx[q]));
+      for (int q = 0; q < n3; ++q) dxmax = std::max(dxmax, std::abs(I.x_try[q] - I.x[q]));
       I.x.swap(I.x_try);
       I.F.swap(I.F_try);
       I.R.swap(I.R_try);
@@ -271,28 +423,42 @@ bool ImplicitEuler::try_step(State& s, double h) {
   if (!newton(cfg_.max_iterations)) return false;
   if (!converged) {
     I.refresh = true;
-    return false;
+    return reject(3);
   }
   // Touch-down within the step: nodes that reached the floor join the set and the step is
-  // solved again from here (the set only grows within a step; lift-off takes effect at the
-  // next step, which starts from the overlap test).
-  if (m.wall.enabled && rounds_ < 8) {
-    bool grew = false;
-    for (int i = 0; i < n; ++i) {
-      if (I.wall_set[i]) continue;
-      if (m.wall.radius - std::abs(I.x[3 * i + 2] - m.wall.height) > 0) {
-        add_to_set(i, &I.x[3 * i], &I.v[3 * i]);
-        grew = true;
+  // solved again from the current iterate (the set only grows within a step; lift-off takes
+  // effect at the next step, which starts from the overlap test).
+  if (wall) {
+    bool settled = false;
+    for (; rounds_ < 16 && !settled; ++rounds_) {
+      int changed = 0;
+      for (int i = 0; i < n; ++i) {
+        if (!I.wall_set[i]) {
+          if (m.wall.radius - std::abs(I.x[3 * i + 2] - m.wall.height) > 0) {
+            // The cap of a node that touches down within the step: the law's at first touch
+            // (overlap 0+, at rest), as the explicit scheme's first contact step sees it.
+            const double zero[3] = {0, 0, 0};
+            const double at_touch[3] = {I.x[3 * i], I.x[3 * i + 1], m.wall.height + m.wall.radius};
+            add_to_set(i, at_touch, zero);
+            ++changed;
+          }
+        }
       }
-    }
-    if (grew) {
-      ++rounds_;
+      if (changed == 0) {
+        settled = true;
+        break;
+      }
       I.refresh = true;
+      I.aa_count = 0;
+      rnorm = evaluate(I.x, I.F, I.R);
+      local_contact_solve(I.x, I.R, 0.1 * tol);
       rnorm = evaluate(I.x, I.F, I.R);
       I.last_l2_current = I.last_l2;
       converged = rnorm <= tol;
-      if (!newton(it + cfg_.max_iterations) || !converged) return false;
+      if (!newton(it + cfg_.max_iterations)) return false;
+      if (!converged) return reject(4);
     }
+    if (!settled) return reject(5);
   }
   rounds_ = 0;
   if (it > cfg_.refresh_after) I.refresh = true;
@@ -309,7 +475,7 @@ bool ImplicitEuler::try_step(State& s, double h) {
           move = std::max(move, std::abs((I.x[3 * a + d] - I.x_n[3 * a + d]) - (I.x[3 * b + d] - I.x_n[3 * b + d])));
       }
   }
-  if (move > cfg_.snap_limit && h > cfg_.min_step * 2) return false;
+  if (move > cfg_.snap_limit && h > cfg_.min_step * 2) return reject(6);
   // Re-evaluate to commit the contact histories of the accepted state.
   evaluate(I.x, I.F, I.R);
   s.x = I.x;

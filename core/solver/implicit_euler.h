@@ -6,18 +6,19 @@
 // Each step solves, for x = x_{n+1} with v = (x - x_n)/h,
 //   R(x) = M (x - x_n - h v_n)/h^2 - F(x, v, t_{n+1}) = 0,
 // where F is the same total force as the explicit solver's (lattice, volume term, magnetic,
-// gravity, Langevin drag, floor and self contact with the same laws and history updates, axis
-// locks). Newton iterations use the exact lattice tangent (springs + volume Hessian), the
-// mass/drag diagonal and each touching node's contact tangent (finite differences of the law);
-// node-node contact is treated explicitly within the Newton loop (its small stiffness is left
-// out of the matrix). The factorization is kept across iterations and steps (modified Newton)
-// and refreshed when convergence slows; the symbolic analysis is done once per job.
-// Contact history is advanced once per accepted step with dt = h, i.e. the tangential
-// displacement xi_{n+1} = xi_n + (x_{n+1} - x_n)_t: the explicit scheme's update summed over
-// the step. Approximations that vanish as h -> 0: inertia and damping are first-order in h
-// (numerical damping of the ~60 Hz bending mode), a stick/slip or touch/release event is
-// resolved at step granularity, and the adhesive jump of DMT at touch-down is taken at the
-// end of the step in which the node reaches the floor.
+// gravity, Langevin drag, floor and self contact, axis locks). Newton iterations use the exact
+// lattice tangent (springs + volume Hessian), the mass/drag diagonal and each floor-contact
+// node's law tangent; node-node contact is evaluated in every residual but its small stiffness
+// is left out of the matrix. The factorization is kept across iterations and steps (modified
+// Newton with Anderson mixing) and refreshed when convergence slows; the symbolic analysis is
+// done once per job.
+// Floor contact (docs/solvers.md): the contact set and the Coulomb cap are fixed per step (the
+// cap lags one step), touch-down within a step re-solves with the grown set, the contact nodes'
+// normal equations are eliminated by local solves after each global update, and the friction
+// is a smoothed Coulomb law (wall_force_smoothed). Approximations that vanish as h -> 0: inertia
+// and damping are first-order in h, stick/slip, touch-down and lift-off are resolved at step
+// granularity, the cap lags by one step. The friction smoothing (ImplicitSettings::
+// stick_displacement) does not depend on h.
 #include <memory>
 
 #include "core/solver/integrator.h"
@@ -32,6 +33,9 @@ struct ImplicitSettings {
   int max_iterations = 25;      // Newton iterations per step
   double snap_limit = 0.2;      // mm: largest nodal motion per step before the step is halved
   int refresh_after = 6;        // refactorize when a step needed more iterations than this
+  // Floor friction: the stick spring is softened so that the cap is reached after at least this
+  // tangential displacement (mm); the law's own spring reaches it after ~1e-6 mm.
+  double stick_displacement = 1e-4;
 };
 
 class ImplicitEuler final : public Integrator {
@@ -45,7 +49,12 @@ class ImplicitEuler final : public Integrator {
 
   double current_step() const { return h_; }
   struct Stats {
-    std::int64_t steps = 0, rejected = 0, iterations = 0, factorizations = 0;
+    std::int64_t steps = 0, rejected = 0, iterations = 0, factorizations = 0, evaluations = 0;
+    double factor_seconds = 0, assemble_seconds = 0, solve_seconds = 0, eval_seconds = 0;  // wall time by phase
+    // Rejected steps by reason: 1 factorization failed, 2 no descent after a fresh factorization,
+    // 3 Newton out of iterations, 4 not converged after touch-down, 5 touch-down rounds exhausted,
+    // 6 snap limit.
+    std::int64_t rejected_by[8] = {};
   };
   const Stats& stats() const { return stats_; }
 

@@ -77,6 +77,12 @@ int TangentMatrix::index(int a, int b, int i, int j) const {
   return J_.outerIndexPtr()[3 * b] + j * 3 * deg + 3 * rank + i;
 }
 
+void TangentMatrix::block(int a, int b, double out[9]) const {
+  const double* val = J_.valuePtr();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) out[3 * r + c] = val[index(a, b, r, c)];
+}
+
 void TangentMatrix::assemble(const Model& m, const double* x, double mass_coeff, const double* node_blocks,
                              int threads) {
   double* val = J_.valuePtr();

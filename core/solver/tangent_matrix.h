@@ -22,6 +22,13 @@ class TangentMatrix {
   void assemble(const Model& model, const double* x, double mass_coeff, const double* node_blocks,
                 int threads);
   const Eigen::SparseMatrix<double>& matrix() const { return J_; }
+  // The assembled 3x3 diagonal block of node i (row-major), as last assembled.
+  void diagonal_block(int i, double out[9]) const { block(i, i, out); }
+  // The assembled 3x3 block (rows of node a, columns of node b); a and b must share an element.
+  void block(int a, int b, double out[9]) const;
+  // Nodes that share an element with node b, itself included, sorted.
+  const int* neighbours_begin(int b) const { return nbr_.data() + nbr_start_[b]; }
+  const int* neighbours_end(int b) const { return nbr_.data() + nbr_start_[b + 1]; }
   // Whether dof q (3 * node + axis) is held fixed (clamped node or axis lock).
   bool fixed(int q) const { return fixed_[q] != 0; }
 

@@ -86,22 +86,3 @@ TEST(Implicit, FollowsTheExplicitSolverOnARotatingField) {
 
 }  // namespace
 }  // namespace metachron
-
-namespace metachron {
-namespace {
-TEST(Implicit, RefusesContactWithAClearError) {
-  Scene s = testing::deck_scene(single(0, 0.04, 30));
-  s.contact.wall.enabled = true;
-  s.contact.wall.material = {1500e3, 0.44, 0, 1.5, 10, 0, 1, 1};
-  s.solver.method = SolverMethod::kImplicit;
-  s.solver.duration = 1;
-  const Model m = compile(s);
-  try {
-    make_integrator(m);
-    FAIL() << "expected an error";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("solver.method"), std::string::npos) << e.what();
-  }
-}
-}  // namespace
-}  // namespace metachron

@@ -1,0 +1,112 @@
+// One field cycle of a crawling preset with each solver: wall time per cycle, the ratio of the
+// two measured in the same run, crawl speed per cycle from each and how far the tip paths are
+// apart (docs/solvers.md records the figures).
+//   build/bench/bench_solvers [REF_DIR] [--preset NAME] [--period-s P] [--start-s S]
+//                             [--threads N] [--only EXPLICIT|IMPLICIT]
+// REF_DIR (default ../shared/reference) selects the decks' meshes (the reference form of the
+// preset). --period-s sets the field period (default the decks' 12.0005 s; the explicit solver
+// needs about 4.5 h for that cycle on this 2-core machine, so the measured figures use 1.2 s);
+// --start-s the gravity-only settling before the field starts (default 0.05 s: the robot
+// lands within 20 ms). Thermal noise is off in both runs so that they are comparable.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "bench/paper_runs.h"
+
+using namespace metachron;
+using namespace metachron::paper;
+
+namespace {
+
+struct Result {
+  Run run;
+  double speed = 0;  // mm per cycle, centroid x from the field start to one period later
+};
+
+Result run_one(const std::string& preset_name, const std::string& ref, const std::string& method, double period_s,
+               double start_s, int threads) {
+  const double rate = 360.0 / period_s;
+  char buf[6][96];
+  std::snprintf(buf[0], sizeof buf[0], "field.rotation_rate_deg_per_s=%.9g", rate);
+  std::snprintf(buf[1], sizeof buf[1], "field.start_time_s=%.9g", start_s);
+  std::snprintf(buf[2], sizeof buf[2], "solver.duration_s=%.9g", start_s + period_s * (1 + 1e-9));
+  std::snprintf(buf[3], sizeof buf[3], "output.frame_interval_s=%.9g", period_s / 120);
+  std::snprintf(buf[4], sizeof buf[4], "solver.threads=%d", threads);
+  std::snprintf(buf[5], sizeof buf[5], "solver.method=%s", method.c_str());
+  std::vector<std::string> sets = {"solver.temperature=0", "solver.time_step_s=0"};
+  for (auto& b : buf) sets.push_back(b);
+  Result r{run_spec(preset(preset_name, sets, ref))};
+  const auto cycle = window(r.run, 0, r.run.period_ms);
+  if (cycle.size() >= 2) r.speed = cycle.back()->centroid.x - cycle.front()->centroid.x;
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string ref = "../shared/reference", preset_name = "crawl-anti-6d", only;
+  double period_s = 12.0005, start_s = 0.05;
+  int threads = 1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "bench_solvers: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--preset") preset_name = value();
+    else if (a == "--period-s") period_s = std::atof(value().c_str());
+    else if (a == "--start-s") start_s = std::atof(value().c_str());
+    else if (a == "--threads") threads = std::atoi(value().c_str());
+    else if (a == "--only") only = value();
+    else if (!a.empty() && a[0] != '-') ref = a;
+    else {
+      std::fprintf(stderr, "usage: bench_solvers [REF_DIR] [--preset NAME] [--period-s P] [--start-s S] "
+                           "[--threads N] [--only EXPLICIT|IMPLICIT]\n");
+      return 2;
+    }
+  }
+  if (!(period_s > 0) || !(start_s >= 0) || threads < 1) {
+    std::fprintf(stderr, "bench_solvers: --period-s must be > 0, --start-s >= 0, --threads >= 1\n");
+    return 2;
+  }
+  std::printf("%s (%s), one field cycle of %.4g s after %.3g s of settling, %d thread(s)\n", preset_name.c_str(),
+              ref.c_str(), period_s, start_s, threads);
+  Result res[2];
+  const char* methods[2] = {"IMPLICIT", "EXPLICIT"};
+  for (int k = 0; k < 2; ++k) {
+    if (!only.empty() && only != methods[k]) continue;
+    res[k] = run_one(preset_name, ref, methods[k], period_s, start_s, threads);
+    const Summary& s = res[k].run.summary;
+    std::printf("  %-8s %10.1f s wall (%lld steps, mean step %.4g ms)   crawl %+.4f mm/cycle   contact nodes %.1f\n",
+                methods[k], res[k].run.wall_seconds, (long long)s.steps, s.duration / std::max<std::int64_t>(1, s.steps),
+                res[k].speed, s.mean_contact_nodes);
+    std::fflush(stdout);
+  }
+  if (only.empty()) {
+    const Run& i = res[0].run;
+    const Run& e = res[1].run;
+    double sum2 = 0;
+    int count = 0;
+    for (size_t f = 0; f < std::min(i.frames.size(), e.frames.size()); ++f) {
+      if (e.frames[f].field_time < 0) continue;
+      for (size_t c = 0; c < e.frames[f].cilia.size(); ++c) {
+        const double d = norm(e.frames[f].cilia[c].tip - i.frames[f].cilia[c].tip);
+        sum2 += d * d;
+        ++count;
+      }
+    }
+    const double rms = count ? std::sqrt(sum2 / count) : 0;
+    const double dv = std::abs(res[0].speed - res[1].speed);
+    std::printf("  explicit/implicit wall time: %.1fx\n", e.wall_seconds / std::max(1e-9, i.wall_seconds));
+    std::printf("  crawl speed difference %.4f mm/cycle (%.1f %% of explicit; target: 10 %% or 0.2 mm/cycle)\n", dv,
+                100 * dv / std::max(1e-12, std::abs(res[1].speed)));
+    std::printf("  tip paths over the cycle: RMS distance %.4f mm (%.2f %% of the 4-mm cilium; target 5 %%)\n", rms,
+                100 * rms / 4.0);
+  }
+  return 0;
+}
