@@ -44,23 +44,10 @@ inline void wall_force(const WallContact& w, double z, const double* v, double m
   contact::contact_force(w.law, delta, w.radius, m, n, v, dt, setup, h, f3);
 }
 
-// The implicit solver's form: the contact set and the Coulomb cap are fixed for the step (the
-// node touches iff `in_set`; below the plane's contact distance it keeps the adhesive plateau
-// F(0+) until the step ends), so that the force is smooth in the node's position within a
-// Newton solve. The cap of the step is the explicit law's cap at the step-start state.
-inline void wall_force_fixed_set(const WallContact& w, double z, const double* v, double m, double dt, bool in_set,
-                                 double cap, contact::TangentialHistory& h, double* f3) {
-  if (!in_set) {
-    h = {};
-    f3[0] = f3[1] = f3[2] = 0;
-    return;
-  }
-  const double delta = std::max(w.radius - std::abs(z - w.height), 1e-14);
-  const double n[3] = {0, 0, z - w.height >= 0 ? 1.0 : -1.0};
-  contact::contact_force(w.law, delta, w.radius, m, n, v, dt, false, h, f3, nullptr, cap);
-}
-
-// The implicit solver's smoothed floor friction. With the decks' wall the law's stick spring
+// The implicit solver's form of the floor force. The contact set and the Coulomb cap are fixed
+// for the step: the node touches iff `in_set` (below the plane's contact distance it keeps the
+// adhesive plateau F(0+) until the step ends), the cap is the law's at the step-start state.
+// The friction is smoothed. With the decks' wall the law's stick spring
 // (k_T a ~ 5e3 mN/mm) reaches the Coulomb cap (~1e-2 mN) after ~1e-6 mm of travel: friction is
 // a sign function of the tangential displacement, which Newton's method cannot follow. Here the
 // tangential force is the smooth saturation

@@ -97,13 +97,9 @@ void force_pass(const Model& m, ForceWorkspace& ws, const ForceInputs& in, doubl
     if (wall) {  // fix wall/gran, post_force after addforce and langevin
       WallContactState& w = in.contact->wall;
       double* fw = w.force.data() + 3 * i;
-      if (in.wall_set && in.wall_eps) {
+      if (in.wall_set) {
         wall_force_smoothed(m.wall, in.x[3 * i + 2], in.v + 3 * i, m.mass[i], in.dt, in.wall_set[i] != 0,
                             in.wall_cap[i], in.wall_eps[i], w.history[i], fw);
-        w.touching[i] = in.wall_set[i];
-      } else if (in.wall_set) {
-        wall_force_fixed_set(m.wall, in.x[3 * i + 2], in.v + 3 * i, m.mass[i], in.dt, in.wall_set[i] != 0,
-                             in.wall_cap[i], w.history[i], fw);
         w.touching[i] = in.wall_set[i];
       } else {
         wall_force(m.wall, in.x[3 * i + 2], in.v + 3 * i, m.mass[i], in.dt, in.setup, w.history[i], fw,

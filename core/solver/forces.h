@@ -35,11 +35,12 @@ struct ForceInputs {
   double dt;          // ms, for the noise amplitude and the contact histories
   bool setup = false;           // first evaluation of a run: contact histories are not advanced
   State* contact = nullptr;     // contact histories to use and update; null = no contact
-  // Implicit solver: floor contact set and Coulomb caps fixed for the step (per node); null =
-  // the explicit law (contact decided by the overlap, cap from the current normal force).
+  // Implicit solver: floor contact set, Coulomb caps and friction smoothing lengths fixed for the
+  // step (per node; wall_force_smoothed); null = the explicit law (contact decided by the
+  // overlap, cap from the current normal force).
   const std::uint8_t* wall_set = nullptr;
   const double* wall_cap = nullptr;
-  const double* wall_eps = nullptr;  // per node: smoothed friction (wall_force_smoothed); null = the law
+  const double* wall_eps = nullptr;
 };
 
 // f = total force (overwritten). Throws SimulationError on an inverted element.

@@ -164,8 +164,7 @@ bool ImplicitEuler::try_step(State& s, double h) {
       for (int r = 0; r < 3; ++r) B[3 * r + c] = (fp[r] - f0[r]) / eps;
     }
   };
-  // Contact blocks of the global tangent: each set node's law tangent, symmetrised (LDL^T reads
-  // one triangle; the normal-tangential coupling through the contact radius is unsymmetric).
+  // Contact blocks of the global tangent: each set node's law tangent by finite differences.
   auto contact_blocks = [&]() {
     std::fill(I.blocks.begin(), I.blocks.end(), 0.0);
     if (!m.wall.enabled) return;
@@ -182,14 +181,13 @@ bool ImplicitEuler::try_step(State& s, double h) {
       B[1] = B[3] = 0.5 * (B[1] + B[3]);
     }
   };
-  // Nonlinear elimination of the contact nodes' own equations. The floor law is stiff and
-  // non-smooth (the DMT jump, Hertz stiffness vanishing at zero overlap, a Coulomb cap that
-  // is tiny next to the stick stiffness), which a global Newton step with a reused factorization
-  // cannot follow. After each global update every node in the contact set solves its 3-dof
-  // equation R_i(y) = 0 with its neighbours held: the lattice enters through its (nearly
-  // constant) diagonal block A, the contact law exactly,
-  //   g(y) = R_i(y0) + A (y - y0) - (F_wall(y) - F_wall(y0)),
-  // by a damped Newton iteration on the 3x3 system. The caller re-evaluates R afterwards.
+  // Nonlinear elimination of the contact nodes' normal equations. The floor's normal law is
+  // stiff and non-smooth (the DMT jump, Hertz stiffness vanishing at zero overlap), which a
+  // global Newton step with a reused factorization cannot follow. After each global update every
+  // node in the contact set solves its normal equation R_iz(z) = 0 with its neighbours held:
+  // the lattice enters through its (nearly constant) assembled diagonal block A, the law exactly,
+  //   g(y) = R_i(y0) + A (y - y0) - (F_wall(y) - F_wall(y0)),  y = (x0, y0, z),
+  // by a damped Newton iteration. The caller re-evaluates R afterwards.
   auto local_contact_solve = [&](std::vector<double>& x, const std::vector<double>& R, double ltol) {
     // Nonlinear block Gauss-Seidel over the set: a node's update changes its set neighbours'
     // residuals through the lattice's off-diagonal blocks (the tip face's nodes are all in
@@ -210,9 +208,8 @@ bool ImplicitEuler::try_step(State& s, double h) {
         double A[9];
         I.tm.diagonal_block(i, A);
         for (int k = 0; k < 9; ++k) A[k] -= I.blocks[9 * i + k];  // lattice + mass part only
-        // Only the normal (z) equation is eliminated: the normal law is the stiff, non-smooth
-        // part; the tangential one is smooth within its stick/slip branch and its coupling
-        // to the neighbours is what the global step resolves.
+        // Only the normal (z) equation is eliminated: the tangential (smoothed friction) is
+        // smooth, and its coupling to the neighbours is what the global step resolves.
         bool free[3] = {false, false, !I.tm.fixed(3 * i + 2)};
         const double y0[3] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
         const double r0[3] = {Ri[0], Ri[1], Ri[2]};
