@@ -36,7 +36,7 @@ struct ImplicitEuler::Impl {
   std::vector<double> wall_cap;        // Coulomb cap of the step per node
   std::vector<double> wall_eps;        // smoothed-friction length of the step per node (mm)
   std::vector<int> set_nodes;          // nodes of the contact set (local solves)
-  std::vector<double> r_local;         // residuals of the local solves' sweeps, 3N
+  std::vector<double> r_local;         // normal residuals of the local solves' sweeps, N
   WallContactState wall_start;
   SelfContactState self_start;
 };
@@ -53,7 +53,7 @@ ImplicitEuler::ImplicitEuler(const Model& model, ImplicitSettings settings)
                   &impl_->F_try, &impl_->R_try})
     v->assign(n3, 0.0);
   impl_->blocks.assign(9 * model.node_count, 0.0);
-  impl_->r_local.assign(n3, 0.0);
+  impl_->r_local.assign(model.node_count, 0.0);
 }
 
 ImplicitEuler::~ImplicitEuler() = default;
@@ -196,69 +196,54 @@ bool ImplicitEuler::try_step(State& s, double h) {
     set.clear();
     for (int i = 0; i < n; ++i)
       if (I.wall_set[i]) set.push_back(i);
-    for (int i : set)
-      for (int d = 0; d < 3; ++d) I.r_local[3 * i + d] = R[3 * i + d];
-    auto n2 = [](const double* v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); };
+    for (int i : set) I.r_local[i] = R[3 * i + 2];
     for (int sweep = 0; sweep < 8; ++sweep) {
       double worst = 0;
       for (int i : set) {
-        double* Ri = &I.r_local[3 * i];
-        worst = std::max(worst, std::abs(Ri[2]));
-        if (std::abs(Ri[2]) <= ltol) continue;
+        double& Ri = I.r_local[i];
+        if (I.tm.fixed(3 * i + 2)) continue;
+        worst = std::max(worst, std::abs(Ri));
+        if (std::abs(Ri) <= ltol) continue;
         double A[9];
         I.tm.diagonal_block(i, A);
-        for (int k = 0; k < 9; ++k) A[k] -= I.blocks[9 * i + k];  // lattice + mass part only
-        // Only the normal (z) equation is eliminated: the tangential (smoothed friction) is
-        // smooth, and its coupling to the neighbours is what the global step resolves.
-        bool free[3] = {false, false, !I.tm.fixed(3 * i + 2)};
+        const double a_zz = A[8] - I.blocks[9 * i + 8];  // lattice + mass part only
         const double y0[3] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
-        const double r0[3] = {Ri[0], Ri[1], Ri[2]};
-        double f0[3];
-        node_wall_force(i, y0, f0);
-        auto residual = [&](const double* y, double* g, double* f) {
+        const double r0 = Ri;
+        double y[3] = {y0[0], y0[1], y0[2]}, f[3];
+        node_wall_force(i, y0, f);
+        const double f0 = f[2];
+        // g(z) = R_iz(z0) + A_zz (z - z0) - (F_z(z) - F_z(z0)), increasing in z: damped Newton.
+        auto g_at = [&](double z) {
+          y[2] = z;
           node_wall_force(i, y, f);
-          for (int r = 0; r < 3; ++r) {
-            g[r] = 0;
-            if (!free[r]) continue;
-            g[r] = r0[r] - (f[r] - f0[r]);
-            for (int c = 0; c < 3; ++c) g[r] += A[3 * r + c] * (y[c] - y0[c]);
-          }
+          return r0 + a_zz * (z - y0[2]) - (f[2] - f0);
         };
-        double y[3] = {y0[0], y0[1], y0[2]}, g[3], f[3];
-        residual(y, g, f);
-        for (int it = 0; it < 40; ++it) {
-          if (std::max({std::abs(g[0]), std::abs(g[1]), std::abs(g[2])}) <= 0.1 * ltol) break;
-          double B[9];
-          node_wall_tangent(i, y, f, B);
-          Eigen::Matrix3d J;
-          const Eigen::Vector3d gv(g[0], g[1], g[2]);
-          for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c)
-              J(r, c) = free[r] && free[c] ? A[3 * r + c] + B[3 * r + c] : (r == c ? 1.0 : 0.0);
-          const Eigen::Vector3d d = -J.fullPivLu().solve(gv);
-          const double g2 = n2(g);
-          double alpha = 1, yt[3], gt[3], ft[3];
+        double z = y0[2], g = r0;
+        for (int it = 0; it < 40 && std::abs(g) > 0.1 * ltol; ++it) {
+          const double eps = 1e-9;
+          const double slope = (g - g_at(z - eps)) / eps;  // dg/dz, toward the floor (in contact)
+          if (!(slope > 0)) break;
+          double alpha = 1, zt = z, gt = g;
           bool ok = false;
           for (int ls = 0; ls < 30; ++ls, alpha *= 0.5) {
-            for (int k = 0; k < 3; ++k) yt[k] = y[k] + (free[k] ? alpha * d[k] : 0.0);
-            residual(yt, gt, ft);
-            if (n2(gt) < (1 - 1e-4 * alpha) * g2) {
+            zt = z - alpha * g / slope;
+            gt = g_at(zt);
+            if (std::abs(gt) < (1 - 1e-4 * alpha) * std::abs(g)) {
               ok = true;
               break;
             }
           }
           if (!ok) break;
-          for (int k = 0; k < 3; ++k) y[k] = yt[k], g[k] = gt[k], f[k] = ft[k];
+          z = zt;
+          g = gt;
         }
-        const double dy[3] = {y[0] - y0[0], y[1] - y0[1], y[2] - y0[2]};
-        x[3 * i + 2] = y[2];
-        Ri[2] = g[2];
+        x[3 * i + 2] = z;
+        Ri = g;
         for (const int* j = I.tm.neighbours_begin(i); j != I.tm.neighbours_end(i); ++j) {
           if (*j == i || !I.wall_set[*j]) continue;
           double C[9];
           I.tm.block(*j, i, C);
-          for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c) I.r_local[3 * *j + r] += C[3 * r + c] * dy[c];
+          I.r_local[*j] += C[8] * (z - y0[2]);
         }
       }
       if (worst <= ltol) break;
