@@ -11,3 +11,8 @@ target_link_libraries(bench_explicit PRIVATE metachron_core)
 # build/bench/bench_solvers [REF_DIR] [--period-s P] ...
 add_executable(bench_solvers bench_solvers.cpp)
 target_link_libraries(bench_solvers PRIVATE metachron_spec)
+
+# Where the implicit solver spends its time, window by window (docs/solvers.md):
+# build/bench/implicit_profile [REF_DIR] [--preset NAME] [--period-s P] [--duration-s D] ...
+add_executable(implicit_profile implicit_profile.cpp)
+target_link_libraries(implicit_profile PRIVATE metachron_spec)
