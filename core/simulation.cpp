@@ -74,7 +74,7 @@ RunResult run(const Model& m, const RunHooks& hooks, State* resume_from) {
     for (++k; k <= frames && !cancelled; ++k) {
       const double target = std::min(m.solver.duration, k * interval);
       while (s.time < target - 1e-12 * target) {
-        implicit->advance_to(s, std::min(target, s.time + implicit->current_step()));
+        implicit->advance_to(s, std::min(target, s.time + implicit->step_toward(target - s.time)));
         if (hooks.cancelled && hooks.cancelled()) { cancelled = true; break; }
         report(k, 0, s.time / m.solver.duration, false);
       }

@@ -11,6 +11,7 @@
 #include <Eigen/SparseCholesky>
 
 #include "core/model/magnetic_load.h"
+#include "core/solver/krylov.h"
 #include "core/solver/tangent_matrix.h"
 
 namespace metachron {
@@ -25,18 +26,15 @@ struct ImplicitEuler::Impl {
   bool refresh = true;  // refactorize at the next opportunity
   std::vector<double> x_n, v_n, x, v, F, R, dx, x_try, F_try, R_try, blocks;
   State work;  // contact histories of the trial states (restored from the step start each time)
-  // Anderson mixing history: last iterates and their modified-Newton updates.
-  static constexpr int kDepth = 6;
-  Eigen::MatrixXd aa_dx, aa_df;  // differences of iterates and of updates, n3 x kDepth
-  Eigen::VectorXd aa_x_prev, aa_f_prev;
-  int aa_count = 0, aa_next = 0;
+  GmresWorkspace krylov;  // Krylov basis of the inexact Newton solves
+  Eigen::VectorXd rhs;     // -R of the current iterate
   double last_l2 = 0;                  // ||R||_2 of the last evaluation (line-search merit)
   double last_l2_current = 0;          // ||R||_2 at the current iterate
   std::vector<std::uint8_t> wall_set;  // floor contact set of the step
   std::vector<double> wall_cap;        // Coulomb cap of the step per node
   std::vector<double> wall_eps;        // smoothed-friction length of the step per node (mm)
   std::vector<int> set_nodes;          // nodes of the contact set (local solves)
-  std::vector<double> r_local;         // normal residuals of the local solves' sweeps, N
+  std::vector<double> r_local;         // residuals of the local solves' sweeps, 3N
   WallContactState wall_start;
   SelfContactState self_start;
 };
@@ -53,7 +51,7 @@ ImplicitEuler::ImplicitEuler(const Model& model, ImplicitSettings settings)
                   &impl_->F_try, &impl_->R_try})
     v->assign(n3, 0.0);
   impl_->blocks.assign(9 * model.node_count, 0.0);
-  impl_->r_local.assign(model.node_count, 0.0);
+  impl_->r_local.assign(n3, 0.0);
 }
 
 ImplicitEuler::~ImplicitEuler() = default;
@@ -78,35 +76,6 @@ double inf_norm_free(const std::vector<double>& r, const TangentMatrix& tm) {
   return m;
 }
 }  // namespace
-
-// Replaces I.dx (= f_k = -J0^-1 R(x_k)) by the Anderson-mixed direction. Type-II Anderson with
-// a small least-squares problem on the stored differences (regularised normal equations).
-void ImplicitEuler::anderson_direction(Impl& I, bool restart) {
-  const int n3 = static_cast<int>(I.dx.size());
-  Eigen::Map<Eigen::VectorXd> f(I.dx.data(), n3);
-  Eigen::Map<const Eigen::VectorXd> x(I.x.data(), n3);
-  if (I.aa_dx.rows() != n3) {
-    I.aa_dx.setZero(n3, Impl::kDepth);
-    I.aa_df.setZero(n3, Impl::kDepth);
-  }
-  if (restart) I.aa_count = 0;
-  if (I.aa_count > 0) {
-    const int slot = I.aa_next;
-    I.aa_dx.col(slot) = x - I.aa_x_prev;
-    I.aa_df.col(slot) = f - I.aa_f_prev;
-    I.aa_next = (I.aa_next + 1) % Impl::kDepth;
-  }
-  I.aa_x_prev = x;
-  I.aa_f_prev = f;
-  const int k = std::min(I.aa_count, Impl::kDepth);
-  ++I.aa_count;
-  if (k == 0) return;
-  const Eigen::MatrixXd DF = I.aa_df.leftCols(k), DX = I.aa_dx.leftCols(k);
-  Eigen::MatrixXd A = DF.transpose() * DF;
-  A.diagonal().array() += 1e-12 * std::max(1e-300, A.diagonal().maxCoeff());
-  const Eigen::VectorXd gamma = A.ldlt().solve(DF.transpose() * I.aa_f_prev);
-  f = I.aa_f_prev - (DX + DF) * gamma;
-}
 
 bool ImplicitEuler::try_step(State& s, double h) {
   const Model& m = model_;
@@ -181,13 +150,14 @@ bool ImplicitEuler::try_step(State& s, double h) {
       B[1] = B[3] = 0.5 * (B[1] + B[3]);
     }
   };
-  // Nonlinear elimination of the contact nodes' normal equations. The floor's normal law is
-  // stiff and non-smooth (the DMT jump, Hertz stiffness vanishing at zero overlap), which a
-  // global Newton step with a reused factorization cannot follow. After each global update every
-  // node in the contact set solves its normal equation R_iz(z) = 0 with its neighbours held:
-  // the lattice enters through its (nearly constant) assembled diagonal block A, the law exactly,
-  //   g(y) = R_i(y0) + A (y - y0) - (F_wall(y) - F_wall(y0)),  y = (x0, y0, z),
-  // by a damped Newton iteration. The caller re-evaluates R afterwards.
+  // Nonlinear elimination of the contact nodes' equations. The floor's normal law is stiff and
+  // non-smooth (the DMT jump, Hertz stiffness vanishing at zero overlap) and the friction turns
+  // from a stiff spring into a constant force within eps: a global Newton step cannot follow
+  // either (it creeps with tiny line-search steps). After each global update every node in the
+  // contact set solves its own three equations with its neighbours held: the lattice enters
+  // through its assembled diagonal block A (current tangent), the law exactly,
+  //   g(y) = R_i(y0) + A (y - y0) - (F_wall(y) - F_wall(y0)),
+  // by a damped Newton iteration on the 3x3 system. The caller re-evaluates R afterwards.
   auto local_contact_solve = [&](std::vector<double>& x, const std::vector<double>& R, double ltol) {
     // Nonlinear block Gauss-Seidel over the set: a node's update changes its set neighbours'
     // residuals through the lattice's off-diagonal blocks (the tip face's nodes are all in
@@ -196,54 +166,65 @@ bool ImplicitEuler::try_step(State& s, double h) {
     set.clear();
     for (int i = 0; i < n; ++i)
       if (I.wall_set[i]) set.push_back(i);
-    for (int i : set) I.r_local[i] = R[3 * i + 2];
+    for (int i : set)
+      for (int d = 0; d < 3; ++d) I.r_local[3 * i + d] = R[3 * i + d];
+    auto n2 = [](const double* v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); };
     for (int sweep = 0; sweep < 8; ++sweep) {
       double worst = 0;
       for (int i : set) {
-        double& Ri = I.r_local[i];
-        if (I.tm.fixed(3 * i + 2)) continue;
-        worst = std::max(worst, std::abs(Ri));
-        if (std::abs(Ri) <= ltol) continue;
+        double* Ri = &I.r_local[3 * i];
+        bool free[3];
+        double largest = 0;
+        for (int d = 0; d < 3; ++d) {
+          free[d] = !I.tm.fixed(3 * i + d);
+          if (free[d]) largest = std::max(largest, std::abs(Ri[d]));
+        }
+        worst = std::max(worst, largest);
+        if (largest <= ltol) continue;
         double A[9];
         I.tm.diagonal_block(i, A);
-        const double a_zz = A[8] - I.blocks[9 * i + 8];  // lattice + mass part only
+        for (int k = 0; k < 9; ++k) A[k] -= I.blocks[9 * i + k];  // lattice + mass part only
         const double y0[3] = {x[3 * i], x[3 * i + 1], x[3 * i + 2]};
-        const double r0 = Ri;
-        double y[3] = {y0[0], y0[1], y0[2]}, f[3];
-        node_wall_force(i, y0, f);
-        const double f0 = f[2];
-        // g(z) = R_iz(z0) + A_zz (z - z0) - (F_z(z) - F_z(z0)), increasing in z: damped Newton.
-        auto g_at = [&](double z) {
-          y[2] = z;
+        const double r0[3] = {Ri[0], Ri[1], Ri[2]};
+        double f0[3];
+        node_wall_force(i, y0, f0);
+        auto residual = [&](const double* y, double* g, double* f) {
           node_wall_force(i, y, f);
-          return r0 + a_zz * (z - y0[2]) - (f[2] - f0);
+          for (int r = 0; r < 3; ++r) {
+            g[r] = 0;
+            if (!free[r]) continue;
+            g[r] = r0[r] - (f[r] - f0[r]);
+            for (int c = 0; c < 3; ++c) g[r] += A[3 * r + c] * (y[c] - y0[c]);
+          }
         };
-        double z = y0[2], g = r0;
-        for (int it = 0; it < 40 && std::abs(g) > 0.1 * ltol; ++it) {
-          const double eps = 1e-9;
-          const double slope = (g - g_at(z - eps)) / eps;  // dg/dz, toward the floor (in contact)
-          if (!(slope > 0)) break;
-          double alpha = 1, zt = z, gt = g;
+        double y[3] = {y0[0], y0[1], y0[2]}, g[3], f[3];
+        residual(y, g, f);
+        for (int it = 0; it < 40 && std::max({std::abs(g[0]), std::abs(g[1]), std::abs(g[2])}) > 0.1 * ltol; ++it) {
+          double B[9];
+          node_wall_tangent(i, y, f, B);
+          Eigen::Matrix3d J;
+          for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c) J(r, c) = free[r] && free[c] ? A[3 * r + c] + B[3 * r + c] : (r == c ? 1.0 : 0.0);
+          const Eigen::Vector3d step = -J.fullPivLu().solve(Eigen::Vector3d(g[0], g[1], g[2]));
+          const double g2 = n2(g);
+          double alpha = 1, yt[3], gt[3], ft[3];
           bool ok = false;
-          for (int ls = 0; ls < 30; ++ls, alpha *= 0.5) {
-            zt = z - alpha * g / slope;
-            gt = g_at(zt);
-            if (std::abs(gt) < (1 - 1e-4 * alpha) * std::abs(g)) {
-              ok = true;
-              break;
-            }
+          for (int ls = 0; ls < 30 && !ok; ++ls, alpha *= 0.5) {
+            for (int k = 0; k < 3; ++k) yt[k] = y[k] + (free[k] ? alpha * step[k] : 0.0);
+            residual(yt, gt, ft);
+            ok = n2(gt) < (1 - 1e-4 * alpha) * g2;
           }
           if (!ok) break;
-          z = zt;
-          g = gt;
+          for (int k = 0; k < 3; ++k) y[k] = yt[k], g[k] = gt[k], f[k] = ft[k];
         }
-        x[3 * i + 2] = z;
-        Ri = g;
+        const double dy[3] = {y[0] - y0[0], y[1] - y0[1], y[2] - y0[2]};
+        for (int d = 0; d < 3; ++d) x[3 * i + d] = y[d], Ri[d] = g[d];
         for (const int* j = I.tm.neighbours_begin(i); j != I.tm.neighbours_end(i); ++j) {
           if (*j == i || !I.wall_set[*j]) continue;
           double C[9];
           I.tm.block(*j, i, C);
-          I.r_local[*j] += C[8] * (z - y0[2]);
+          for (int r = 0; r < 3; ++r)
+            for (int c = 0; c < 3; ++c) I.r_local[3 * *j + r] += C[3 * r + c] * dy[c];
         }
       }
       if (worst <= ltol) break;
@@ -342,10 +323,14 @@ bool ImplicitEuler::try_step(State& s, double h) {
   int it = 0;
   bool converged = rnorm <= tol;
   // Newton iterations until converged; false = no progress possible (the step is retried).
+  int growth_left = cfg_.growth_accepts;  // full steps that may raise ||R|| in this step
   auto newton = [&](int max_it) -> bool {
     for (; !converged && it < max_it; ++it) {
       bool fresh = false;
-      if (I.refresh || !I.factor_valid || I.factor_h != h) {
+      // A factorization made for another step size still preconditions GMRES well (only the
+      // mass term differs) unless the sizes are far apart; without GMRES it must match.
+      const bool other_h = cfg_.krylov_iterations > 0 ? !(h > 0.5 * I.factor_h && h < 2 * I.factor_h) : I.factor_h != h;
+      if (I.refresh || !I.factor_valid || other_h) {
         if (!factor()) return reject(1);
         fresh = true;
       }
@@ -355,11 +340,29 @@ bool ImplicitEuler::try_step(State& s, double h) {
         const Clock tick(stats_.solve_seconds);
         dxv = -I.ldlt.solve(Rv);
       }
-      // Anderson acceleration of the modified-Newton fixed point x <- x - J0^-1 R(x): the
-      // factorization is reused over many iterations and steps, and the mixing of the last
-      // few updates recovers most of Newton's convergence rate without refactorizing.
-      anderson_direction(I, it == 0 || fresh || I.aa_count == 0);
-      // Backtracking line search on ||R||_inf.
+      // Inexact Newton: with a factorization from an earlier iterate or step, the Newton system
+      // of the current tangent is solved by GMRES preconditioned with it (krylov.h). Too many
+      // Krylov vectors mean the factorization is too stale: it is refreshed next iteration.
+      if (!fresh && cfg_.krylov_iterations > 0) {
+        {
+          const Clock tick(stats_.assemble_seconds);
+          contact_blocks();
+          I.tm.assemble(m, I.x.data(), mass_coeff, I.blocks.data(), m.solver.threads);
+        }
+        const Clock tick(stats_.solve_seconds);
+        const auto& J = I.tm.matrix();
+        I.rhs = -Rv;
+        const GmresResult g = gmres([&](const auto& v, Eigen::VectorXd& out) { out.noalias() = J * v; },
+                                    [&](const auto& v, Eigen::VectorXd& out) { out = I.ldlt.solve(v); }, I.rhs,
+                                    dxv, cfg_.krylov_tol, cfg_.krylov_iterations, I.krylov);
+        stats_.krylov_iterations += g.iterations;
+        if (!g.converged) I.refresh = true;
+      }
+      // Line search on ||R||_2. The first trial is the full step, which is kept even when it
+      // raises ||R|| by up to cfg_.growth_factor, a few times per step: near a stick-slip
+      // transition the residual's curvature (the volume term after the tips slide) makes
+      // Armijo backtracking creep with steps of 1/8-1/16 for many iterations, while the full
+      // Newton step lands next to the solution.
       double alpha = 1.0, rtry = INFINITY, l2try = INFINITY;
       const double l2 = I.last_l2_current;
       bool accepted = false;
@@ -375,6 +378,11 @@ bool ImplicitEuler::try_step(State& s, double h) {
           rtry = INFINITY;
         }
         l2try = std::isfinite(rtry) ? I.last_l2 : INFINITY;
+        if (ls == 0 && growth_left > 0 && l2try < cfg_.growth_factor * l2 && l2try >= l2) {
+          --growth_left;
+          accepted = true;
+          break;
+        }
         if (l2try < (1 - 1e-4 * alpha) * l2) {
           accepted = true;
           break;
@@ -382,7 +390,6 @@ bool ImplicitEuler::try_step(State& s, double h) {
       }
       ++stats_.iterations;
       if (!accepted) {
-        I.aa_count = 0;  // drop the mixing history with the stale direction
         // No descent with this factorization: refresh it at the current iterate, or give up.
         if (!fresh) {
           I.refresh = true;
@@ -431,7 +438,6 @@ bool ImplicitEuler::try_step(State& s, double h) {
         break;
       }
       I.refresh = true;
-      I.aa_count = 0;
       rnorm = evaluate(I.x, I.F, I.R);
       local_contact_solve(I.x, I.R, 0.1 * tol);
       rnorm = evaluate(I.x, I.F, I.R);
@@ -475,10 +481,10 @@ void ImplicitEuler::step(State& s) { advance_to(s, s.time + h_); }
 void ImplicitEuler::advance_to(State& s, double t) {
   if (!s.forces_valid) setup(s);
   while (s.time < t - 1e-12 * std::max(1.0, std::abs(t))) {
-    const double h = std::min(h_, t - s.time);
+    const double h = std::min(h_, step_toward(t - s.time));
     if (try_step(s, h)) {
       ++stats_.steps;
-      if (h == h_ && ++streak_ >= 3 && h_ < h_max_) {
+      if (h >= 0.5 * h_ && ++streak_ >= 3 && h_ < h_max_) {
         h_ = std::min(h_max_, 1.5 * h_);
         streak_ = 0;
       }

@@ -9,16 +9,18 @@
 // gravity, Langevin drag, floor and self contact, axis locks). Newton iterations use the exact
 // lattice tangent (springs + volume Hessian), the mass/drag diagonal and each floor-contact
 // node's law tangent; node-node contact is evaluated in every residual but its small stiffness
-// is left out of the matrix. The factorization is kept across iterations and steps (modified
-// Newton with Anderson mixing) and refreshed when convergence slows; the symbolic analysis is
-// done once per job.
+// is left out of the matrix. The factorization is kept across iterations and steps and serves
+// as the preconditioner of GMRES on the current tangent (inexact Newton), refreshed when GMRES
+// needs too many vectors or a step too many iterations; the symbolic analysis is done once per
+// job.
 // Floor contact (docs/solvers.md): the contact set and the Coulomb cap are fixed per step (the
 // cap lags one step), touch-down within a step re-solves with the grown set, the contact nodes'
-// normal equations are eliminated by local solves after each global update, and the friction
+// equations are eliminated by local 3x3 solves after each global update, and the friction
 // is a smoothed Coulomb law (wall_force_smoothed). Approximations that vanish as h -> 0: inertia
 // and damping are first-order in h, stick/slip, touch-down and lift-off are resolved at step
 // granularity, the cap lags by one step. The friction smoothing (ImplicitSettings::
 // stick_displacement) does not depend on h.
+#include <cmath>
 #include <memory>
 
 #include "core/solver/integrator.h"
@@ -33,6 +35,14 @@ struct ImplicitSettings {
   int max_iterations = 25;      // Newton iterations per step
   double snap_limit = 0.2;      // mm: largest nodal motion per step before the step is halved
   int refresh_after = 6;        // refactorize when a step needed more iterations than this
+  // Inexact Newton between factorizations: GMRES on the current tangent, preconditioned by the
+  // last factorization, to this relative residual within this many Krylov vectors (0: plain
+  // modified Newton with the stale factorization).
+  int krylov_iterations = 10;
+  double krylov_tol = 1e-2;
+  // Full Newton steps that may raise ||R||_2 (by less than growth_factor) per step.
+  int growth_accepts = 3;
+  double growth_factor = 10;
   // Floor friction: the stick spring is softened so that the cap is reached after at least this
   // tangential displacement (mm); the law's own spring reaches it after ~1e-6 mm.
   double stick_displacement = 1e-4;
@@ -48,8 +58,15 @@ class ImplicitEuler final : public Integrator {
   void advance_to(State& state, double t) override;
 
   double current_step() const { return h_; }
+  // The step to take toward a target `remaining` ms ahead: the current size, evened out so that
+  // the target is hit without a sliver step at the end.
+  double step_toward(double remaining) const {
+    const double k = std::ceil(remaining / h_ - 1e-9);
+    return k > 1 ? remaining / k : remaining;
+  }
   struct Stats {
     std::int64_t steps = 0, rejected = 0, iterations = 0, factorizations = 0, evaluations = 0;
+    std::int64_t krylov_iterations = 0;  // GMRES vectors (one preconditioner solve each)
     double factor_seconds = 0, assemble_seconds = 0, solve_seconds = 0, eval_seconds = 0;  // wall time by phase
     // Rejected steps by reason: 1 factorization failed, 2 no descent after a fresh factorization,
     // 3 Newton out of iterations, 4 not converged after touch-down, 5 touch-down rounds exhausted,
@@ -61,7 +78,6 @@ class ImplicitEuler final : public Integrator {
  private:
   struct Impl;
   bool try_step(State& s, double h);
-  static void anderson_direction(Impl& I, bool restart);
   const Model& model_;
   ImplicitSettings cfg_;
   double h_ = 0, h_max_ = 0;
