@@ -7,13 +7,16 @@
 //            opposite directions, anti-6d is the fastest (paper: about 2.5 mm per cycle).
 // Usage: paper_checks single|wave|rolling|crawl [--method EXPLICIT|IMPLICIT] [--reduced]
 //          [--reference-dir DIR] [--duration-s S] [--period-s P] [--threads N] [--out DIR]
-//          [--only A,B] [--force]
+//          [--only A,B] [--force] [--cycles N] [--set path=value]...
 //   --reduced        the sizes of tests/physics (coarse meshes, 1.2-s field period)
 //   --reference-dir  run the presets on the decks' own meshes instead of the native ones
 //   --duration-s     override the run time (smoke runs); the checks then may not apply
 //   --period-s P     field period P (default the decks' 12.0005 s), same number of cycles
 //   --out DIR        write each run's result files to DIR/<preset>/
 //   --only A,B       run only these presets of the check
+//   --cycles N       run N field cycles after the field starts instead of the preset's number
+//                    (the checks still apply: they read the displacement per cycle)
+//   --set p=v        a spec override for every run (as `metachron run --set`), repeatable
 // The crawling and rolling decks need many field cycles of a robot with contact, which the
 // explicit solver cannot do in reasonable time (hours per cycle): `crawl` and `rolling` refuse
 // EXPLICIT at full duration unless --force. Exit status: 0 when every check passes.
@@ -35,7 +38,8 @@ constexpr double kDeg = 180 / std::numbers::pi;
 
 struct Options {
   std::string check, method = "EXPLICIT", reference_dir, out;
-  std::vector<std::string> only;
+  std::vector<std::string> only, sets;
+  double cycles = 0;
   bool reduced = false, force = false;
   double duration_s = 0, period_s = 0;
   int threads = 1;
@@ -44,7 +48,7 @@ struct Options {
 [[noreturn]] void usage(const std::string& why) {
   std::fprintf(stderr, "paper_checks: %s\nusage: paper_checks single|wave|rolling|crawl "
                "[--method EXPLICIT|IMPLICIT] [--reduced] [--reference-dir DIR] [--duration-s S] [--period-s P] "
-               "[--threads N] [--out DIR] [--only A,B] [--force]\n", why.c_str());
+               "[--threads N] [--out DIR] [--only A,B] [--force] [--cycles N] [--set p=v]\n", why.c_str());
   std::exit(2);
 }
 
@@ -70,12 +74,15 @@ Options parse(int argc, char** argv) {
     else if (a == "--period-s") o.period_s = std::atof(value().c_str());
     else if (a == "--threads") o.threads = std::atoi(value().c_str());
     else if (a == "--reduced") o.reduced = true;
+    else if (a == "--cycles") o.cycles = std::atof(value().c_str());
+    else if (a == "--set") o.sets.push_back(value());
     else if (a == "--force") o.force = true;
     else if (o.check.empty() && a[0] != '-') o.check = a;
     else usage("unknown argument '" + a + "'");
   }
   if (o.check.empty()) usage("which check?");
   if (o.method != "EXPLICIT" && o.method != "IMPLICIT") usage("--method must be EXPLICIT or IMPLICIT");
+  if (o.cycles < 0 || o.cycles > 1000) usage("--cycles must be in (0, 1000]");
   return o;
 }
 
@@ -83,7 +90,11 @@ Options parse(int argc, char** argv) {
 spec::JobSpec make(const Options& o, const std::string& name, std::vector<std::string> sets) {
   sets.push_back("solver.method=" + o.method);
   sets.push_back("solver.threads=" + std::to_string(o.threads));
+  sets.insert(sets.end(), o.sets.begin(), o.sets.end());
   spec::JobSpec s = preset(name, sets, o.reference_dir);
+  if (o.cycles > 0)
+    s.mutable_solver()->set_duration_s(s.field().start_time_s() +
+                                       o.cycles * 360 / s.field().rotation_rate_deg_per_s() * (1 + 1e-9));
   if (o.period_s > 0) {  // the same number of field cycles at another period
     const double cycles = (s.solver().duration_s() - s.field().start_time_s()) *
                           s.field().rotation_rate_deg_per_s() / 360;
