@@ -45,8 +45,8 @@ TEST(ImplicitContact, FollowsTheExplicitSolverOnTheAdhesiveFloor) {
   // It landed and stays attached with the same nodes.
   EXPECT_GT(li.cilia[0].contact_nodes, 0);
   EXPECT_EQ(li.cilia[0].contact_nodes, le.cilia[0].contact_nodes);
-  // Tips within 0.25 % of the 4-mm cilium (RMS), 0.75 % at worst (measured 0.0016 and 0.0052 mm);
-  // the field moved them; the centroid moved the same (measured -0.0115 and -0.0100 mm).
+  // Tips within 0.25 % of the 4-mm cilium (RMS), 0.75 % at worst (measured 0.0022 and 0.0065 mm);
+  // the field moved them; the centroid moved the same (measured -0.0115 and -0.0097 mm).
   EXPECT_LT(rms, 0.01);
   EXPECT_LT(worst, 0.03);
   double moved = 0;
