@@ -1,0 +1,70 @@
+// GMRES of the implicit solver (core/solver/krylov.h): it must reach the asked residual with a
+// rough preconditioner, stop at once with an exact one, and say when it ran out of vectors.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include "core/solver/krylov.h"
+
+namespace metachron {
+namespace {
+
+// A symmetric positive definite, badly scaled system (like a tangent with stiff and soft dofs).
+Eigen::MatrixXd test_matrix(int n) {
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) {
+    A(i, i) = 2.0 + (i % 7 == 0 ? 1e3 : 0.0);
+    if (i + 1 < n) A(i, i + 1) = A(i + 1, i) = -1.0;
+  }
+  return A;
+}
+
+TEST(Gmres, ReachesTheToleranceWithARoughPreconditioner) {
+  const int n = 200;
+  const Eigen::MatrixXd A = test_matrix(n);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+  const Eigen::VectorXd diag = A.diagonal();
+  Eigen::VectorXd x = b.cwiseQuotient(diag);  // the preconditioned guess, as the solver passes it
+  GmresWorkspace ws;
+  const GmresResult r = gmres([&](const auto& v, Eigen::VectorXd& out) { out = A * v; },
+                              [&](const auto& v, Eigen::VectorXd& out) { out = v.cwiseQuotient(diag); }, b, x,
+                              1e-8, 200, ws);
+  EXPECT_TRUE(r.converged);
+  EXPECT_GT(r.iterations, 1);
+  EXPECT_LE((b - A * x).norm(), 1.01e-8 * b.norm());
+}
+
+TEST(Gmres, ExactPreconditionerNeedsAtMostOneVector) {
+  const int n = 50;
+  const Eigen::MatrixXd A = test_matrix(n);
+  const Eigen::LDLT<Eigen::MatrixXd> P(A);
+  const Eigen::VectorXd b = Eigen::VectorXd::Ones(n);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+  GmresWorkspace ws;
+  const GmresResult r = gmres([&](const auto& v, Eigen::VectorXd& out) { out = A * v; },
+                              [&](const auto& v, Eigen::VectorXd& out) { out = P.solve(v); }, b, x, 1e-10, 10, ws);
+  EXPECT_TRUE(r.converged);
+  EXPECT_LE(r.iterations, 1);
+  EXPECT_LE((b - A * x).norm(), 1e-9);
+  // Already solved: no vector at all.
+  const GmresResult again = gmres([&](const auto& v, Eigen::VectorXd& out) { out = A * v; },
+                                  [&](const auto& v, Eigen::VectorXd& out) { out = P.solve(v); }, b, x, 1e-8, 10, ws);
+  EXPECT_TRUE(again.converged);
+  EXPECT_EQ(again.iterations, 0);
+}
+
+TEST(Gmres, ReportsWhenItRunsOutOfVectors) {
+  const int n = 200;
+  const Eigen::MatrixXd A = test_matrix(n);
+  const Eigen::VectorXd b = Eigen::VectorXd::Ones(n);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(n), x0 = x;
+  GmresWorkspace ws;
+  const GmresResult r = gmres([&](const auto& v, Eigen::VectorXd& out) { out = A * v; },
+                              [&](const auto& v, Eigen::VectorXd& out) { out = v; }, b, x, 1e-12, 3, ws);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.iterations, 3);
+  EXPECT_LT((b - A * x).norm(), (b - A * x0).norm());  // still an improvement (minimal residual)
+}
+
+}  // namespace
+}  // namespace metachron
