@@ -51,6 +51,10 @@ TEST(Implicit, SettlesOnTheExplicitSolversEquilibrium) {
   const Model m = compile(s);
   State st = initial_state(m);
   ImplicitEuler ie(m);
+  // Steps toward a frame time are evened out: no sliver step before the target.
+  EXPECT_DOUBLE_EQ(ie.step_toward(12.5), 12.5 / 3);
+  EXPECT_DOUBLE_EQ(ie.step_toward(5), 5);
+  EXPECT_DOUBLE_EQ(ie.step_toward(3), 3);
   ie.setup(st);
   ie.advance_to(st, s.solver.duration);
   const double ux = tip(m, st).x - tip(m, initial_state(m)).x;
