@@ -4,7 +4,7 @@
 //   build/bench/implicit_profile [REF_DIR] [--preset NAME] [--period-s P] [--start-s S]
 //                                [--duration-s D] [--windows K] [--save-at T FILE] [--load FILE]
 //                                [--max-step-ms H] [--max-iterations N] [--refresh-after N] [--stick-mm E]
-//                                [--krylov N]
+//                                [--krylov N] [--threads N]
 // The settings flags override ImplicitSettings (--krylov 0: modified Newton without GMRES).
 // --save-at writes the state at T s to FILE (raw, this build only); --load starts from it.
 #include <chrono>
@@ -61,7 +61,7 @@ bool load(State& s, const std::string& path) {
 int profile(int argc, char** argv) {
   std::string ref = "../shared/reference", preset_name = "crawl-anti-6d";
   double period_s = 12.0005, start_s = 0.05, duration_s = -1;
-  int windows = 24;
+  int windows = 24, threads = 1;
   std::string save_path, load_path;
   ImplicitSettings cfg;
   double save_at = -1;
@@ -86,16 +86,17 @@ int profile(int argc, char** argv) {
     else if (a == "--refresh-after") cfg.refresh_after = static_cast<int>(value());
     else if (a == "--stick-mm") cfg.stick_displacement = value();
     else if (a == "--krylov") cfg.krylov_iterations = static_cast<int>(value());
+    else if (a == "--threads") threads = static_cast<int>(value());
     else if (!a.empty() && a[0] != '-') ref = a;
     else {
       std::fprintf(stderr, "usage: implicit_profile [REF_DIR] [--preset NAME] [--period-s P] [--start-s S] "
                            "[--duration-s D] [--windows K] [--save-at T FILE] [--load FILE] [--max-step-ms H] "
-                           "[--max-iterations N] [--refresh-after N] [--stick-mm E] [--krylov N]\n");
+                           "[--max-iterations N] [--refresh-after N] [--stick-mm E] [--krylov N] [--threads N]\n");
       return 2;
     }
   }
-  if (!(period_s > 0) || !(start_s >= 0) || windows < 1) {
-    std::fprintf(stderr, "implicit_profile: --period-s must be > 0, --start-s >= 0, --windows >= 1\n");
+  if (!(period_s > 0) || !(start_s >= 0) || windows < 1 || threads < 1 || threads > 256) {
+    std::fprintf(stderr, "implicit_profile: --period-s must be > 0, --start-s >= 0, --windows >= 1, --threads in [1, 256]\n");
     return 2;
   }
   if (duration_s <= 0) duration_s = start_s + period_s;
@@ -104,7 +105,8 @@ int profile(int argc, char** argv) {
   std::snprintf(buf[1], sizeof buf[1], "field.start_time_s=%.9g", start_s);
   std::snprintf(buf[2], sizeof buf[2], "solver.duration_s=%.9g", duration_s);
   std::vector<std::string> sets = {"solver.temperature=0", "solver.time_step_s=0", "solver.method=IMPLICIT",
-                                   "output.frame_interval_s=" + std::to_string(period_s / 120)};
+                                   "output.frame_interval_s=" + std::to_string(period_s / 120),
+                                   "solver.threads=" + std::to_string(threads)};
   for (auto& b : buf) sets.push_back(b);
   const Model m = compile(spec::to_scene(paper::preset(preset_name, sets, ref)));
   State s = initial_state(m);
