@@ -4,9 +4,12 @@
 //   build/bench/implicit_profile [REF_DIR] [--preset NAME] [--period-s P] [--start-s S]
 //                                [--duration-s D] [--windows K] [--save-at T FILE] [--load FILE]
 //                                [--max-step-ms H] [--max-iterations N] [--refresh-after N] [--stick-mm E]
-//                                [--krylov N] [--threads N]
+//                                [--krylov N] [--krylov-tol T] [--residual-tol T] [--double-factor]
+//                                [--tips FILE] [--threads N]
 // The settings flags override ImplicitSettings (--krylov 0: modified Newton without GMRES).
 // --save-at writes the state at T s to FILE (raw, this build only); --load starts from it.
+// --tips writes, at the end of every window, the time and each cilium's tip (centroid of its tip
+// face) as CSV: t_s, then x, z (mm) per cilium — to compare solver variants with each other.
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -62,7 +65,7 @@ int profile(int argc, char** argv) {
   std::string ref = "../shared/reference", preset_name = "crawl-anti-6d";
   double period_s = 12.0005, start_s = 0.05, duration_s = -1;
   int windows = 24, threads = 1;
-  std::string save_path, load_path;
+  std::string save_path, load_path, tips_path;
   ImplicitSettings cfg;
   double save_at = -1;
   for (int i = 1; i < argc; ++i) {
@@ -86,12 +89,17 @@ int profile(int argc, char** argv) {
     else if (a == "--refresh-after") cfg.refresh_after = static_cast<int>(value());
     else if (a == "--stick-mm") cfg.stick_displacement = value();
     else if (a == "--krylov") cfg.krylov_iterations = static_cast<int>(value());
+    else if (a == "--krylov-tol") cfg.krylov_tol = value();
+    else if (a == "--residual-tol") cfg.residual_tol = value();
+    else if (a == "--double-factor") cfg.single_precision_factor = false;
+    else if (a == "--tips" && i + 1 < argc) tips_path = argv[++i];
     else if (a == "--threads") threads = static_cast<int>(value());
     else if (!a.empty() && a[0] != '-') ref = a;
     else {
       std::fprintf(stderr, "usage: implicit_profile [REF_DIR] [--preset NAME] [--period-s P] [--start-s S] "
                            "[--duration-s D] [--windows K] [--save-at T FILE] [--load FILE] [--max-step-ms H] "
-                           "[--max-iterations N] [--refresh-after N] [--stick-mm E] [--krylov N] [--threads N]\n");
+                           "[--max-iterations N] [--refresh-after N] [--stick-mm E] [--krylov N] [--krylov-tol T] "
+                           "[--residual-tol T] [--double-factor] [--tips FILE] [--threads N]\n");
       return 2;
     }
   }
@@ -126,8 +134,24 @@ int profile(int argc, char** argv) {
   const double from_ms = s.time;
   std::printf("%s: %d nodes, period %.4g s, field from %.3g s, to %.4g s\n", preset_name.c_str(), m.node_count,
               period_s, start_s, duration_s);
-  std::printf("%9s %7s %9s %6s %5s %5s %5s %5s %6s %6s %6s %8s %8s %8s %8s %8s %8s %10s\n", "t_s", "steps", "mean_ms", "rej",
-              "r2", "r3", "r4", "r6", "it/st", "kry/it", "fac/st", "wall_s", "factor", "assem", "solve", "eval", "contact", "cx_mm");
+  std::printf("%9s %7s %9s %6s %5s %5s %5s %5s %6s %6s %6s %8s %8s %8s %8s %8s %8s %8s %10s\n", "t_s", "steps", "mean_ms", "rej",
+              "r2", "r3", "r4", "r6", "it/st", "kry/it", "fac/st", "wall_s", "factor", "assem", "solve", "eval", "rej_s", "contact", "cx_mm");
+  std::FILE* tips = tips_path.empty() ? nullptr : std::fopen(tips_path.c_str(), "w");
+  if (!tips_path.empty() && !tips) {
+    std::fprintf(stderr, "implicit_profile: cannot write %s\n", tips_path.c_str());
+    return 2;
+  }
+  auto write_tips = [&]() {
+    if (!tips) return;
+    std::fprintf(tips, "%.6f", s.time * 1e-3);
+    for (const auto& c : m.cilia) {
+      double x = 0, z = 0;
+      for (int i : c.tip_nodes) x += s.x[3 * i], z += s.x[3 * i + 2];
+      const double k = 1.0 / std::max<std::size_t>(1, c.tip_nodes.size());
+      std::fprintf(tips, ",%.7f,%.7f", x * k, z * k);
+    }
+    std::fprintf(tips, "\n");
+  };
   ImplicitEuler::Stats last = solver.stats();
   double t_last = s.time;
   const double total_ms = duration_s * 1e3;
@@ -145,7 +169,7 @@ int profile(int argc, char** argv) {
     const double steps = double(st.steps - last.steps);
     int contact = 0;
     for (size_t i = 0; i < s.wall.touching.size(); ++i) contact += s.wall.touching[i] ? 1 : 0;
-    std::printf("%9.4f %7.0f %9.4f %6lld %5lld %5lld %5lld %5lld %6.2f %6.2f %6.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8d %10.5f\n",
+    std::printf("%9.4f %7.0f %9.4f %6lld %5lld %5lld %5lld %5lld %6.2f %6.2f %6.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8.2f %8d %10.5f\n",
                 s.time * 1e-3, steps, (s.time - t_last) / std::max(1.0, steps),
                 (long long)(st.rejected - last.rejected), (long long)(st.rejected_by[2] - last.rejected_by[2]),
                 (long long)(st.rejected_by[3] - last.rejected_by[3]),
@@ -156,16 +180,20 @@ int profile(int argc, char** argv) {
                 (st.factorizations - last.factorizations) / std::max(1.0, steps),
                 std::chrono::duration<double>(now - wall_prev).count(), st.factor_seconds - last.factor_seconds,
                 st.assemble_seconds - last.assemble_seconds,
-                st.solve_seconds - last.solve_seconds, st.eval_seconds - last.eval_seconds, contact, centroid_x(s));
+                st.solve_seconds - last.solve_seconds, st.eval_seconds - last.eval_seconds,
+                st.rejected_seconds - last.rejected_seconds, contact, centroid_x(s));
     std::fflush(stdout);
+    write_tips();
     last = st;
     t_last = s.time;
     wall_prev = now;
   }
+  if (tips) std::fclose(tips);
   const auto& st = solver.stats();
-  std::printf("total: %.1f s wall, %lld steps, %lld rejected, %lld iterations, %lld factorizations, %lld evaluations\n",
+  std::printf("total: %.1f s wall, %lld steps, %lld rejected (%.1f s, %lld iterations), %lld iterations, "
+              "%lld factorizations, %lld evaluations\n",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), (long long)st.steps,
-              (long long)st.rejected, (long long)st.iterations, (long long)st.factorizations,
+              (long long)st.rejected, st.rejected_seconds, (long long)st.rejected_iterations, (long long)st.iterations, (long long)st.factorizations,
               (long long)st.evaluations);
   return 0;
 }

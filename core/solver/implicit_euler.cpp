@@ -8,20 +8,20 @@
 #include <string>
 
 #include <Eigen/Dense>
-#include <Eigen/SparseCholesky>
 
 #include "core/model/magnetic_load.h"
 #include "core/solver/krylov.h"
+#include "core/solver/tangent_factor.h"
 #include "core/solver/tangent_matrix.h"
 
 namespace metachron {
 
 struct ImplicitEuler::Impl {
-  explicit Impl(const Model& m) : tm(m), ws(m) {}
+  Impl(const Model& m, bool single) : tm(m), ws(m), factor(single) {}
   TangentMatrix tm;
   ForceWorkspace ws;
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt;
-  bool analyzed = false, factor_valid = false;
+  TangentFactor factor;
+  bool factor_valid = false;
   double factor_h = 0;
   bool refresh = true;  // refactorize at the next opportunity
   std::vector<double> x_n, v_n, x, v, F, R, dx, x_try, F_try, R_try, blocks;
@@ -40,7 +40,7 @@ struct ImplicitEuler::Impl {
 };
 
 ImplicitEuler::ImplicitEuler(const Model& model, ImplicitSettings settings)
-    : model_(model), cfg_(settings), impl_(std::make_unique<Impl>(model)) {
+    : model_(model), cfg_(settings), impl_(std::make_unique<Impl>(model, settings.single_precision_factor && settings.krylov_iterations > 0)) {
   const double period = model.field.rate_rad_per_ms > 0 ? 2 * std::numbers::pi / model.field.rate_rad_per_ms : 0;
   h_max_ = cfg_.max_step > 0 ? cfg_.max_step : (period > 0 ? period / 400 : 10.0);
   if (model.output.frame_interval > 0) h_max_ = std::min(h_max_, model.output.frame_interval);
@@ -274,13 +274,8 @@ bool ImplicitEuler::try_step(State& s, double h) {
       const Clock tick2(stats_.assemble_seconds);
       I.tm.assemble(m, I.x.data(), mass_coeff, I.blocks.data(), m.solver.threads);
     }
-    if (!I.analyzed) {
-      I.ldlt.analyzePattern(I.tm.matrix());
-      I.analyzed = true;
-    }
-    I.ldlt.factorize(I.tm.matrix());
+    I.factor_valid = I.factor.factorize(I.tm.matrix());
     ++stats_.factorizations;
-    I.factor_valid = I.ldlt.info() == Eigen::Success;
     I.factor_h = h;
     I.refresh = false;
     return I.factor_valid;
@@ -314,7 +309,7 @@ bool ImplicitEuler::try_step(State& s, double h) {
   };
   double tol = cfg_.residual_tol * force_scale();
   if (wall) {
-    if (!I.analyzed && !factor()) return reject(1);  // the local solves read the lattice blocks
+    if (!I.factor.analysed() && !factor()) return reject(1);  // the local solves read the lattice blocks
     local_contact_solve(I.x, I.R, 0.1 * tol);
     rnorm = evaluate(I.x, I.F, I.R);
     tol = cfg_.residual_tol * force_scale();
@@ -338,7 +333,8 @@ bool ImplicitEuler::try_step(State& s, double h) {
       Eigen::Map<Eigen::VectorXd> dxv(I.dx.data(), n3);
       {
         const Clock tick(stats_.solve_seconds);
-        dxv = -I.ldlt.solve(Rv);
+        I.factor.solve(Rv, I.rhs);
+        dxv = -I.rhs;
       }
       // Inexact Newton: with a factorization from an earlier iterate or step, the Newton system
       // of the current tangent is solved by GMRES preconditioned with it (krylov.h). Too many
@@ -353,7 +349,7 @@ bool ImplicitEuler::try_step(State& s, double h) {
         const auto& J = I.tm.matrix();
         I.rhs = -Rv;
         const GmresResult g = gmres([&](const auto& v, Eigen::VectorXd& out) { out.noalias() = J * v; },
-                                    [&](const auto& v, Eigen::VectorXd& out) { out = I.ldlt.solve(v); }, I.rhs,
+                                    [&](const auto& v, Eigen::VectorXd& out) { I.factor.solve(v, out); }, I.rhs,
                                     dxv, cfg_.krylov_tol, cfg_.krylov_iterations, I.krylov);
         stats_.krylov_iterations += g.iterations;
         if (!g.converged) I.refresh = true;
@@ -482,6 +478,8 @@ void ImplicitEuler::advance_to(State& s, double t) {
   if (!s.forces_valid) setup(s);
   while (s.time < t - 1e-12 * std::max(1.0, std::abs(t))) {
     const double h = std::min(h_, step_toward(t - s.time));
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::int64_t it0 = stats_.iterations;
     if (try_step(s, h)) {
       ++stats_.steps;
       if (h >= 0.5 * h_ && ++streak_ >= 3 && h_ < h_max_) {
@@ -491,6 +489,8 @@ void ImplicitEuler::advance_to(State& s, double t) {
       continue;
     }
     ++stats_.rejected;
+    stats_.rejected_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    stats_.rejected_iterations += stats_.iterations - it0;
     streak_ = 0;
     h_ = 0.5 * h;
     if (h_ < cfg_.min_step)

@@ -9,10 +9,10 @@
 // gravity, Langevin drag, floor and self contact, axis locks). Newton iterations use the exact
 // lattice tangent (springs + volume Hessian), the mass/drag diagonal and each floor-contact
 // node's law tangent; node-node contact is evaluated in every residual but its small stiffness
-// is left out of the matrix. The factorization is kept across iterations and steps and serves
-// as the preconditioner of GMRES on the current tangent (inexact Newton), refreshed when GMRES
-// needs too many vectors or a step too many iterations; the symbolic analysis is done once per
-// job.
+// is left out of the matrix. The factorization (single precision) is kept across iterations
+// and steps and serves as the preconditioner of GMRES on the current tangent (inexact Newton),
+// refreshed when GMRES needs too many vectors or a step too many iterations; the symbolic
+// analysis is done once per job.
 // Floor contact (docs/solvers.md): the contact set and the Coulomb cap are fixed per step (the
 // cap lags one step), touch-down within a step re-solves with the grown set, the contact nodes'
 // equations are eliminated by local 3x3 solves after each global update, and the friction
@@ -40,6 +40,9 @@ struct ImplicitSettings {
   // modified Newton with the stale factorization).
   int krylov_iterations = 10;
   double krylov_tol = 1e-2;
+  // Keep the factorization in single precision (tangent_factor.h): faster preconditioner
+  // solves, the same answer (GMRES works on the double tangent). Ignored without GMRES.
+  bool single_precision_factor = true;
   // Full Newton steps that may raise ||R||_2 (by less than growth_factor) per step.
   int growth_accepts = 3;
   double growth_factor = 10;
@@ -68,6 +71,8 @@ class ImplicitEuler final : public Integrator {
     std::int64_t steps = 0, rejected = 0, iterations = 0, factorizations = 0, evaluations = 0;
     std::int64_t krylov_iterations = 0;  // GMRES vectors (one preconditioner solve each)
     double factor_seconds = 0, assemble_seconds = 0, solve_seconds = 0, eval_seconds = 0;  // wall time by phase
+    double rejected_seconds = 0;          // wall time of the tries that were rejected
+    std::int64_t rejected_iterations = 0;  // Newton iterations of the rejected tries
     // Rejected steps by reason: 1 factorization failed, 2 no descent after a fresh factorization,
     // 3 Newton out of iterations, 4 not converged after touch-down, 5 touch-down rounds exhausted,
     // 6 snap limit.

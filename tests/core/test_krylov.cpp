@@ -1,10 +1,14 @@
 // GMRES of the implicit solver (core/solver/krylov.h): it must reach the asked residual with a
 // rough preconditioner, stop at once with an exact one, and say when it ran out of vectors.
+// Its preconditioner, the kept factorization (core/solver/tangent_factor.h), in single
+// precision: a rough inverse that GMRES still drives to a double-precision answer.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <Eigen/SparseCore>
 
 #include "core/solver/krylov.h"
+#include "core/solver/tangent_factor.h"
 
 namespace metachron {
 namespace {
@@ -64,6 +68,52 @@ TEST(Gmres, ReportsWhenItRunsOutOfVectors) {
   EXPECT_FALSE(r.converged);
   EXPECT_EQ(r.iterations, 3);
   EXPECT_LT((b - A * x).norm(), (b - A * x0).norm());  // still an improvement (minimal residual)
+}
+
+// A sparse, symmetric positive definite, badly scaled system: a 1-D chain of springs with a
+// stiff spring every seventh dof, as test_matrix, in sparse storage.
+Eigen::SparseMatrix<double> sparse_test_matrix(int n) {
+  return test_matrix(n).sparseView();
+}
+
+TEST(TangentFactor, SinglePrecisionSolvesToItsRoundingAndGmresRecoversDouble) {
+  const int n = 300;
+  const Eigen::SparseMatrix<double> A = sparse_test_matrix(n);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+  TangentFactor exact(false), rough(true);
+  ASSERT_TRUE(exact.factorize(A));
+  ASSERT_TRUE(rough.factorize(A));
+  Eigen::VectorXd xd, xs;
+  exact.solve(b, xd);
+  rough.solve(b, xs);
+  EXPECT_LE((A * xd - b).norm(), 1e-12 * b.norm());
+  const double single_err = (A * xs - b).norm() / b.norm();
+  EXPECT_LE(single_err, 1e-4);   // float rounding, amplified by the conditioning (~1e3)
+  EXPECT_GT(single_err, 1e-12);  // it really is single precision
+  // The same values factorized again (the solver's refreshes) give the same solve.
+  ASSERT_TRUE(rough.factorize(A));
+  Eigen::VectorXd xs2;
+  rough.solve(b, xs2);
+  EXPECT_EQ(xs, xs2);
+  // Right-preconditioned GMRES with the single-precision factor reaches a double-precision answer.
+  Eigen::VectorXd x = xs;
+  GmresWorkspace ws;
+  const GmresResult r = gmres([&](const auto& v, Eigen::VectorXd& out) { out = A * v; },
+                              [&](const auto& v, Eigen::VectorXd& out) { rough.solve(v, out); }, b, x, 1e-11, 10, ws);
+  EXPECT_TRUE(r.converged);
+  EXPECT_LE(r.iterations, 4);
+  EXPECT_LE((A * x - b).norm(), 1.01e-11 * b.norm());
+}
+
+TEST(TangentFactor, ReportsABreakdown) {
+  // A singular matrix (an unconstrained rigid mode): LDL^T hits a zero pivot.
+  Eigen::SparseMatrix<double> A(2, 2);
+  A.insert(0, 0) = 1, A.insert(0, 1) = -1, A.insert(1, 0) = -1, A.insert(1, 1) = 1;
+  for (bool single : {false, true}) {
+    TangentFactor f(single);
+    EXPECT_FALSE(f.factorize(A)) << (single ? "single" : "double");
+    EXPECT_FALSE(f.valid());
+  }
 }
 
 }  // namespace
