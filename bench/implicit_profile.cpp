@@ -5,7 +5,7 @@
 //                                [--duration-s D] [--windows K] [--save-at T FILE] [--load FILE]
 //                                [--max-step-ms H] [--max-iterations N] [--refresh-after N] [--stick-mm E]
 //                                [--krylov N] [--krylov-tol T] [--residual-tol T] [--double-factor]
-//                                [--tips FILE] [--threads N]
+//                                [--tips FILE] [--threads N] [--set path=value]...
 // The settings flags override ImplicitSettings (--krylov 0: modified Newton without GMRES).
 // --save-at writes the state at T s to FILE (raw, this build only); --load starts from it.
 // --tips writes, at the end of every window, the time and each cilium's tip (centroid of its tip
@@ -66,6 +66,7 @@ int profile(int argc, char** argv) {
   double period_s = 12.0005, start_s = 0.05, duration_s = -1;
   int windows = 24, threads = 1;
   std::string save_path, load_path, tips_path;
+  std::vector<std::string> extra_sets;  // --set path=value, applied after the profile's own
   ImplicitSettings cfg;
   double save_at = -1;
   for (int i = 1; i < argc; ++i) {
@@ -93,13 +94,14 @@ int profile(int argc, char** argv) {
     else if (a == "--residual-tol") cfg.residual_tol = value();
     else if (a == "--double-factor") cfg.single_precision_factor = false;
     else if (a == "--tips" && i + 1 < argc) tips_path = argv[++i];
+    else if (a == "--set" && i + 1 < argc) extra_sets.push_back(argv[++i]);
     else if (a == "--threads") threads = static_cast<int>(value());
     else if (!a.empty() && a[0] != '-') ref = a;
     else {
       std::fprintf(stderr, "usage: implicit_profile [REF_DIR] [--preset NAME] [--period-s P] [--start-s S] "
                            "[--duration-s D] [--windows K] [--save-at T FILE] [--load FILE] [--max-step-ms H] "
                            "[--max-iterations N] [--refresh-after N] [--stick-mm E] [--krylov N] [--krylov-tol T] "
-                           "[--residual-tol T] [--double-factor] [--tips FILE] [--threads N]\n");
+                           "[--residual-tol T] [--double-factor] [--tips FILE] [--threads N] [--set path=value]...\n");
       return 2;
     }
   }
@@ -116,6 +118,7 @@ int profile(int argc, char** argv) {
                                    "output.frame_interval_s=" + std::to_string(period_s / 120),
                                    "solver.threads=" + std::to_string(threads)};
   for (auto& b : buf) sets.push_back(b);
+  sets.insert(sets.end(), extra_sets.begin(), extra_sets.end());
   const Model m = compile(spec::to_scene(paper::preset(preset_name, sets, ref)));
   State s = initial_state(m);
   ImplicitEuler solver(m, cfg);
