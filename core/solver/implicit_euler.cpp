@@ -40,7 +40,9 @@ struct ImplicitEuler::Impl {
 };
 
 ImplicitEuler::ImplicitEuler(const Model& model, ImplicitSettings settings)
-    : model_(model), cfg_(settings), impl_(std::make_unique<Impl>(model, settings.single_precision_factor && settings.krylov_iterations > 0)) {
+    : model_(model),
+      cfg_(settings),
+      impl_(std::make_unique<Impl>(model, settings.single_precision_factor && settings.krylov_iterations > 0)) {
   const double period = model.field.rate_rad_per_ms > 0 ? 2 * std::numbers::pi / model.field.rate_rad_per_ms : 0;
   h_max_ = cfg_.max_step > 0 ? cfg_.max_step : (period > 0 ? period / 400 : 10.0);
   if (model.output.frame_interval > 0) h_max_ = std::min(h_max_, model.output.frame_interval);
@@ -309,7 +311,8 @@ bool ImplicitEuler::try_step(State& s, double h) {
   };
   double tol = cfg_.residual_tol * force_scale();
   if (wall) {
-    if (!I.factor.analysed() && !factor()) return reject(1);  // the local solves read the lattice blocks
+    // The local solves read the lattice blocks of an assembled tangent.
+    if (!I.factor.analysed() && !factor()) return reject(1);
     local_contact_solve(I.x, I.R, 0.1 * tol);
     rnorm = evaluate(I.x, I.F, I.R);
     tol = cfg_.residual_tol * force_scale();
