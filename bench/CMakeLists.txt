@@ -17,7 +17,7 @@ target_link_libraries(bench_solvers PRIVATE metachron_spec)
 add_executable(implicit_profile implicit_profile.cpp)
 target_link_libraries(implicit_profile PRIVATE metachron_spec)
 
-# Factorization cost of the implicit tangent by ordering and precision (docs/solvers.md):
+# Factorization and solve cost of the implicit tangent, double vs single precision (docs/solvers.md):
 # build/bench/tangent_factor [REF_DIR] [--preset NAME] [--h-ms H]
 add_executable(tangent_factor tangent_factor.cpp)
 target_link_libraries(tangent_factor PRIVATE metachron_spec)

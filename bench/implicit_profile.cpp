@@ -196,8 +196,8 @@ int profile(int argc, char** argv) {
   std::printf("total: %.1f s wall, %lld steps, %lld rejected (%.1f s, %lld iterations), %lld iterations, "
               "%lld factorizations, %lld evaluations\n",
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), (long long)st.steps,
-              (long long)st.rejected, st.rejected_seconds, (long long)st.rejected_iterations, (long long)st.iterations, (long long)st.factorizations,
-              (long long)st.evaluations);
+              (long long)st.rejected, st.rejected_seconds, (long long)st.rejected_iterations,
+              (long long)st.iterations, (long long)st.factorizations, (long long)st.evaluations);
   return 0;
 }
 

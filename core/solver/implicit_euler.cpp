@@ -21,7 +21,6 @@ struct ImplicitEuler::Impl {
   TangentMatrix tm;
   ForceWorkspace ws;
   TangentFactor factor;
-  bool factor_valid = false;
   double factor_h = 0;
   bool refresh = true;  // refactorize at the next opportunity
   std::vector<double> x_n, v_n, x, v, F, R, dx, x_try, F_try, R_try, blocks;
@@ -276,11 +275,11 @@ bool ImplicitEuler::try_step(State& s, double h) {
       const Clock tick2(stats_.assemble_seconds);
       I.tm.assemble(m, I.x.data(), mass_coeff, I.blocks.data(), m.solver.threads);
     }
-    I.factor_valid = I.factor.factorize(I.tm.matrix());
+    const bool ok = I.factor.factorize(I.tm.matrix());
     ++stats_.factorizations;
     I.factor_h = h;
     I.refresh = false;
-    return I.factor_valid;
+    return ok;
   };
   const bool wall = m.wall.enabled;
   double rnorm;
@@ -328,7 +327,7 @@ bool ImplicitEuler::try_step(State& s, double h) {
       // A factorization made for another step size still preconditions GMRES well (only the
       // mass term differs) unless the sizes are far apart; without GMRES it must match.
       const bool other_h = cfg_.krylov_iterations > 0 ? !(h > 0.5 * I.factor_h && h < 2 * I.factor_h) : I.factor_h != h;
-      if (I.refresh || !I.factor_valid || other_h) {
+      if (I.refresh || !I.factor.valid() || other_h) {
         if (!factor()) return reject(1);
         fresh = true;
       }

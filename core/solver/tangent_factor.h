@@ -5,7 +5,7 @@
 // Why single precision: the factorization serves as the preconditioner of GMRES, which needs
 // only a rough inverse (its target is 1e-2), and each Krylov vector costs one forward and one
 // backward triangular solve, which stream the factor from memory: in float the factor is half
-// the bytes and the solves ~1.5x faster (bench/tangent_factor). The solve's rounding error
+// the bytes and the solves 1.4-2x faster (bench/tangent_factor; docs/solvers.md). The solve's rounding error
 // (~1e-3 relative on these tangents) is far below what GMRES corrects anyway, and the Newton
 // residual is always evaluated in double.
 #include <Eigen/SparseCholesky>

@@ -70,15 +70,9 @@ TEST(Gmres, ReportsWhenItRunsOutOfVectors) {
   EXPECT_LT((b - A * x).norm(), (b - A * x0).norm());  // still an improvement (minimal residual)
 }
 
-// A sparse, symmetric positive definite, badly scaled system: a 1-D chain of springs with a
-// stiff spring every seventh dof, as test_matrix, in sparse storage.
-Eigen::SparseMatrix<double> sparse_test_matrix(int n) {
-  return test_matrix(n).sparseView();
-}
-
 TEST(TangentFactor, SinglePrecisionSolvesToItsRoundingAndGmresRecoversDouble) {
   const int n = 300;
-  const Eigen::SparseMatrix<double> A = sparse_test_matrix(n);
+  const Eigen::SparseMatrix<double> A = test_matrix(n).sparseView();  // test_matrix, sparse
   const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
   TangentFactor exact(false), rough(true);
   ASSERT_TRUE(exact.factorize(A));
