@@ -1,7 +1,8 @@
 // Cost of the implicit solver's kept factorization (core/solver/tangent_factor.h) on a preset's
 // tangent at the reference state, with the mass/drag coefficient of a step of H ms: the first
 // factorization (with the symbolic analysis), later ones, one solve, and the solve's relative
-// residual, in double and in single precision, with the single/double ratios of the same run.
+// residual, in double and in single precision, unsplit and split (split_ldlt.h) at one and two
+// threads, with the speed-ups over the unsplit one measured in the same run.
 //   build/bench/tangent_factor [REF_DIR] [--preset NAME] [--h-ms H]
 #include <chrono>
 #include <cstdio>
@@ -20,11 +21,14 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 
 struct Timing {
   double first = 0, factor = 0, solve = 0, residual = 0;
+  std::int64_t nonzeros = 0;
+  int separator = 0;
 };
 
-Timing measure(bool single, const Eigen::SparseMatrix<double>& A, const Eigen::VectorXd& b) {
+Timing measure(bool single, const std::vector<std::uint8_t>& part, int threads, const Eigen::SparseMatrix<double>& A,
+               const Eigen::VectorXd& b) {
   Timing t;
-  TangentFactor f(single);
+  TangentFactor f(single, part, threads);
   auto t0 = Clock::now();
   if (!f.factorize(A)) throw std::runtime_error("the tangent could not be factorized");
   t.first = since(t0);
@@ -37,6 +41,8 @@ Timing measure(bool single, const Eigen::SparseMatrix<double>& A, const Eigen::V
   for (int r = 0; r < 4 * reps; ++r) f.solve(b, x);
   t.solve = since(t0) / (4 * reps);
   t.residual = (A * x - b).norm() / b.norm();
+  t.nonzeros = f.factor_nonzeros();
+  t.separator = f.separator_size();
   return t;
 }
 }  // namespace
@@ -79,11 +85,25 @@ int main(int argc, char** argv) {
     }
     std::printf("assembly: %.2f ms (1 thread), %.2f ms (2 threads)\n", assemble_ms[0], assemble_ms[1]);
     const Eigen::VectorXd b = Eigen::VectorXd::Random(A.rows());
-    const Timing d = measure(false, A, b), s = measure(true, A, b);
-    std::printf("%-8s %12s %12s %10s %12s\n", "", "first_ms", "factor_ms", "solve_ms", "rel_resid");
-    for (auto [name, t] : {std::pair{"double", d}, std::pair{"single", s}})
-      std::printf("%-8s %12.1f %12.1f %10.2f %12.2e\n", name, 1e3 * t.first, 1e3 * t.factor, 1e3 * t.solve, t.residual);
-    std::printf("single/double: factor %.2f, solve %.2f\n", s.factor / d.factor, s.solve / d.solve);
+    // Unsplit (one part, AMD on the whole tangent) and split (two halves + separator,
+    // split_ldlt.h) at one and two threads.
+    const std::vector<std::uint8_t> none, split = tm.dof_parts(m);
+    std::printf("%-22s %10s %10s %10s %9s %10s %9s\n", "", "nnz(L)", "separator", "first_ms", "factor_ms", "solve_ms",
+                "rel_resid");
+    Timing base[2];
+    for (int single = 0; single < 2; ++single)
+      for (int variant = 0; variant < 3; ++variant) {
+        const int threads = variant == 2 ? 2 : 1;
+        const Timing t = measure(single != 0, variant == 0 ? none : split, threads, A, b);
+        if (variant == 0) base[single] = t;
+        char name[64];
+        std::snprintf(name, sizeof name, "%s %s %dt", single ? "single" : "double", variant == 0 ? "unsplit" : "split",
+                      threads);
+        std::printf("%-22s %10lld %10d %10.1f %9.1f %10.2f %9.2e   factor x%.2f solve x%.2f\n", name,
+                    static_cast<long long>(t.nonzeros), t.separator, 1e3 * t.first, 1e3 * t.factor, 1e3 * t.solve,
+                    t.residual, base[single].factor / t.factor, base[single].solve / t.solve);
+      }
+    std::printf("(x: speed-up over the unsplit factorization of the same precision, this run)\n");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "tangent_factor: %s\n", e.what());
     return 1;

@@ -17,7 +17,7 @@
 namespace metachron {
 
 struct ImplicitEuler::Impl {
-  Impl(const Model& m, bool single) : tm(m), ws(m), factor(single) {}
+  Impl(const Model& m, bool single) : tm(m), ws(m), factor(single, tm.dof_parts(m), m.solver.threads) {}
   TangentMatrix tm;
   ForceWorkspace ws;
   TangentFactor factor;
@@ -112,6 +112,10 @@ bool ImplicitEuler::try_step(State& s, double h) {
     ++stats_.evaluations;
     for (int q = 0; q < n3; ++q) I.v[q] = (x[q] - I.x_n[q]) * inv_h;
     I.work.wall = I.wall_start;
+    // A pair list rebuilt for a trial position is kept for the rest of the step (it carries the
+    // step-start histories, so the forces are those of a list rebuilt at every evaluation);
+    // otherwise each evaluation of a step that moves more than half the skin rebuilds it again.
+    if (m.self.enabled) update_pair_list(m.self, x.data(), n, I.self_start);
     I.work.self = I.self_start;
     ForceInputs in{x.data(), I.v.data(), t1, step1, h, false, &I.work};
     if (m.wall.enabled) {
@@ -474,9 +478,12 @@ bool ImplicitEuler::try_step(State& s, double h) {
           I.tm.assemble(m, I.x.data(), mass_coeff, I.blocks.data(), m.solver.threads);
         }
         const Clock tick(stats_.solve_seconds);
-        const auto& J = I.tm.matrix();
         I.rhs = -Rv;
-        const GmresResult g = gmres([&](const auto& v, Eigen::VectorXd& out) { out.noalias() = J * v; },
+        auto apply = [&](const auto& v, Eigen::VectorXd& out) {
+          out.resize(n3);
+          I.tm.multiply(v.data(), out.data(), m.solver.threads);
+        };
+        const GmresResult g = gmres(apply,
                                     [&](const auto& v, Eigen::VectorXd& out) { I.factor.solve(v, out); }, I.rhs,
                                     dxv, cfg_.krylov_tol, cfg_.krylov_iterations, I.krylov);
         stats_.krylov_iterations += g.iterations;

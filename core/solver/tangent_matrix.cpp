@@ -3,8 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "core/model/hex8.h"
 #include "core/model/hex8_hessian.h"
+#include "core/solver/split_ldlt.h"
 
 namespace metachron {
 
@@ -56,6 +61,13 @@ TangentMatrix::TangentMatrix(const Model& m) {
   for (size_t e = 0; e < els.size(); ++e)
     for (int a = 0; a < 8; ++a)
       for (int b = 0; b < 8; ++b) element_base_[64 * e + 8 * a + b] = index(els[e].nodes[a], els[e].nodes[b], 0, 0);
+  // Assembly work per node column (its share of the copy and of the element scatter), so that
+  // the threads' column ranges take equal time.
+  column_work_.assign(n + 1, 0);
+  for (int b = 0; b < n; ++b) column_work_[b + 1] = 9LL * (nbr_start_[b + 1] - nbr_start_[b]);
+  for (const auto& el : els)
+    for (int b = 0; b < 8; ++b) column_work_[el.nodes[b] + 1] += 8 * 9 * 4;  // 8 blocks, ~4x a copy each
+  for (int b = 0; b < n; ++b) column_work_[b + 1] += column_work_[b];
   fixed_.assign(n3, 0);
   for (int i = 0; i < n; ++i)
     for (int d = 0; d < 3; ++d)
@@ -68,6 +80,50 @@ TangentMatrix::TangentMatrix(const Model& m) {
           if (!fixed_[r] && !fixed_[c]) continue;
           (r == c ? fixed_diag_index_ : fixed_value_index_).push_back(index(nbr_[k], b, i, j));
         }
+}
+
+std::vector<std::uint8_t> TangentMatrix::dof_parts(const Model& m) const {
+  const std::vector<std::uint8_t> node = bisect_nodes(m.reference, nbr_start_, nbr_);
+  std::vector<std::uint8_t> dof(3 * node.size());
+  for (std::size_t i = 0; i < dof.size(); ++i) dof[i] = node[i / 3];
+  return dof;
+}
+
+void TangentMatrix::multiply(const double* v, double* out, int threads) const {
+  // J is symmetric with full storage: out_q = (column q) . v, a gather per column, so the
+  // columns split between threads with no shared writes and a fixed summation order.
+  const int n3 = static_cast<int>(J_.cols());
+  const int* outer = J_.outerIndexPtr();
+  const int* inner = J_.innerIndexPtr();
+  const double* val = J_.valuePtr();
+  const int nt = std::max(1, threads);
+#pragma omp parallel num_threads(nt) if (nt > 1)
+  {
+#ifdef _OPENMP
+    const int t = omp_get_thread_num(), tn = omp_get_num_threads();
+#else
+    const int t = 0, tn = 1;
+#endif
+    // Column ranges of equal nonzero counts (outer is the running count).
+    auto bound = [&](int k) {
+      const long long target = static_cast<long long>(outer[n3]) * k / tn;
+      return static_cast<int>(std::lower_bound(outer, outer + n3, target) - outer);
+    };
+    const int q1 = t + 1 == tn ? n3 : bound(t + 1);
+    for (int q = t == 0 ? 0 : bound(t); q < q1; ++q) {
+      double sum = 0;
+      for (int p = outer[q]; p < outer[q + 1]; ++p) sum += val[p] * v[inner[p]];
+      out[q] = sum;
+    }
+  }
+}
+
+int TangentMatrix::split_point(const std::vector<long long>& prefix, int k, int parts) {
+  if (k <= 0) return 0;
+  const int n = static_cast<int>(prefix.size()) - 1;
+  if (k >= parts) return n;
+  const long long target = prefix[n] * k / parts;
+  return static_cast<int>(std::lower_bound(prefix.begin(), prefix.end(), target) - prefix.begin());
 }
 
 int TangentMatrix::index(int a, int b, int i, int j) const {
@@ -86,50 +142,66 @@ void TangentMatrix::block(int a, int b, double out[9]) const {
 void TangentMatrix::assemble(const Model& m, const double* x, double mass_coeff, const double* node_blocks,
                              int threads) {
   double* val = J_.valuePtr();
-  std::copy(spring_values_.begin(), spring_values_.end(), val);
-  const int n = m.node_count;
-  for (int i = 0; i < n; ++i) {
-    const double mc = mass_coeff * m.mass[i];
-    for (int d = 0; d < 3; ++d) val[index(i, i, d, d)] += mc;
-    if (node_blocks)
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) val[index(i, i, r, c)] += node_blocks[9 * i + 3 * r + c];
-  }
-  // Volume term: W = v0 [-mu ln J + lambda/2 ln^2 J], J = V/v0:
-  // d2W/dx2 = (lambda + mu - lambda ln J)/(J^2 v0) g g^T + ((lambda ln J - mu)/J) d2V/dx2.
   const auto& els = m.volume.elements();
   const int ne = static_cast<int>(els.size());
-  // Elements sharing nodes write the same entries: element Hessians are computed in parallel in
-  // batches, then scattered serially (no colouring, no atomics, a fixed summation order).
+  // Volume term: W = v0 [-mu ln J + lambda/2 ln^2 J], J = V/v0:
+  // d2W/dx2 = (lambda + mu - lambda ln J)/(J^2 v0) g g^T + ((lambda ln J - mu)/J) d2V/dx2.
+  // Element Hessians are computed in parallel in batches; then each thread adds them into its own
+  // range of columns (nodes), visiting the elements in order: every entry is summed in the same
+  // order for any thread count (the same matrix to the bit), and no two threads write one entry.
   const int batch = 256;
   scratch_.resize(static_cast<size_t>(batch) * 24 * 24);
   std::vector<double>& H = scratch_;
-  for (int e0 = 0; e0 < ne; e0 += batch) {
-    const int e1 = std::min(ne, e0 + batch);
-#pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
-    for (int e = e0; e < e1; ++e) {
-      const auto& el = els[e];
-      double xe[24], g[24];
-      for (int a = 0; a < 8; ++a)
-        for (int d = 0; d < 3; ++d) xe[3 * a + d] = x[3 * el.nodes[a] + d];
-      double* He = H.data() + static_cast<size_t>(e - e0) * 576;
-      const double V = hex8::volume_gradient_flat(xe, g);
-      hex8::volume_hessian_flat(xe, He);
-      const double J = V / el.v0, lj = std::log(std::max(J, 1e-12));
-      const double cg = (el.lame_lambda + el.shear_modulus - el.lame_lambda * lj) / (J * J * el.v0);
-      const double ch = (el.lame_lambda * lj - el.shear_modulus) / J;
-      for (int r = 0; r < 24; ++r)
-        for (int c = 0; c < 24; ++c) He[24 * r + c] = cg * g[r] * g[c] + ch * He[24 * r + c];
+  const int nt = std::max(1, threads);
+#pragma omp parallel num_threads(nt) if (nt > 1)
+  {
+#ifdef _OPENMP
+    const int t = omp_get_thread_num(), tn = omp_get_num_threads();
+#else
+    const int t = 0, tn = 1;
+#endif
+    // Columns of nodes [b0, b1): springs' constant part, then the mass diagonal and node blocks.
+    const int b0 = split_point(column_work_, t, tn), b1 = split_point(column_work_, t + 1, tn);
+    const int* outer = J_.outerIndexPtr();
+    std::copy(spring_values_.begin() + outer[3 * b0], spring_values_.begin() + outer[3 * b1], val + outer[3 * b0]);
+    for (int i = b0; i < b1; ++i) {
+      const double mc = mass_coeff * m.mass[i];
+      for (int d = 0; d < 3; ++d) val[index(i, i, d, d)] += mc;
+      if (node_blocks)
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) val[index(i, i, r, c)] += node_blocks[9 * i + 3 * r + c];
     }
-    for (int e = e0; e < e1; ++e) {
-      const double* He = H.data() + static_cast<size_t>(e - e0) * 576;
-      for (int a = 0; a < 8; ++a)
+    for (int e0 = 0; e0 < ne; e0 += batch) {
+      const int e1 = std::min(ne, e0 + batch);
+#pragma omp for schedule(static)
+      for (int e = e0; e < e1; ++e) {
+        const auto& el = els[e];
+        double xe[24], g[24];
+        for (int a = 0; a < 8; ++a)
+          for (int d = 0; d < 3; ++d) xe[3 * a + d] = x[3 * el.nodes[a] + d];
+        double* He = H.data() + static_cast<size_t>(e - e0) * 576;
+        const double V = hex8::volume_gradient_flat(xe, g);
+        hex8::volume_hessian_flat(xe, He);
+        const double J = V / el.v0, lj = std::log(std::max(J, 1e-12));
+        const double cg = (el.lame_lambda + el.shear_modulus - el.lame_lambda * lj) / (J * J * el.v0);
+        const double ch = (el.lame_lambda * lj - el.shear_modulus) / J;
+        for (int r = 0; r < 24; ++r)
+          for (int c = 0; c < 24; ++c) He[24 * r + c] = cg * g[r] * g[c] + ch * He[24 * r + c];
+      }  // implicit barrier: the batch's Hessians are ready
+      for (int e = e0; e < e1; ++e) {
+        const double* He = H.data() + static_cast<size_t>(e - e0) * 576;
         for (int b = 0; b < 8; ++b) {
-          const int base = element_base_[64 * e + 8 * a + b];
-          const int stride = 3 * (nbr_start_[els[e].nodes[b] + 1] - nbr_start_[els[e].nodes[b]]);
-          for (int j = 0; j < 3; ++j)
-            for (int i = 0; i < 3; ++i) val[base + j * stride + i] += He[24 * (3 * a + i) + 3 * b + j];
+          const int nb = els[e].nodes[b];
+          if (nb < b0 || nb >= b1) continue;
+          const int stride = 3 * (nbr_start_[nb + 1] - nbr_start_[nb]);
+          for (int a = 0; a < 8; ++a) {
+            const int base = element_base_[64 * e + 8 * a + b];
+            for (int j = 0; j < 3; ++j)
+              for (int i = 0; i < 3; ++i) val[base + j * stride + i] += He[24 * (3 * a + i) + 3 * b + j];
+          }
         }
+      }
+#pragma omp barrier
     }
   }
   for (int q : fixed_value_index_) val[q] = 0.0;

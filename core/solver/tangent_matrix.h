@@ -22,6 +22,8 @@ class TangentMatrix {
   void assemble(const Model& model, const double* x, double mass_coeff, const double* node_blocks,
                 int threads);
   const Eigen::SparseMatrix<double>& matrix() const { return J_; }
+  // out = J v (J is symmetric), split over threads with the same result for any count.
+  void multiply(const double* v, double* out, int threads) const;
   // The assembled 3x3 diagonal block of node i (row-major), as last assembled.
   void diagonal_block(int i, double out[9]) const { block(i, i, out); }
   // The assembled 3x3 block (rows of node a, columns of node b); a and b must share an element.
@@ -29,11 +31,17 @@ class TangentMatrix {
   // Nodes that share an element with node b, itself included, sorted.
   const int* neighbours_begin(int b) const { return nbr_.data() + nbr_start_[b]; }
   const int* neighbours_end(int b) const { return nbr_.data() + nbr_start_[b + 1]; }
+  // Per dof: the half (0, 1) or separator (2) of a cut through the body (bisect_nodes on the
+  // reference positions), for the split factorization; all 0 when the body has no small cut.
+  std::vector<std::uint8_t> dof_parts(const Model& model) const;
   // Whether dof q (3 * node + axis) is held fixed (clamped node or axis lock).
   bool fixed(int q) const { return fixed_[q] != 0; }
 
  private:
   int index(int a, int b, int i, int j) const;  // value index of (3a+i, 3b+j)
+  // First node of part k of `parts` with equal shares of a running total (prefix, n + 1 entries).
+  static int split_point(const std::vector<long long>& prefix, int k, int parts);
+  std::vector<long long> column_work_;    // running assembly work per node column
   Eigen::SparseMatrix<double> J_;
   std::vector<int> nbr_start_, nbr_;      // per node, sorted neighbours incl. itself
   std::vector<double> spring_values_;     // constant part, same layout as J_'s values
