@@ -201,6 +201,9 @@ int profile(int argc, char** argv) {
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), (long long)st.steps,
               (long long)st.rejected, st.rejected_seconds, (long long)st.rejected_iterations,
               (long long)st.iterations, (long long)st.factorizations, (long long)st.evaluations);
+  std::printf("phases: factorizations %.1f s (with their assembly), all assemblies %.1f s, GMRES %.1f s, "
+              "evaluations %.1f s, local contact solves %.1f s\n",
+              st.factor_seconds, st.assemble_seconds, st.solve_seconds, st.eval_seconds, st.local_seconds);
   return 0;
 }
 

@@ -9,6 +9,10 @@
 
 #include <Eigen/Dense>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "core/model/magnetic_load.h"
 #include "core/solver/krylov.h"
 #include "core/solver/tangent_factor.h"
@@ -37,9 +41,14 @@ struct ImplicitEuler::Impl {
   // Tip faces: the contact set split into groups connected through the lattice, each solved
   // together (dense Newton) by the local solves.
   std::vector<int> group_start, group_nodes, local_index, group_id;
-  Eigen::MatrixXd group_a, group_j;  // lattice block of a group; its Newton matrix
-  Eigen::VectorXd group_g, group_gt, group_step, group_y, group_yt, group_f, group_ft, group_f0, group_y0;
-  Eigen::PartialPivLU<Eigen::MatrixXd> group_lu;
+  // Workspace of one group's dense solve; one per thread (the groups are solved in parallel).
+  struct GroupWork {
+    Eigen::MatrixXd a, j;  // lattice block of a group; its Newton matrix
+    Eigen::VectorXd g, gt, step, y, yt, f, ft, f0, y0, dy;
+    Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  };
+  std::vector<GroupWork> group_work;
+  std::vector<int> dense_groups;  // groups solved densely in this call
   WallContactState wall_start;
   SelfContactState self_start;
 };
@@ -226,9 +235,13 @@ bool ImplicitEuler::try_step(State& s, double h) {
     }
     I.group_start.push_back(static_cast<int>(I.group_nodes.size()));
   };
-  auto group_solve = [&](const int* nodes, int k, std::vector<double>& x, const std::vector<double>& R, double ltol) {
+  // Groups share no node (a halo node joins the first group that reaches it) and a group's
+  // solve reads and writes only its own nodes, so the groups are solved in parallel with the
+  // same result for any thread count.
+  auto group_solve = [&](const int* nodes, int k, std::vector<double>& x, const std::vector<double>& R, double ltol,
+                         Impl::GroupWork& W) {
     const int d = 3 * k;
-    Eigen::MatrixXd& A = I.group_a;
+    Eigen::MatrixXd& A = W.a;
     A.setZero(d, d);
     double C[9];
     for (int a = 0; a < k; ++a)
@@ -243,21 +256,23 @@ bool ImplicitEuler::try_step(State& s, double h) {
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) A(3 * a + r, 3 * a + c) -= I.blocks[9 * nodes[a] + 3 * r + c];  // lattice + mass
     auto is_free = [&](int q) { return !I.tm.fixed(3 * nodes[q / 3] + q % 3); };
-    Eigen::VectorXd &y0 = I.group_y0, &y = I.group_y, &yt = I.group_yt, &f0 = I.group_f0, &f = I.group_f,
-                    &ft = I.group_ft, &g = I.group_g, &gt = I.group_gt, &step = I.group_step;
+    Eigen::VectorXd &y0 = W.y0, &y = W.y, &yt = W.yt, &f0 = W.f0, &f = W.f, &ft = W.ft, &g = W.g, &gt = W.gt,
+                    &step = W.step, &dy = W.dy;
     y0.resize(d), y.resize(d), yt.resize(d), f0.resize(d), f.resize(d), ft.resize(d), g.resize(d), gt.resize(d);
+    dy.resize(d);
     for (int a = 0; a < k; ++a)
       for (int c = 0; c < 3; ++c) y0[3 * a + c] = x[3 * nodes[a] + c];
     for (int a = 0; a < k; ++a) node_wall_force(nodes[a], &y0[3 * a], &f0[3 * a]);
     auto residual = [&](const Eigen::VectorXd& yy, Eigen::VectorXd& gg, Eigen::VectorXd& ff) {
       for (int a = 0; a < k; ++a) node_wall_force(nodes[a], &yy[3 * a], &ff[3 * a]);
-      gg.noalias() = A * (yy - y0);
+      dy = yy - y0;
+      gg.noalias() = A * dy;
       for (int q = 0; q < d; ++q) gg[q] = is_free(q) ? gg[q] + R[3 * nodes[q / 3] + q % 3] - (ff[q] - f0[q]) : 0.0;
     };
     y = y0;
     residual(y, g, f);
     for (int it = 0; it < 40 && g.lpNorm<Eigen::Infinity>() > 0.1 * ltol; ++it) {
-      Eigen::MatrixXd& J = I.group_j;
+      Eigen::MatrixXd& J = W.j;
       J = A;
       for (int a = 0; a < k; ++a) {
         double B[9];
@@ -267,8 +282,8 @@ bool ImplicitEuler::try_step(State& s, double h) {
       }
       for (int q = 0; q < d; ++q)
         if (!is_free(q)) J.row(q).setZero(), J.col(q).setZero(), J(q, q) = 1;
-      I.group_lu.compute(J);
-      step.noalias() = -I.group_lu.solve(g);
+      W.lu.compute(J);
+      step.noalias() = -W.lu.solve(g);
       const double g2 = g.norm();
       bool ok = false;
       double alpha = 1;
@@ -285,15 +300,31 @@ bool ImplicitEuler::try_step(State& s, double h) {
   };
   auto local_contact_solve = [&](std::vector<double>& x, const std::vector<double>& R, double ltol) {
     build_groups();
+    const Clock tick(stats_.local_seconds);
     std::vector<int>& set = I.set_nodes;
     set.clear();
+    I.dense_groups.clear();
     for (std::size_t gi = 0; gi + 1 < I.group_start.size(); ++gi) {
       const int k = I.group_start[gi + 1] - I.group_start[gi];
       const int* nodes = &I.group_nodes[I.group_start[gi]];
-      if (k <= kDenseGroup) group_solve(nodes, k, x, R, ltol);
+      if (k <= kDenseGroup) I.dense_groups.push_back(static_cast<int>(gi));
       else
         for (int a = 0; a < k; ++a)
           if (I.wall_set[nodes[a]]) set.push_back(nodes[a]);
+    }
+    const int threads = std::max(1, m.solver.threads);
+    if (static_cast<int>(I.group_work.size()) < threads) I.group_work.resize(threads);
+    const int groups = static_cast<int>(I.dense_groups.size());
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1) if (threads > 1 && groups > 1)
+    for (int q = 0; q < groups; ++q) {
+#ifdef _OPENMP
+      const int t = omp_get_thread_num();
+#else
+      const int t = 0;
+#endif
+      const int gi = I.dense_groups[q];
+      group_solve(&I.group_nodes[I.group_start[gi]], I.group_start[gi + 1] - I.group_start[gi], x, R, ltol,
+                  I.group_work[t]);
     }
     // Nonlinear block Gauss-Seidel over the large groups: a node's update changes its set
     // neighbours' residuals through the lattice's off-diagonal blocks.

@@ -73,6 +73,7 @@ class ImplicitEuler final : public Integrator {
     std::int64_t steps = 0, rejected = 0, iterations = 0, factorizations = 0, evaluations = 0;
     std::int64_t krylov_iterations = 0;  // GMRES vectors (one preconditioner solve each)
     double factor_seconds = 0, assemble_seconds = 0, solve_seconds = 0, eval_seconds = 0;  // wall time by phase
+    double local_seconds = 0;  // the local contact solves
     double rejected_seconds = 0;          // wall time of the tries that were rejected
     std::int64_t rejected_iterations = 0;  // Newton iterations of the rejected tries
     // Rejected steps by reason: 1 factorization failed, 2 no descent after a fresh factorization,
