@@ -58,6 +58,8 @@ Summary SummaryBuilder::finish(const Model& m) const {
   if (!have_first_) return s;
   s.duration = last_.time - first_.time;
   s.steps = last_.step - first_.step;
+  // The model's time_step is the explicit solver's; the implicit one adapts its own.
+  if (m.solver.method == SolverMethod::kImplicit && s.steps > 0) s.time_step = s.duration / static_cast<double>(s.steps);
   s.frames = last_.index - first_.index + 1;
   // Field-on time: from its start (or the first frame) to the last frame.
   const double on = last_.time - std::max(first_.time, m.field.start_ms);

@@ -12,7 +12,7 @@ namespace metachron {
 struct Summary {
   double duration = 0;          // ms simulated
   std::int64_t steps = 0, frames = 0;
-  double time_step = 0;         // ms
+  double time_step = 0;         // ms: the explicit step; IMPLICIT: the mean step taken (duration / steps)
   double stable_time_step = 0;  // ms
   double wall_seconds = 0;
   // Rotations of the field while it was on (from FieldProgram::start_ms, the robots' 0.3-s

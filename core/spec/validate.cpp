@@ -84,6 +84,13 @@ void validate_solver_output(const v1::JobSpec& spec, Checker& c) {
     c.add("solver.temperature", format_number(s.temperature()) +
                                     " J with solver.method=IMPLICIT: the implicit solver has no "
                                     "thermostat (allowed 0 with IMPLICIT; up to 0.001 with EXPLICIT)");
+  // An explicit-scale step (a preset's 0.3 us) makes the implicit solver take ~10^8 steps per
+  // cycle: days of wall time for what the automatic step does in a minute.
+  if (dt_ok && s.method() == v1::Solver::IMPLICIT && s.time_step_s() > 0 && s.time_step_s() < kMinImplicitStepS)
+    c.add("solver.time_step_s", format_number(s.time_step_s()) +
+                                    " s with solver.method=IMPLICIT is an explicit solver's step (allowed 0 = "
+                                    "automatic, or " + format_number(kMinImplicitStepS) + " .. " +
+                                    format_number(kMaxTimeStepS) + " s with IMPLICIT)");
   if (s.threads() > static_cast<unsigned>(kMaxThreads))
     c.add("solver.threads", std::to_string(s.threads()) + " must be <= " +
                                 std::to_string(kMaxThreads) + " (allowed 1..64; 0 = default)");

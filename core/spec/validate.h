@@ -17,6 +17,7 @@ inline constexpr double kMaxDurationS = 1e4;
 inline constexpr double kMaxTimeStepS = 1e-3;
 inline constexpr double kMaxFrames = 1e7;
 inline constexpr double kMaxSteps = 1e12;
+inline constexpr double kMinImplicitStepS = 1e-5;  // smallest fixed solver.time_step_s with IMPLICIT
 inline constexpr int kMaxThreads = 64;
 
 std::vector<FieldError> validate(const v1::JobSpec& spec);
