@@ -9,14 +9,11 @@
 
 #include <Eigen/Dense>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 #include "core/model/magnetic_load.h"
 #include "core/solver/krylov.h"
 #include "core/solver/tangent_factor.h"
 #include "core/solver/tangent_matrix.h"
+#include "core/util/threads.h"
 
 namespace metachron {
 
@@ -317,14 +314,9 @@ bool ImplicitEuler::try_step(State& s, double h) {
     const int groups = static_cast<int>(I.dense_groups.size());
 #pragma omp parallel for num_threads(threads) schedule(dynamic, 1) if (threads > 1 && groups > 1)
     for (int q = 0; q < groups; ++q) {
-#ifdef _OPENMP
-      const int t = omp_get_thread_num();
-#else
-      const int t = 0;
-#endif
       const int gi = I.dense_groups[q];
       group_solve(&I.group_nodes[I.group_start[gi]], I.group_start[gi + 1] - I.group_start[gi], x, R, ltol,
-                  I.group_work[t]);
+                  I.group_work[this_thread_slot().index]);
     }
     // Nonlinear block Gauss-Seidel over the large groups: a node's update changes its set
     // neighbours' residuals through the lattice's off-diagonal blocks.

@@ -37,7 +37,6 @@ class SplitLDLT {
   bool analysed() const { return analysed_; }
   std::int64_t factor_nonzeros() const { return Lp_.empty() ? 0 : Lp_.back(); }
   int separator_size() const { return n_ - sep_; }
-  int half_size(int h) const { return range_[h + 1] - range_[h]; }
 
  private:
   void eliminate_rows(int first, int last, std::vector<Scalar>& Y, std::vector<int>& pattern,

@@ -3,13 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 #include "core/model/hex8.h"
 #include "core/model/hex8_hessian.h"
 #include "core/solver/split_ldlt.h"
+#include "core/util/threads.h"
 
 namespace metachron {
 
@@ -99,31 +96,15 @@ void TangentMatrix::multiply(const double* v, double* out, int threads) const {
   const int nt = std::max(1, threads);
 #pragma omp parallel num_threads(nt) if (nt > 1)
   {
-#ifdef _OPENMP
-    const int t = omp_get_thread_num(), tn = omp_get_num_threads();
-#else
-    const int t = 0, tn = 1;
-#endif
     // Column ranges of equal nonzero counts (outer is the running count).
-    auto bound = [&](int k) {
-      const long long target = static_cast<long long>(outer[n3]) * k / tn;
-      return static_cast<int>(std::lower_bound(outer, outer + n3, target) - outer);
-    };
-    const int q1 = t + 1 == tn ? n3 : bound(t + 1);
-    for (int q = t == 0 ? 0 : bound(t); q < q1; ++q) {
+    const ThreadSlot me = this_thread_slot();
+    const int q1 = balanced_split(outer, n3, me.index + 1, me.count);
+    for (int q = balanced_split(outer, n3, me.index, me.count); q < q1; ++q) {
       double sum = 0;
       for (int p = outer[q]; p < outer[q + 1]; ++p) sum += val[p] * v[inner[p]];
       out[q] = sum;
     }
   }
-}
-
-int TangentMatrix::split_point(const std::vector<long long>& prefix, int k, int parts) {
-  if (k <= 0) return 0;
-  const int n = static_cast<int>(prefix.size()) - 1;
-  if (k >= parts) return n;
-  const long long target = prefix[n] * k / parts;
-  return static_cast<int>(std::lower_bound(prefix.begin(), prefix.end(), target) - prefix.begin());
 }
 
 int TangentMatrix::index(int a, int b, int i, int j) const {
@@ -155,13 +136,11 @@ void TangentMatrix::assemble(const Model& m, const double* x, double mass_coeff,
   const int nt = std::max(1, threads);
 #pragma omp parallel num_threads(nt) if (nt > 1)
   {
-#ifdef _OPENMP
-    const int t = omp_get_thread_num(), tn = omp_get_num_threads();
-#else
-    const int t = 0, tn = 1;
-#endif
     // Columns of nodes [b0, b1): springs' constant part, then the mass diagonal and node blocks.
-    const int b0 = split_point(column_work_, t, tn), b1 = split_point(column_work_, t + 1, tn);
+    const ThreadSlot me = this_thread_slot();
+    const int n = static_cast<int>(column_work_.size()) - 1;
+    const int b0 = balanced_split(column_work_.data(), n, me.index, me.count);
+    const int b1 = balanced_split(column_work_.data(), n, me.index + 1, me.count);
     const int* outer = J_.outerIndexPtr();
     std::copy(spring_values_.begin() + outer[3 * b0], spring_values_.begin() + outer[3 * b1], val + outer[3 * b0]);
     for (int i = b0; i < b1; ++i) {

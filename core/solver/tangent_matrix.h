@@ -39,8 +39,6 @@ class TangentMatrix {
 
  private:
   int index(int a, int b, int i, int j) const;  // value index of (3a+i, 3b+j)
-  // First node of part k of `parts` with equal shares of a running total (prefix, n + 1 entries).
-  static int split_point(const std::vector<long long>& prefix, int k, int parts);
   std::vector<long long> column_work_;    // running assembly work per node column
   Eigen::SparseMatrix<double> J_;
   std::vector<int> nbr_start_, nbr_;      // per node, sorted neighbours incl. itself
