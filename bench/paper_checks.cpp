@@ -7,7 +7,7 @@
 //            opposite directions, anti-6d is the fastest (paper: about 2.5 mm per cycle).
 // Usage: paper_checks single|wave|rolling|crawl [--method EXPLICIT|IMPLICIT] [--reduced]
 //          [--reference-dir DIR] [--duration-s S] [--period-s P] [--threads N] [--out DIR]
-//          [--only A,B] [--force] [--cycles N] [--set path=value]...
+//          [--only A,B] [--force] [--cycles N] [--set path=value]... [--seeds A,B] [--jobs N]
 //   --reduced        the sizes of tests/physics (coarse meshes, 1.2-s field period)
 //   --reference-dir  run the presets on the decks' own meshes instead of the native ones
 //   --duration-s     override the run time (smoke runs); the checks then may not apply
@@ -17,16 +17,24 @@
 //   --cycles N       run N field cycles after the field starts instead of the preset's number
 //                    (the checks still apply: they read the displacement per cycle)
 //   --set p=v        a spec override for every run (as `metachron run --set`), repeatable
+//   --seeds A,B      crawl: run each preset once per thermal-noise seed (solver.seed) and rank
+//                    the presets by their mean speed against the seeds' scatter
+//   --jobs N         crawl: N runs at once (each on --threads threads)
 // The crawling and rolling decks need many field cycles of a robot with contact, which the
 // explicit solver cannot do in reasonable time (hours per cycle): `crawl` and `rolling` refuse
 // EXPLICIT at full duration unless --force. Exit status: 0 when every check passes.
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
+#include <mutex>
 #include <numbers>
 #include <string>
+#include <thread>
 
 #include "bench/paper_runs.h"
+#include "bench/seed_scatter.h"
 #include "core/observe/output.h"
 
 using namespace metachron;
@@ -42,14 +50,25 @@ struct Options {
   double cycles = 0;
   bool reduced = false, force = false;
   double duration_s = 0, period_s = 0;
-  int threads = 1;
+  int threads = 1, jobs = 1;
+  std::vector<std::string> seeds;  // crawl: noise seeds, each preset runs once per seed
 };
 
 [[noreturn]] void usage(const std::string& why) {
   std::fprintf(stderr, "paper_checks: %s\nusage: paper_checks single|wave|rolling|crawl "
                "[--method EXPLICIT|IMPLICIT] [--reduced] [--reference-dir DIR] [--duration-s S] [--period-s P] "
-               "[--threads N] [--out DIR] [--only A,B] [--force] [--cycles N] [--set p=v]\n", why.c_str());
+               "[--threads N] [--out DIR] [--only A,B] [--force] [--cycles N] [--set p=v] [--seeds A,B] [--jobs N]\n", why.c_str());
   std::exit(2);
+}
+
+// "a,b,,c" -> {a, b, c}
+std::vector<std::string> split_list(const std::string& list) {
+  std::vector<std::string> out;
+  for (size_t b = 0, e; b <= list.size(); b = e + 1) {
+    e = std::min(list.find(',', b), list.size());
+    if (e > b) out.push_back(list.substr(b, e - b));
+  }
+  return out;
 }
 
 Options parse(int argc, char** argv) {
@@ -63,13 +82,7 @@ Options parse(int argc, char** argv) {
     if (a == "--method") o.method = value();
     else if (a == "--reference-dir") o.reference_dir = value();
     else if (a == "--out") o.out = value();
-    else if (a == "--only") {
-      const std::string list = value();
-      for (size_t b = 0, e; b <= list.size(); b = e + 1) {
-        e = std::min(list.find(',', b), list.size());
-        if (e > b) o.only.push_back(list.substr(b, e - b));
-      }
-    }
+    else if (a == "--only") o.only = split_list(value());
     else if (a == "--duration-s") o.duration_s = std::atof(value().c_str());
     else if (a == "--period-s") o.period_s = std::atof(value().c_str());
     else if (a == "--threads") o.threads = std::atoi(value().c_str());
@@ -77,12 +90,19 @@ Options parse(int argc, char** argv) {
     else if (a == "--cycles") o.cycles = std::atof(value().c_str());
     else if (a == "--set") o.sets.push_back(value());
     else if (a == "--force") o.force = true;
+    else if (a == "--jobs") o.jobs = std::atoi(value().c_str());
+    else if (a == "--seeds") o.seeds = split_list(value());
     else if (o.check.empty() && a[0] != '-') o.check = a;
     else usage("unknown argument '" + a + "'");
   }
   if (o.check.empty()) usage("which check?");
   if (o.method != "EXPLICIT" && o.method != "IMPLICIT") usage("--method must be EXPLICIT or IMPLICIT");
   if (o.cycles < 0 || o.cycles > 1000) usage("--cycles must be in (0, 1000]");
+  if (o.jobs < 1 || o.jobs > 64) usage("--jobs must be in [1, 64]");
+  if ((!o.seeds.empty() || o.jobs > 1) && o.check != "crawl") usage("--seeds and --jobs apply to crawl only");
+  for (const auto& seed : o.seeds)
+    if (seed.size() > 18 || seed.find_first_not_of("0123456789") != std::string::npos)
+      usage("--seeds: '" + seed + "' is not a seed (non-negative integers of up to 18 digits, comma-separated)");
   return o;
 }
 
@@ -111,17 +131,19 @@ bool selected(const Options& o, const std::string& name) {
   return o.only.empty() || std::find(o.only.begin(), o.only.end(), name) != o.only.end();
 }
 
+void write_run(const Options& o, const Run& r, const std::string& dir) {
+  ResultWriter w(o.out + "/" + dir);
+  for (const auto& f : r.frames) w.write_frame(f);
+  w.write_summary(r.summary);
+  w.flush();
+}
+
 Run execute(const Options& o, const spec::JobSpec& s) {
   std::printf("  running %s (%s, %g s simulated)...\n", s.preset().c_str(), o.method.c_str(),
               s.solver().duration_s());
   std::fflush(stdout);
   Run r = run_spec(s);
-  if (!o.out.empty()) {
-    ResultWriter w(o.out + "/" + s.preset());
-    for (const auto& f : r.frames) w.write_frame(f);
-    w.write_summary(r.summary);
-    w.flush();
-  }
+  if (!o.out.empty()) write_run(o, r, s.preset());
   return r;
 }
 
@@ -194,27 +216,107 @@ void rolling(const Options& o) {
   if (o.duration_s == 0) verdict(s.rolled, "the robot rolls");
 }
 
+// One run of the crawl check: a preset with one noise seed.
+struct CrawlRun {
+  std::string name;
+  std::string seed;  // empty: the preset's own
+  double per_cycle = 0, contact_nodes = 0, wall = 0;
+  bool rolled = false;
+};
+
+// Runs every (preset, seed) pair, `jobs` at a time (each run on --threads threads; two
+// single-thread runs on two cores do twice the work of one two-thread run of this size).
+std::vector<CrawlRun> crawl_runs(const Options& o, const std::vector<std::string>& names) {
+  std::vector<CrawlRun> runs;
+  for (const auto& name : names)
+    for (const auto& seed : o.seeds.empty() ? std::vector<std::string>{""} : o.seeds) runs.push_back({name, seed});
+  std::mutex print;
+  std::atomic<size_t> next{0};
+  auto worker = [&] {
+    for (size_t k; (k = next++) < runs.size();) {
+      CrawlRun& c = runs[k];
+      std::vector<std::string> sets;
+      if (!c.seed.empty()) sets.push_back("solver.seed=" + c.seed);
+      const spec::JobSpec s = make(o, c.name, sets);
+      {
+        std::lock_guard<std::mutex> lock(print);
+        std::printf("  running %s seed %llu (%s, %g s simulated)...\n", c.name.c_str(), static_cast<unsigned long long>(s.solver().seed()),
+                    o.method.c_str(), s.solver().duration_s());
+        std::fflush(stdout);
+      }
+      const Run r = run_spec(s);
+      if (!o.out.empty()) write_run(o, r, c.seed.empty() ? c.name : c.name + "-seed" + c.seed);
+      c.per_cycle = r.summary.displacement_per_cycle;
+      c.contact_nodes = r.summary.mean_contact_nodes;
+      c.wall = r.wall_seconds;
+      c.rolled = r.summary.rolled;
+      std::lock_guard<std::mutex> lock(print);
+      std::printf("  done    %s seed %llu: %.3f mm per cycle, %.1f contact nodes, %.0f s\n", c.name.c_str(),
+                  static_cast<unsigned long long>(s.solver().seed()), c.per_cycle, c.contact_nodes, c.wall);
+      std::fflush(stdout);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 0; j < std::min<int>(o.jobs, static_cast<int>(runs.size())); ++j) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  return runs;
+}
+
 void crawl(const Options& o) {
   if (refuse_explicit(o)) return;
-  std::printf("preset           mm per cycle   rolled  contact nodes   wall s\n");
-  double anti6 = 0, anti10 = 0, sym10 = 0, fastest = 0;
-  std::string fastest_name;
+  std::vector<std::string> names;
   for (const std::string name : {"crawl-anti-0d", "crawl-anti-6d", "crawl-anti-10d", "crawl-anti-20d",
-                                 "crawl-sym-6d", "crawl-sym-10d", "crawl-sym-20d"}) {
-    if (!selected(o, name)) continue;
-    const Run r = execute(o, make(o, name, {}));
-    const double v = r.summary.displacement_per_cycle;
-    std::printf("%-16s %12.3f   %6s  %13.1f   %.0f\n", name.c_str(), v, r.summary.rolled ? "yes" : "no",
-                r.summary.mean_contact_nodes, r.wall_seconds);
-    if (name == "crawl-anti-6d") anti6 = v;
-    if (name == "crawl-anti-10d") anti10 = v;
-    if (name == "crawl-sym-10d") sym10 = v;
-    if (std::abs(v) > fastest) fastest = std::abs(v), fastest_name = name;
+                                 "crawl-sym-6d", "crawl-sym-10d", "crawl-sym-20d"})
+    if (selected(o, name)) names.push_back(name);
+  const std::vector<CrawlRun> runs = crawl_runs(o, names);
+
+  std::printf("preset           runs  mm per cycle (mean)    sd     runs' values             rolled  contact nodes   wall s\n");
+  std::map<std::string, Scatter> speed;
+  for (const auto& name : names) {
+    std::vector<double> v;
+    std::string values;
+    double contact = 0, wall = 0;
+    bool rolled = false;
+    char buf[32];
+    for (const auto& c : runs)
+      if (c.name == name) {
+        v.push_back(c.per_cycle);
+        std::snprintf(buf, sizeof buf, "%s%.3f", values.empty() ? "" : " ", c.per_cycle);
+        values += buf;
+        contact += c.contact_nodes, wall += c.wall, rolled |= c.rolled;
+      }
+    const Scatter s = speed[name] = scatter(v);
+    std::printf("%-16s %4d  %19.3f  %6.3f   %-24s %6s  %13.1f   %.0f\n", name.c_str(), s.n, s.mean, s.sd,
+                values.c_str(), rolled ? "yes" : "no", contact / s.n, wall);
   }
   if (o.duration_s > 0) return;  // a smoke run: no cycles to compare
-  verdict(anti10 * sym10 < 0, "anti-10d and sym-10d crawl in opposite directions");
-  verdict(fastest_name == "crawl-anti-6d", "anti-6d is the fastest (" + fastest_name + ")");
-  std::printf("  anti-6d: %.2f mm per cycle (paper: about 2.5)\n", anti6);
+  if (speed.count("crawl-anti-10d") && speed.count("crawl-sym-10d"))
+    verdict(speed["crawl-anti-10d"].mean * speed["crawl-sym-10d"].mean < 0,
+            "anti-10d and sym-10d crawl in opposite directions");
+  if (!speed.count("crawl-anti-6d")) return;
+  // anti-6d against each other preset: fastest only if faster than every one beyond the scatter.
+  std::string slower, within;
+  bool measured = true;
+  const Scatter& a6 = speed["crawl-anti-6d"];
+  for (const auto& [name, s] : speed) {
+    if (name == "crawl-anti-6d") continue;
+    const Ranking r = rank(a6, s);
+    measured &= r.scatter_measured();
+    std::string& list = r.verdict == Ranking::kSlower ? slower : within;
+    if (r.verdict != Ranking::kFaster) list += (list.empty() ? "" : ", ") + name;
+    std::printf("  anti-6d vs %-15s |mean| gap %+.3f mm per cycle", name.c_str(), r.gap);
+    if (r.scatter_measured()) std::printf(" (%.1f standard errors of the gap, %.3f)", r.gap / r.se, r.se);
+    std::printf(": %s\n", r.verdict == Ranking::kFaster ? "faster"
+                          : r.verdict == Ranking::kSlower ? "slower"
+                                                          : "undecided, within 2 standard errors");
+  }
+  std::string what = "anti-6d is the fastest";
+  if (!slower.empty()) what += " - slower than " + slower;
+  if (!within.empty()) what += " - not told apart from " + within + " by the seeds' scatter";
+  if (slower.empty() && within.empty() && measured) what += " (beyond 2 standard errors of the seeds' scatter)";
+  if (!measured) what += " [one run of some presets: scatter not measured; --seeds A,B,...]";
+  verdict(slower.empty() && within.empty(), what);
+  std::printf("  anti-6d: %.2f mm per cycle (paper: about 2.5)\n", a6.mean);
 }
 
 }  // namespace
