@@ -222,6 +222,7 @@ struct CrawlRun {
   std::string seed;  // empty: the preset's own
   double per_cycle = 0, contact_nodes = 0, wall = 0;
   bool rolled = false;
+  std::string error;  // the run failed (spec refused, element inverted, ...): no figures
 };
 
 // Runs every (preset, seed) pair, `jobs` at a time (each run on --threads threads; two
@@ -229,7 +230,11 @@ struct CrawlRun {
 std::vector<CrawlRun> crawl_runs(const Options& o, const std::vector<std::string>& names) {
   std::vector<CrawlRun> runs;
   for (const auto& name : names)
-    for (const auto& seed : o.seeds.empty() ? std::vector<std::string>{""} : o.seeds) runs.push_back({name, seed});
+    for (const auto& seed : o.seeds.empty() ? std::vector<std::string>{""} : o.seeds) {
+      CrawlRun c;
+      c.name = name, c.seed = seed;
+      runs.push_back(c);
+    }
   std::mutex print;
   std::atomic<size_t> next{0};
   auto worker = [&] {
@@ -237,22 +242,32 @@ std::vector<CrawlRun> crawl_runs(const Options& o, const std::vector<std::string
       CrawlRun& c = runs[k];
       std::vector<std::string> sets;
       if (!c.seed.empty()) sets.push_back("solver.seed=" + c.seed);
-      const spec::JobSpec s = make(o, c.name, sets);
-      {
-        std::lock_guard<std::mutex> lock(print);
-        std::printf("  running %s seed %llu (%s, %g s simulated)...\n", c.name.c_str(), static_cast<unsigned long long>(s.solver().seed()),
-                    o.method.c_str(), s.solver().duration_s());
-        std::fflush(stdout);
+      // An exception must not leave a worker thread (std::terminate): it is kept with the run,
+      // reported, and the other runs go on.
+      try {
+        const spec::JobSpec s = make(o, c.name, sets);
+        {
+          std::lock_guard<std::mutex> lock(print);
+          std::printf("  running %s seed %llu (%s, %g s simulated)...\n", c.name.c_str(),
+                      static_cast<unsigned long long>(s.solver().seed()), o.method.c_str(), s.solver().duration_s());
+          std::fflush(stdout);
+        }
+        const Run r = run_spec(s);
+        if (!o.out.empty()) write_run(o, r, c.seed.empty() ? c.name : c.name + "-seed" + c.seed);
+        c.per_cycle = r.summary.displacement_per_cycle;
+        c.contact_nodes = r.summary.mean_contact_nodes;
+        c.wall = r.wall_seconds;
+        c.rolled = r.summary.rolled;
+      } catch (const std::exception& e) {
+        c.error = e.what();
       }
-      const Run r = run_spec(s);
-      if (!o.out.empty()) write_run(o, r, c.seed.empty() ? c.name : c.name + "-seed" + c.seed);
-      c.per_cycle = r.summary.displacement_per_cycle;
-      c.contact_nodes = r.summary.mean_contact_nodes;
-      c.wall = r.wall_seconds;
-      c.rolled = r.summary.rolled;
       std::lock_guard<std::mutex> lock(print);
-      std::printf("  done    %s seed %llu: %.3f mm per cycle, %.1f contact nodes, %.0f s\n", c.name.c_str(),
-                  static_cast<unsigned long long>(s.solver().seed()), c.per_cycle, c.contact_nodes, c.wall);
+      if (c.error.empty())
+        std::printf("  done    %s seed %s: %.3f mm per cycle, %.1f contact nodes, %.0f s\n", c.name.c_str(),
+                    c.seed.empty() ? "(preset's)" : c.seed.c_str(), c.per_cycle, c.contact_nodes, c.wall);
+      else
+        std::printf("  FAILED  %s seed %s: %s\n", c.name.c_str(), c.seed.empty() ? "(preset's)" : c.seed.c_str(),
+                    c.error.c_str());
       std::fflush(stdout);
     }
   };
@@ -269,6 +284,7 @@ void crawl(const Options& o) {
                                  "crawl-sym-6d", "crawl-sym-10d", "crawl-sym-20d"})
     if (selected(o, name)) names.push_back(name);
   const std::vector<CrawlRun> runs = crawl_runs(o, names);
+  for (const auto& c : runs) failures += !c.error.empty();
 
   std::printf("preset           runs  mm per cycle (mean)    sd     runs' values             rolled  contact nodes   wall s\n");
   std::map<std::string, Scatter> speed;
@@ -279,17 +295,18 @@ void crawl(const Options& o) {
     bool rolled = false;
     char buf[32];
     for (const auto& c : runs)
-      if (c.name == name) {
+      if (c.name == name && c.error.empty()) {
         v.push_back(c.per_cycle);
         std::snprintf(buf, sizeof buf, "%s%.3f", values.empty() ? "" : " ", c.per_cycle);
         values += buf;
         contact += c.contact_nodes, wall += c.wall, rolled |= c.rolled;
       }
+    if (v.empty()) continue;  // every run of it failed (reported above)
     const Scatter s = speed[name] = scatter(v);
     std::printf("%-16s %4d  %19.3f  %6.3f   %-24s %6s  %13.1f   %.0f\n", name.c_str(), s.n, s.mean, s.sd,
                 values.c_str(), rolled ? "yes" : "no", contact / s.n, wall);
   }
-  if (o.duration_s > 0) return;  // a smoke run: no cycles to compare
+  if (o.duration_s > 0 || failures > 0) return;  // a smoke run, or failed runs: no verdicts
   if (speed.count("crawl-anti-10d") && speed.count("crawl-sym-10d"))
     verdict(speed["crawl-anti-10d"].mean * speed["crawl-sym-10d"].mean < 0,
             "anti-10d and sym-10d crawl in opposite directions");
