@@ -131,19 +131,25 @@ bool selected(const Options& o, const std::string& name) {
   return o.only.empty() || std::find(o.only.begin(), o.only.end(), name) != o.only.end();
 }
 
-void write_run(const Options& o, const Run& r, const std::string& dir) {
-  ResultWriter w(o.out + "/" + dir);
-  for (const auto& f : r.frames) w.write_frame(f);
-  w.write_summary(r.summary);
-  w.flush();
-}
+// Serializes the progress lines of runs that go on at once (crawl --jobs).
+std::mutex print_lock;
 
-Run execute(const Options& o, const spec::JobSpec& s) {
-  std::printf("  running %s (%s, %g s simulated)...\n", s.preset().c_str(), o.method.c_str(),
-              s.solver().duration_s());
-  std::fflush(stdout);
+// Runs a spec, printing its start, and writes its files to --out/<dir> (dir: the preset's name
+// unless given).
+Run execute(const Options& o, const spec::JobSpec& s, std::string dir = "") {
+  {
+    std::lock_guard<std::mutex> lock(print_lock);
+    std::printf("  running %s seed %llu (%s, %g s simulated)...\n", s.preset().c_str(),
+                static_cast<unsigned long long>(s.solver().seed()), o.method.c_str(), s.solver().duration_s());
+    std::fflush(stdout);
+  }
   Run r = run_spec(s);
-  if (!o.out.empty()) write_run(o, r, s.preset());
+  if (!o.out.empty()) {
+    ResultWriter w(o.out + "/" + (dir.empty() ? s.preset() : dir));
+    for (const auto& f : r.frames) w.write_frame(f);
+    w.write_summary(r.summary);
+    w.flush();
+  }
   return r;
 }
 
@@ -220,8 +226,8 @@ void rolling(const Options& o) {
 struct CrawlRun {
   std::string name;
   std::string seed;  // empty: the preset's own
-  double per_cycle = 0, contact_nodes = 0, wall = 0;
-  bool rolled = false;
+  Summary summary;
+  double wall = 0;
   std::string error;  // the run failed (spec refused, element inverted, ...): no figures
 };
 
@@ -235,39 +241,28 @@ std::vector<CrawlRun> crawl_runs(const Options& o, const std::vector<std::string
       c.name = name, c.seed = seed;
       runs.push_back(c);
     }
-  std::mutex print;
   std::atomic<size_t> next{0};
   auto worker = [&] {
     for (size_t k; (k = next++) < runs.size();) {
       CrawlRun& c = runs[k];
-      std::vector<std::string> sets;
-      if (!c.seed.empty()) sets.push_back("solver.seed=" + c.seed);
+      const std::string label = c.name + " seed " + (c.seed.empty() ? "(preset's)" : c.seed);
       // An exception must not leave a worker thread (std::terminate): it is kept with the run,
       // reported, and the other runs go on.
       try {
-        const spec::JobSpec s = make(o, c.name, sets);
-        {
-          std::lock_guard<std::mutex> lock(print);
-          std::printf("  running %s seed %llu (%s, %g s simulated)...\n", c.name.c_str(),
-                      static_cast<unsigned long long>(s.solver().seed()), o.method.c_str(), s.solver().duration_s());
-          std::fflush(stdout);
-        }
-        const Run r = run_spec(s);
-        if (!o.out.empty()) write_run(o, r, c.seed.empty() ? c.name : c.name + "-seed" + c.seed);
-        c.per_cycle = r.summary.displacement_per_cycle;
-        c.contact_nodes = r.summary.mean_contact_nodes;
+        std::vector<std::string> sets;
+        if (!c.seed.empty()) sets.push_back("solver.seed=" + c.seed);
+        const Run r = execute(o, make(o, c.name, sets), c.seed.empty() ? c.name : c.name + "-seed" + c.seed);
+        c.summary = r.summary;
         c.wall = r.wall_seconds;
-        c.rolled = r.summary.rolled;
       } catch (const std::exception& e) {
         c.error = e.what();
       }
-      std::lock_guard<std::mutex> lock(print);
+      std::lock_guard<std::mutex> lock(print_lock);
       if (c.error.empty())
-        std::printf("  done    %s seed %s: %.3f mm per cycle, %.1f contact nodes, %.0f s\n", c.name.c_str(),
-                    c.seed.empty() ? "(preset's)" : c.seed.c_str(), c.per_cycle, c.contact_nodes, c.wall);
+        std::printf("  done    %s: %.3f mm per cycle, %.1f contact nodes, %.0f s\n", label.c_str(),
+                    c.summary.displacement_per_cycle, c.summary.mean_contact_nodes, c.wall);
       else
-        std::printf("  FAILED  %s seed %s: %s\n", c.name.c_str(), c.seed.empty() ? "(preset's)" : c.seed.c_str(),
-                    c.error.c_str());
+        std::printf("  FAILED  %s: %s\n", label.c_str(), c.error.c_str());
       std::fflush(stdout);
     }
   };
@@ -296,10 +291,10 @@ void crawl(const Options& o) {
     char buf[32];
     for (const auto& c : runs)
       if (c.name == name && c.error.empty()) {
-        v.push_back(c.per_cycle);
-        std::snprintf(buf, sizeof buf, "%s%.3f", values.empty() ? "" : " ", c.per_cycle);
+        v.push_back(c.summary.displacement_per_cycle);
+        std::snprintf(buf, sizeof buf, "%s%.3f", values.empty() ? "" : " ", v.back());
         values += buf;
-        contact += c.contact_nodes, wall += c.wall, rolled |= c.rolled;
+        contact += c.summary.mean_contact_nodes, wall += c.wall, rolled |= c.summary.rolled;
       }
     if (v.empty()) continue;  // every run of it failed (reported above)
     const Scatter s = speed[name] = scatter(v);
