@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <unordered_map>
 
 #include "core/model/lattice_springs.h"
 
@@ -55,38 +54,48 @@ void update_pair_list(const SelfContact& sc, const double* x, int n, SelfContact
     if (max2 < half_skin * half_skin) return;
   }
   const double cut = 2 * sc.radius + sc.skin, cut2 = cut * cut;
-  // Cell grid of side `cut` over the bounding box; hash of cell coordinates.
+  // Cell grid of side `cut` over the bounding box: every pair closer than `cut` lies in the same
+  // or adjacent cells. Nodes are sorted by cell key (z fastest, so the three cells of a column
+  // are one key range); coordinates are clamped to 21 bits, which only merges cells far out
+  // (a body 0.6 km across) and never separates neighbours.
+  constexpr std::uint64_t kBits = 21, kMax = (std::uint64_t{1} << kBits) - 1;
   double lo[3] = {INFINITY, INFINITY, INFINITY};
   for (int i = 0; i < n; ++i)
     for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], x[3 * i + d]);
-  auto cell_of = [&](int i, int d) { return static_cast<long>(std::floor((x[3 * i + d] - lo[d]) / cut)); };
-  auto key = [](long cx, long cy, long cz) { return (cx * 73856093L) ^ (cy * 19349663L) ^ (cz * 83492791L); };
-  std::unordered_map<long, std::vector<int>> cells;
-  cells.reserve(n);
-  for (int i = 0; i < n; ++i) cells[key(cell_of(i, 0), cell_of(i, 1), cell_of(i, 2))].push_back(i);
-  std::vector<ContactPair> fresh;
+  auto cell_of = [&](int i, int d) -> std::uint64_t {
+    const double c = std::floor((x[3 * i + d] - lo[d]) / cut);
+    if (!(c > 0)) return 0;  // also NaN: the integrator reports non-finite states
+    return c >= static_cast<double>(kMax) ? kMax : static_cast<std::uint64_t>(c);
+  };
+  auto key = [](std::uint64_t cx, std::uint64_t cy, std::uint64_t cz) {
+    return (cx << (2 * kBits)) | (cy << kBits) | cz;
+  };
+  PairListScratch& w = st.scratch;
+  w.by_cell.resize(n);
+  for (int i = 0; i < n; ++i) w.by_cell[i] = {key(cell_of(i, 0), cell_of(i, 1), cell_of(i, 2)), i};
+  std::sort(w.by_cell.begin(), w.by_cell.end());
+  const auto cell_less = [](const std::pair<std::uint64_t, int>& e, std::uint64_t k) { return e.first < k; };
+  w.fresh.clear();
   for (int i = 0; i < n; ++i) {
-    const long cx = cell_of(i, 0), cy = cell_of(i, 1), cz = cell_of(i, 2);
-    for (long ax = cx - 1; ax <= cx + 1; ++ax)
-      for (long ay = cy - 1; ay <= cy + 1; ++ay)
-        for (long az = cz - 1; az <= cz + 1; ++az) {
-          auto it = cells.find(key(ax, ay, az));
-          if (it == cells.end()) continue;
-          for (int j : it->second) {
-            if (j <= i) continue;
-            // hash collisions may bring far cells: the distance test settles it
-            const double dx = x[3 * i] - x[3 * j], dy = x[3 * i + 1] - x[3 * j + 1], dz = x[3 * i + 2] - x[3 * j + 2];
-            if (dx * dx + dy * dy + dz * dz >= cut2 || sc.excluded_pair(i, j)) continue;
-            fresh.push_back({i, j, {}, 0});
-          }
+    const std::uint64_t cx = cell_of(i, 0), cy = cell_of(i, 1), cz = cell_of(i, 2);
+    w.near.clear();
+    for (std::uint64_t ax = cx > 0 ? cx - 1 : 0; ax <= std::min(cx + 1, kMax); ++ax)
+      for (std::uint64_t ay = cy > 0 ? cy - 1 : 0; ay <= std::min(cy + 1, kMax); ++ay) {
+        const std::uint64_t first = key(ax, ay, cz > 0 ? cz - 1 : 0), last = key(ax, ay, std::min(cz + 1, kMax));
+        for (auto it = std::lower_bound(w.by_cell.begin(), w.by_cell.end(), first, cell_less);
+             it != w.by_cell.end() && it->first <= last; ++it) {
+          const int j = it->second;
+          if (j <= i) continue;
+          const double dx = x[3 * i] - x[3 * j], dy = x[3 * i + 1] - x[3 * j + 1], dz = x[3 * i + 2] - x[3 * j + 2];
+          if (dx * dx + dy * dy + dz * dz >= cut2 || sc.excluded_pair(i, j)) continue;
+          w.near.push_back(j);
         }
+      }
+    // Each node sits in one cell, so no partner is found twice; sorting makes the list (i, j)-ordered.
+    std::sort(w.near.begin(), w.near.end());
+    for (int j : w.near) w.fresh.push_back({i, j, {}, 0});
   }
-  std::sort(fresh.begin(), fresh.end(), [](const ContactPair& a, const ContactPair& b) {
-    return a.i != b.i ? a.i < b.i : a.j < b.j;
-  });
-  fresh.erase(std::unique(fresh.begin(), fresh.end(),
-                          [](const ContactPair& a, const ContactPair& b) { return a.i == b.i && a.j == b.j; }),
-              fresh.end());
+  std::vector<ContactPair>& fresh = w.fresh;
   // Carry the histories of pairs that stay on the list (both lists sorted by (i, j)).
   size_t q = 0;
   for (auto& p : fresh) {

@@ -3,6 +3,7 @@
 // node count), excluding node pairs a few bond hops apart (special_bonds 0 0 1), with per-pair
 // tangential history kept in the State and carried across list rebuilds.
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "core/contact/contact_law.h"
@@ -30,12 +31,25 @@ struct ContactPair {
   std::uint8_t touching = 0;
 };
 
+// Buffers of the list rebuild, kept so that a rebuild allocates nothing once they have grown.
+// They are scratch, not state: copying a SelfContactState (snapshots, the implicit solver's
+// step start) leaves the target's buffers as they are instead of copying n-sized garbage.
+struct PairListScratch {
+  std::vector<std::pair<std::uint64_t, int>> by_cell;  // (cell key, node), sorted
+  std::vector<int> near;                                // one node's new partners
+  std::vector<ContactPair> fresh;                       // the list being built
+  PairListScratch() = default;
+  PairListScratch(const PairListScratch&) {}
+  PairListScratch& operator=(const PairListScratch&) { return *this; }
+};
+
 struct SelfContactState {
   std::vector<ContactPair> pairs;      // candidate pairs, sorted by (i, j)
   std::vector<double> x_at_build;      // positions at the last rebuild
   std::vector<double> force;           // 3N, mN, last evaluation
   std::int64_t rebuilds = 0;
   int touching = 0;                    // pairs in contact at the last evaluation
+  PairListScratch scratch;
 };
 
 // Rebuilds the candidate list when some node moved more than skin/2 since the last build.
