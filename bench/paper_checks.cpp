@@ -8,11 +8,13 @@
 // Usage: paper_checks single|wave|rolling|crawl [--method EXPLICIT|IMPLICIT] [--reduced]
 //          [--reference-dir DIR] [--duration-s S] [--period-s P] [--threads N] [--out DIR]
 //          [--only A,B] [--force] [--cycles N] [--set path=value]... [--seeds A,B] [--jobs N]
+//          [--resume]
 //   --reduced        the sizes of tests/physics (coarse meshes, 1.2-s field period)
 //   --reference-dir  run the presets on the decks' own meshes instead of the native ones
 //   --duration-s     override the run time (smoke runs); the checks then may not apply
 //   --period-s P     field period P (default the decks' 12.0005 s), same number of cycles
-//   --out DIR        write each run's result files to DIR/<preset>/
+//   --out DIR        write each run's result files (and spec.json) to DIR/<preset>/
+//                    (crawl --seeds: DIR/<preset>-seed<S>/)
 //   --only A,B       run only these presets of the check
 //   --cycles N       run N field cycles after the field starts instead of the preset's number
 //                    (the checks still apply: they read the displacement per cycle)
@@ -20,6 +22,9 @@
 //   --seeds A,B      crawl: run each preset once per thermal-noise seed (solver.seed) and rank
 //                    the presets by their mean speed against the seeds' scatter
 //   --jobs N         crawl: N runs at once (each on --threads threads)
+//   --resume         crawl: read back the runs that already finished in --out with the same
+//                    spec instead of running them again (bench/run_store.h), so a seed study
+//                    can grow across sittings: the same command with more --seeds
 // The crawling and rolling decks need many field cycles of a robot with contact, which the
 // explicit solver cannot do in reasonable time (hours per cycle): `crawl` and `rolling` refuse
 // EXPLICIT at full duration unless --force. Exit status: 0 when every check passes.
@@ -27,6 +32,7 @@
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <numbers>
@@ -34,6 +40,7 @@
 #include <thread>
 
 #include "bench/paper_runs.h"
+#include "bench/run_store.h"
 #include "bench/seed_scatter.h"
 #include "core/observe/output.h"
 
@@ -48,7 +55,7 @@ struct Options {
   std::string check, method = "EXPLICIT", reference_dir, out;
   std::vector<std::string> only, sets;
   double cycles = 0;
-  bool reduced = false, force = false;
+  bool reduced = false, force = false, resume = false;
   double duration_s = 0, period_s = 0;
   int threads = 1, jobs = 1;
   std::vector<std::string> seeds;  // crawl: noise seeds, each preset runs once per seed
@@ -57,7 +64,7 @@ struct Options {
 [[noreturn]] void usage(const std::string& why) {
   std::fprintf(stderr, "paper_checks: %s\nusage: paper_checks single|wave|rolling|crawl "
                "[--method EXPLICIT|IMPLICIT] [--reduced] [--reference-dir DIR] [--duration-s S] [--period-s P] "
-               "[--threads N] [--out DIR] [--only A,B] [--force] [--cycles N] [--set p=v] [--seeds A,B] [--jobs N]\n", why.c_str());
+               "[--threads N] [--out DIR] [--only A,B] [--force] [--cycles N] [--set p=v] [--seeds A,B] [--jobs N] [--resume]\n", why.c_str());
   std::exit(2);
 }
 
@@ -92,6 +99,7 @@ Options parse(int argc, char** argv) {
     else if (a == "--force") o.force = true;
     else if (a == "--jobs") o.jobs = std::atoi(value().c_str());
     else if (a == "--seeds") o.seeds = split_list(value());
+    else if (a == "--resume") o.resume = true;
     else if (o.check.empty() && a[0] != '-') o.check = a;
     else usage("unknown argument '" + a + "'");
   }
@@ -99,7 +107,9 @@ Options parse(int argc, char** argv) {
   if (o.method != "EXPLICIT" && o.method != "IMPLICIT") usage("--method must be EXPLICIT or IMPLICIT");
   if (o.cycles < 0 || o.cycles > 1000) usage("--cycles must be in (0, 1000]");
   if (o.jobs < 1 || o.jobs > 64) usage("--jobs must be in [1, 64]");
-  if ((!o.seeds.empty() || o.jobs > 1) && o.check != "crawl") usage("--seeds and --jobs apply to crawl only");
+  if ((!o.seeds.empty() || o.jobs > 1 || o.resume) && o.check != "crawl")
+    usage("--seeds, --jobs and --resume apply to crawl only");
+  if (o.resume && o.out.empty()) usage("--resume needs --out DIR (where the finished runs are)");
   for (const auto& seed : o.seeds)
     if (seed.size() > 18 || seed.find_first_not_of("0123456789") != std::string::npos)
       usage("--seeds: '" + seed + "' is not a seed (non-negative integers of up to 18 digits, comma-separated)");
@@ -145,10 +155,15 @@ Run execute(const Options& o, const spec::JobSpec& s, std::string dir = "") {
   }
   Run r = run_spec(s);
   if (!o.out.empty()) {
-    ResultWriter w(o.out + "/" + (dir.empty() ? s.preset() : dir));
+    // summary.json last: it is what marks the directory as a finished run (--resume), so a
+    // stale one must not outlive a write that fails half way.
+    const std::string path = o.out + "/" + (dir.empty() ? s.preset() : dir);
+    ResultWriter w(path);
+    std::filesystem::remove(path + "/summary.json");
+    spec::save_spec_file(s, path + "/spec.json");
     for (const auto& f : r.frames) w.write_frame(f);
-    w.write_summary(r.summary);
     w.flush();
+    w.write_summary(r.summary);
   }
   return r;
 }
@@ -229,7 +244,32 @@ struct CrawlRun {
   Summary summary;
   double wall = 0;
   std::string error;  // the run failed (spec refused, element inverted, ...): no figures
+  bool reused = false;  // --resume: read back from --out, not run
 };
+
+// --resume: the finished run of this spec in `dir`, if there is one. A finished run of another
+// spec is refused, not overwritten: it is somebody's result.
+bool reuse(const Options& o, const spec::JobSpec& s, const std::string& dir, CrawlRun& c) {
+  if (!o.resume) return false;
+  const std::string path = o.out + "/" + dir;
+  const StoredRun stored = find_stored_run(path, s);
+  switch (stored.state) {
+    case StoredRun::kAbsent: return false;
+    case StoredRun::kOtherSpec:
+      throw std::runtime_error(path + " holds a finished run of another spec (its spec.json differs from this "
+                               "run's): --resume reuses only the same spec; use another --out");
+    case StoredRun::kUnknownSpec:
+      throw std::runtime_error(path + " holds a finished run without spec.json, so its spec is unknown: "
+                               "move it away or use another --out");
+    case StoredRun::kSameSpec: break;
+  }
+  c.summary.displacement_per_cycle = stored.summary.displacement_per_cycle;
+  c.summary.mean_contact_nodes = stored.summary.mean_contact_nodes;
+  c.summary.rolled = stored.summary.rolled;
+  c.wall = stored.summary.wall_seconds;
+  c.reused = true;
+  return true;
+}
 
 // Runs every (preset, seed) pair, `jobs` at a time (each run on --threads threads; two
 // single-thread runs on two cores do twice the work of one two-thread run of this size).
@@ -251,16 +291,20 @@ std::vector<CrawlRun> crawl_runs(const Options& o, const std::vector<std::string
       try {
         std::vector<std::string> sets;
         if (!c.seed.empty()) sets.push_back("solver.seed=" + c.seed);
-        const Run r = execute(o, make(o, c.name, sets), c.seed.empty() ? c.name : c.name + "-seed" + c.seed);
-        c.summary = r.summary;
-        c.wall = r.wall_seconds;
+        const spec::JobSpec s = make(o, c.name, sets);
+        const std::string dir = c.seed.empty() ? c.name : c.name + "-seed" + c.seed;
+        if (!reuse(o, s, dir, c)) {
+          const Run r = execute(o, s, dir);
+          c.summary = r.summary;
+          c.wall = r.wall_seconds;
+        }
       } catch (const std::exception& e) {
         c.error = e.what();
       }
       std::lock_guard<std::mutex> lock(print_lock);
       if (c.error.empty())
-        std::printf("  done    %s: %.3f mm per cycle, %.1f contact nodes, %.0f s\n", label.c_str(),
-                    c.summary.displacement_per_cycle, c.summary.mean_contact_nodes, c.wall);
+        std::printf("  %s %s: %.3f mm per cycle, %.1f contact nodes, %.0f s\n", c.reused ? "reused " : "done   ",
+                    label.c_str(), c.summary.displacement_per_cycle, c.summary.mean_contact_nodes, c.wall);
       else
         std::printf("  FAILED  %s: %s\n", label.c_str(), c.error.c_str());
       std::fflush(stdout);

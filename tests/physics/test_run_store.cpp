@@ -1,0 +1,112 @@
+// paper_checks crawl --resume reads finished runs back (bench/run_store.h): only a run of the
+// same spec counts, and the figures it reads are the ones the run wrote.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "bench/paper_runs.h"
+#include "bench/run_store.h"
+#include "core/observe/output.h"
+
+namespace metachron::paper {
+namespace {
+
+namespace fs = std::filesystem;
+
+class RunStore : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("metachron-run-store-" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir_);
+    spec_ = preset("crawl-anti-6d", {"solver.seed=7", "solver.threads=1"});
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // A finished run as paper_checks leaves it: spec.json, the result files, summary.json.
+  void write_run(const Summary& s, bool with_spec = true) {
+    ResultWriter w(dir_.string());
+    if (with_spec) spec::save_spec_file(spec_, (dir_ / "spec.json").string());
+    w.flush();
+    w.write_summary(s);
+  }
+  static Summary crawl_summary() {
+    Summary s;
+    s.displacement_per_cycle = 1.2345678;
+    s.has_contact = true;
+    s.mean_contact_nodes = 15.25;
+    s.has_body = true;
+    s.wall_seconds = 2023.5;
+    return s;
+  }
+
+  fs::path dir_;
+  spec::JobSpec spec_;
+};
+
+TEST_F(RunStore, NothingFinishedIsNothingToReuse) {
+  EXPECT_EQ(find_stored_run(dir_, spec_).state, StoredRun::kAbsent);
+  ResultWriter w(dir_.string());  // started, killed before its summary
+  spec::save_spec_file(spec_, (dir_ / "spec.json").string());
+  EXPECT_EQ(find_stored_run(dir_, spec_).state, StoredRun::kAbsent);
+}
+
+TEST_F(RunStore, TheSameSpecIsReadBackWithTheRunsFigures) {
+  write_run(crawl_summary());
+  const StoredRun r = find_stored_run(dir_, spec_);
+  ASSERT_EQ(r.state, StoredRun::kSameSpec);
+  EXPECT_NEAR(r.summary.displacement_per_cycle, 1.2345678, 1e-9);
+  EXPECT_DOUBLE_EQ(r.summary.mean_contact_nodes, 15.25);
+  EXPECT_DOUBLE_EQ(r.summary.wall_seconds, 2023.5);
+  EXPECT_FALSE(r.summary.rolled);
+
+  // Another thread count is the same experiment (bit-identical results), so it is reused.
+  spec::JobSpec two = spec_;
+  two.mutable_solver()->set_threads(2);
+  EXPECT_EQ(find_stored_run(dir_, two).state, StoredRun::kSameSpec);
+}
+
+TEST_F(RunStore, AnotherSpecIsNotReused) {
+  write_run(crawl_summary());
+  spec::JobSpec seed = spec_;
+  seed.mutable_solver()->set_seed(8);
+  EXPECT_EQ(find_stored_run(dir_, seed).state, StoredRun::kOtherSpec);
+  spec::JobSpec field = spec_;
+  field.mutable_field()->set_rotation_rate_deg_per_s(spec_.field().rotation_rate_deg_per_s() * (1 + 1e-12));
+  EXPECT_EQ(find_stored_run(dir_, field).state, StoredRun::kOtherSpec);
+}
+
+TEST_F(RunStore, AFinishedRunWithoutItsSpecIsUnknown) {
+  write_run(crawl_summary(), /*with_spec=*/false);
+  EXPECT_EQ(find_stored_run(dir_, spec_).state, StoredRun::kUnknownSpec);
+}
+
+TEST_F(RunStore, NullFiguresComeBackAsNaNAndRollingAsWritten) {
+  Summary s = crawl_summary();
+  s.displacement_per_cycle = NAN;  // under one field cycle: null in summary.json
+  s.rolled = true;
+  s.has_contact = false;
+  write_run(s);
+  const StoredRun r = find_stored_run(dir_, spec_);
+  ASSERT_EQ(r.state, StoredRun::kSameSpec);
+  EXPECT_TRUE(std::isnan(r.summary.displacement_per_cycle));
+  EXPECT_TRUE(std::isnan(r.summary.mean_contact_nodes));
+  EXPECT_TRUE(r.summary.rolled);
+}
+
+TEST_F(RunStore, ABrokenSummaryIsAnErrorNamingTheFile) {
+  write_run(crawl_summary());
+  std::ofstream(dir_ / "summary.json", std::ios::trunc) << "{\n  \"solver\": \"explicit-ver";
+  try {
+    find_stored_run(dir_, spec_);
+    FAIL() << "a truncated summary.json was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("summary.json"), std::string::npos) << e.what();
+  }
+  std::ofstream(dir_ / "summary.json", std::ios::trunc) << "{\"solver\": \"explicit-verlet\"}";
+  EXPECT_THROW(find_stored_run(dir_, spec_), std::runtime_error);  // JSON, but no crawl figure
+}
+
+}  // namespace
+}  // namespace metachron::paper
