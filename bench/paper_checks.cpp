@@ -361,15 +361,17 @@ void crawl(const Options& o) {
     std::string& list = r.verdict == Ranking::kSlower ? slower : within;
     if (r.verdict != Ranking::kFaster) list += (list.empty() ? "" : ", ") + name;
     std::printf("  anti-6d vs %-15s |mean| gap %+.3f mm per cycle", name.c_str(), r.gap);
-    if (r.scatter_measured()) std::printf(" (%.1f standard errors of the gap, %.3f)", r.gap / r.se, r.se);
+    if (r.scatter_measured())
+      std::printf(" (%.2f standard errors of the gap, %.3f; Welch's t with %.1f dof, one-sided p %.3g)", r.t(),
+                  r.se, r.dof, r.p);
     std::printf(": %s\n", r.verdict == Ranking::kFaster ? "faster"
                           : r.verdict == Ranking::kSlower ? "slower"
-                                                          : "undecided, within 2 standard errors");
+                                                          : "undecided, within the scatter (p >= 0.025)");
   }
   std::string what = "anti-6d is the fastest";
   if (!slower.empty()) what += " - slower than " + slower;
   if (!within.empty()) what += " - not told apart from " + within + " by the seeds' scatter";
-  if (slower.empty() && within.empty() && measured) what += " (beyond 2 standard errors of the seeds' scatter)";
+  if (slower.empty() && within.empty() && measured) what += " (beyond the seeds' scatter: Welch's t, one-sided p < 0.025)";
   if (!measured) what += " [one run of some presets: scatter not measured; --seeds A,B,...]";
   verdict(slower.empty() && within.empty(), what);
   std::printf("  anti-6d: %.2f mm per cycle (paper: about 2.5)\n", a6.mean);

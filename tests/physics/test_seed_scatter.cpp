@@ -1,6 +1,9 @@
 // The ranking of noisy crawl speeds that paper_checks crawl --seeds reports (bench/seed_scatter.h).
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <numbers>
+
 #include "bench/seed_scatter.h"
 
 namespace metachron::paper {
@@ -19,17 +22,56 @@ TEST(SeedScatter, MeanAndSampleDeviation) {
   EXPECT_TRUE(std::isnan(one.se()));
 }
 
-TEST(SeedScatter, FasterOnlyBeyondTheStandardErrorsAsked) {
+TEST(SeedScatter, StudentTailMatchesItsClosedForms) {
+  for (double t : {0.0, 0.3, 1.0, 2.5, 7.0, 40.0}) {
+    EXPECT_NEAR(student_t_tail(t, 1), 0.5 - std::atan(t) / std::numbers::pi, 1e-12) << t;  // Cauchy
+    EXPECT_NEAR(student_t_tail(t, 2), 0.5 * (1 - t / std::sqrt(2 + t * t)), 1e-12) << t;
+    EXPECT_NEAR(student_t_tail(-t, 3) + student_t_tail(t, 3), 1.0, 1e-12) << t;
+  }
+  EXPECT_NEAR(student_t_tail(2.228139, 10), 0.025, 1e-6);      // the tables' t(0.975, 10)
+  EXPECT_NEAR(student_t_tail(12.7062, 1), 0.025, 1e-6);         // t(0.975, 1)
+  EXPECT_NEAR(student_t_tail(1.959964, 1e8), 0.025, 1e-6);      // many dof: the normal's
+  EXPECT_NEAR(student_t_tail(2.0, 10), 0.036694, 1e-6);
+}
+
+TEST(SeedScatter, FasterOnlyBelowTheOneSidedProbabilityAsked) {
   // Each side: sd 0.0707, standard error 0.05; the gap's standard error is sqrt(2) * 0.05, so a
-  // gap of 0.10 is 1.414 standard errors: within 2 of them, beyond 1.4.
+  // gap of 0.10 is t = 1.414 with 2 degrees of freedom: one-sided p = (1 - 1.414 / 2) / 2 = 0.146.
   const Scatter a = scatter({1.15, 1.25}), b = scatter({1.05, 1.15});
   const Ranking r = rank(a, b);
   EXPECT_NEAR(r.gap, 0.10, 1e-12);
   EXPECT_NEAR(r.se, 0.05 * std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(r.dof, 2.0, 1e-12);
+  EXPECT_NEAR(r.p, 0.5 * (1 - std::sqrt(2.0) / 2), 1e-12);
   EXPECT_EQ(r.verdict, Ranking::kWithinScatter);
-  EXPECT_EQ(rank(a, b, 1.5).verdict, Ranking::kWithinScatter);
-  EXPECT_EQ(rank(a, b, 1.4).verdict, Ranking::kFaster);
-  EXPECT_EQ(rank(b, a, 1.4).verdict, Ranking::kSlower);
+  EXPECT_EQ(rank(a, b, 0.14).verdict, Ranking::kWithinScatter);
+  EXPECT_EQ(rank(a, b, 0.15).verdict, Ranking::kFaster);
+  EXPECT_EQ(rank(b, a, 0.15).verdict, Ranking::kSlower);
+}
+
+TEST(SeedScatter, FewRunsNeedAWiderGapThanTwoStandardErrors) {
+  // The same gap of 2.2 standard errors: decided with 30 runs a side, not with 2 (where the
+  // standard errors themselves are guesses) nor with 5.
+  auto side = [](int n, double mean) { return Scatter{n, mean, 0.1 * std::sqrt(double(n))}; };  // se 0.1
+  const double gap = 2.2 * 0.1 * std::sqrt(2.0);
+  EXPECT_EQ(rank(side(30, 1.0 + gap), side(30, 1.0)).verdict, Ranking::kFaster);
+  EXPECT_EQ(rank(side(5, 1.0 + gap), side(5, 1.0)).verdict, Ranking::kWithinScatter);
+  EXPECT_EQ(rank(side(2, 1.0 + gap), side(2, 1.0)).verdict, Ranking::kWithinScatter);
+  const Ranking few = rank(side(2, 1.0 + gap), side(2, 1.0));
+  EXPECT_NEAR(few.t(), 2.2, 1e-12);
+  EXPECT_NEAR(few.dof, 2.0, 1e-12);
+  EXPECT_GT(few.p, 0.05);
+  // Unequal variances: the degrees of freedom follow the noisier side (Welch-Satterthwaite).
+  const Ranking unequal = rank(Scatter{7, 1.204, 0.107}, Scatter{2, 0.847, 0.124});
+  EXPECT_GT(unequal.dof, 1.0);
+  EXPECT_LT(unequal.dof, 2.0);
+}
+
+TEST(SeedScatter, IdenticalRunsOnBothSidesDecideAnyGap) {
+  const Ranking r = rank(scatter({1.2, 1.2}), scatter({1.1, 1.1}));
+  EXPECT_TRUE(r.scatter_measured());
+  EXPECT_EQ(r.verdict, Ranking::kFaster);
+  EXPECT_EQ(rank(scatter({1.1, 1.1}), scatter({1.1, 1.1})).verdict, Ranking::kWithinScatter);
 }
 
 TEST(SeedScatter, SpeedIsTheMagnitudeWhicheverTheDirection) {
