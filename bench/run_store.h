@@ -85,7 +85,7 @@ inline StoredRun find_stored_run(const std::filesystem::path& dir, const spec::J
   // Compared as messages, not as text: the same spec printed by another build may differ in
   // white space or number formatting. The thread count is left out: it changes the wall time,
   // not the results (bit-identical for any thread count, docs/architecture.md).
-  spec::JobSpec stored = spec::parse_spec_json(detail::read_text(dir / "spec.json")), wanted = spec;
+  spec::JobSpec stored = spec::load_spec_file((dir / "spec.json").string()), wanted = spec;
   stored.mutable_solver()->clear_threads();
   wanted.mutable_solver()->clear_threads();
   if (!google::protobuf::util::MessageDifferencer::Equals(stored, wanted)) {
