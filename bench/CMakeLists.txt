@@ -21,3 +21,8 @@ target_link_libraries(implicit_profile PRIVATE metachron_spec)
 # build/bench/tangent_factor [REF_DIR] [--preset NAME] [--h-ms H]
 add_executable(tangent_factor tangent_factor.cpp)
 target_link_libraries(tangent_factor PRIVATE metachron_spec)
+
+# The decks' noisy regime, single-rate against multi-rate explicit steps, 1 and 2 threads
+# (docs/solvers.md): build/bench/bench_noisy [REF_DIR] [--window-ms W] [--settle-ms S]
+add_executable(bench_noisy bench_noisy.cpp)
+target_link_libraries(bench_noisy PRIVATE metachron_spec)

@@ -104,4 +104,28 @@ inline Ranking rank(const Scatter& a, const Scatter& b, double alpha = 0.025) {
   return r;
 }
 
+// Do two ensembles (e.g. the same preset under two solvers) have the same mean? Welch's t-test,
+// two-sided, on the signed means: p is the probability of a gap at least this large if they
+// do. NaN p with fewer than two runs on either side.
+struct SameMean {
+  double gap = 0;   // mean a - mean b
+  double se = NAN, dof = NAN, p = NAN;
+};
+
+inline SameMean same_mean(const Scatter& a, const Scatter& b) {
+  SameMean r;
+  r.gap = a.mean - b.mean;
+  if (a.n < 2 || b.n < 2) return r;
+  const double va = a.se() * a.se(), vb = b.se() * b.se();
+  r.se = std::sqrt(va + vb);
+  if (!(r.se > 0)) {
+    r.dof = a.n + b.n - 2;
+    r.p = r.gap == 0 ? 1 : 0;
+    return r;
+  }
+  r.dof = (va + vb) * (va + vb) / (va * va / (a.n - 1) + vb * vb / (b.n - 1));
+  r.p = 2 * student_t_tail(std::abs(r.gap) / r.se, r.dof);
+  return r;
+}
+
 }  // namespace metachron::paper

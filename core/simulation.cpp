@@ -6,6 +6,7 @@
 
 #include "core/solver/implicit_euler.h"
 #include "core/solver/integrator.h"
+#include "core/solver/multirate_verlet.h"
 
 namespace metachron {
 
@@ -101,6 +102,11 @@ RunResult run(const Model& m, const RunHooks& hooks, State* resume_from) {
   out.status = cancelled ? RunStatus::kCancelled : RunStatus::kCompleted;
   out.summary = summary.finish(m);
   out.summary.solver = integrator->name();
+  if (const auto* multi = dynamic_cast<const MultiRateVerlet*>(integrator.get())) {
+    const auto& st = multi->stats();
+    out.summary.mean_fine_nodes = st.steps > 0 ? double(st.fine_node_steps) / double(st.steps) : 0.0;
+    out.summary.missed_touchdowns = st.missed_touchdowns;
+  }
   out.summary.wall_seconds = std::chrono::duration<double>(clock::now() - t0).count();
   out.final_state = std::move(s);
   return out;

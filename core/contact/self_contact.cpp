@@ -44,14 +44,15 @@ void build_exclusions(SelfContact& sc, const LatticeSprings& springs, int hops) 
 
 void update_pair_list(const SelfContact& sc, const double* x, int n, SelfContactState& st) {
   if (!st.x_at_build.empty()) {
-    double max2 = 0;
+    // Any node past half the skin (an OR reduction, which vectorizes where a max does not).
+    const double half_skin = 0.5 * sc.skin, limit2 = half_skin * half_skin;
+    const double* x0 = st.x_at_build.data();
+    bool moved = false;
     for (int q = 0; q < 3 * n; q += 3) {
-      const double dx = x[q] - st.x_at_build[q], dy = x[q + 1] - st.x_at_build[q + 1],
-                   dz = x[q + 2] - st.x_at_build[q + 2];
-      max2 = std::max(max2, dx * dx + dy * dy + dz * dz);
+      const double dx = x[q] - x0[q], dy = x[q + 1] - x0[q + 1], dz = x[q + 2] - x0[q + 2];
+      moved |= dx * dx + dy * dy + dz * dz >= limit2;
     }
-    const double half_skin = 0.5 * sc.skin;
-    if (max2 < half_skin * half_skin) return;
+    if (!moved) return;
   }
   const double cut = 2 * sc.radius + sc.skin, cut2 = cut * cut;
   // Cell grid of side `cut` over the bounding box: every pair closer than `cut` lies in the same
@@ -76,8 +77,11 @@ void update_pair_list(const SelfContact& sc, const double* x, int n, SelfContact
   std::sort(w.by_cell.begin(), w.by_cell.end());
   const auto cell_less = [](const std::pair<std::uint64_t, int>& e, std::uint64_t k) { return e.first < k; };
   w.fresh.clear();
+  // Node i's exclusions marked once (excluded_by[j] == i) instead of a binary search per near node.
+  w.excluded_by.assign(n, -1);
   for (int i = 0; i < n; ++i) {
     const std::uint64_t cx = cell_of(i, 0), cy = cell_of(i, 1), cz = cell_of(i, 2);
+    for (int q = sc.excluded_start[i]; q < sc.excluded_start[i + 1]; ++q) w.excluded_by[sc.excluded[q]] = i;
     w.near.clear();
     for (std::uint64_t ax = cx > 0 ? cx - 1 : 0; ax <= std::min(cx + 1, kMax); ++ax)
       for (std::uint64_t ay = cy > 0 ? cy - 1 : 0; ay <= std::min(cy + 1, kMax); ++ay) {
@@ -87,7 +91,7 @@ void update_pair_list(const SelfContact& sc, const double* x, int n, SelfContact
           const int j = it->second;
           if (j <= i) continue;
           const double dx = x[3 * i] - x[3 * j], dy = x[3 * i + 1] - x[3 * j + 1], dz = x[3 * i + 2] - x[3 * j + 2];
-          if (dx * dx + dy * dy + dz * dz >= cut2 || sc.excluded_pair(i, j)) continue;
+          if (dx * dx + dy * dy + dz * dz >= cut2 || w.excluded_by[j] == i) continue;
           w.near.push_back(j);
         }
       }

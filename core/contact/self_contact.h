@@ -37,6 +37,7 @@ struct ContactPair {
 struct PairListScratch {
   std::vector<std::pair<std::uint64_t, int>> by_cell;  // (cell key, node), sorted
   std::vector<int> near;                                // one node's new partners
+  std::vector<int> excluded_by;                         // per node: the node whose exclusions it is in
   std::vector<ContactPair> fresh;                       // the list being built
   PairListScratch() = default;
   PairListScratch(const PairListScratch&) {}

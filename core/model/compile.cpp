@@ -154,9 +154,12 @@ void build_contact(const Scene& s, Model& m) {
     m.self.enabled = true;
     m.self.law = compile_law(c.self, "contact.self.", false);
     m.self.radius = 0.5 * c.node_diameter;
-    // Skin of the Verlet list: a third of the node diameter keeps the candidate list short (the
-    // decks use 0.3 mm with LAMMPS binning); rebuilt whenever a node moved half of it.
-    m.self.skin = c.node_diameter / 3;
+    // Skin of the Verlet list, rebuilt whenever a node moved half of it (the decks use 0.3 mm
+    // with LAMMPS binning). One node diameter: with the decks' noise the fastest of ~10^4 nodes
+    // crosses a third of a diameter's half in ~0.05 ms (19 rebuilds per simulated ms on the
+    // crawler, each costing ~60 explicit steps' worth of force work per ms), while the list stays
+    // short; a larger skin only adds candidates that never touch (the forces are the same).
+    m.self.skin = c.node_diameter;
     build_exclusions(m.self, m.springs, std::max(0, c.excluded_bond_hops));
   }
 }
@@ -191,6 +194,27 @@ double contact_stiffness(const contact::ContactLaw& law, double R) {
   return std::max(kn, kt);
 }
 
+// Multi-rate steps (docs/solvers.md, "Multi-rate floor contact"): the floor keeps the step the
+// single-rate scheme takes (the nodes that touch it are integrated as there), and the lattice
+// takes the largest whole number k of them within half its own stability limit. With frames,
+// the sub-step is shortened (by at most k steps per frame) so that k of them divide the frame
+// interval.
+void set_multi_rate(Model& m, const Scene& s, double lattice_limit) {
+  double fine = m.time_step;
+  const int k = std::max(1, static_cast<int>(std::floor(0.5 * lattice_limit / fine + 1e-9)));
+  if (k == 1) return;
+  if (s.output.frame_interval > 0) {
+    const double per_frame = std::ceil(s.output.frame_interval / (k * fine) - 1e-9);
+    fine = s.output.frame_interval / (per_frame * k);
+  }
+  m.substeps = k;
+  m.fine_time_step = fine;
+  m.time_step = k * fine;
+  m.stable_time_step = lattice_limit;  // the floor's limit binds the sub-steps only
+  // A twentieth of the node radius: ~100x a node's normal travel per step at the decks' noise.
+  m.fine_band = 0.05 * m.wall.radius;
+}
+
 }  // namespace
 
 Model compile(const Scene& s) {
@@ -218,20 +242,25 @@ Model compile(const Scene& s) {
   m.solver = s.solver;
   m.output = s.output;
   if (m.solver.threads < 1) m.solver.threads = 1;
-  double omega = estimate_omega_max(m);
+  const double omega_lattice = estimate_omega_max(m);
   // Contact is often stiffer than the lattice (model.md §10): the lightest node on the floor.
   const double m_min = *std::min_element(m.mass.begin(), m.mass.end());
-  if (m.wall.enabled) omega = std::max(omega, std::sqrt(contact_stiffness(m.wall.law, m.wall.radius) / m_min));
-  if (m.self.enabled)
-    omega = std::max(omega, std::sqrt(contact_stiffness(m.self.law, 0.5 * m.self.radius) / (0.5 * m_min)));
+  const double omega_wall =
+      m.wall.enabled ? std::sqrt(contact_stiffness(m.wall.law, m.wall.radius) / m_min) : 0.0;
+  const double omega_self =
+      m.self.enabled ? std::sqrt(contact_stiffness(m.self.law, 0.5 * m.self.radius) / (0.5 * m_min)) : 0.0;
+  const double omega = std::max({omega_lattice, omega_wall, omega_self});
   m.stable_time_step = 2.0 / omega;
   // Velocity Verlet is stable for omega*dt < 2; half of that leaves room for the stiffening of
   // large deformations and the drag term. The decks run 7-14x below the limit (model.md §10).
+  const bool multi_rate = s.solver.multi_rate && m.solver.method == SolverMethod::kExplicit && m.wall.enabled &&
+                          omega_wall > std::max(omega_lattice, omega_self);
   m.time_step = s.solver.time_step > 0 ? s.solver.time_step : 0.5 * m.stable_time_step;
   if (s.solver.time_step <= 0 && s.output.frame_interval > 0) {
     // An automatic step divides the frame interval, so frames fall on exact multiples of it.
     m.time_step = s.output.frame_interval / std::ceil(s.output.frame_interval / m.time_step - 1e-9);
   }
+  if (multi_rate) set_multi_rate(m, s, 2.0 / std::max(omega_lattice, omega_self));
   return m;
 }
 

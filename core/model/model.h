@@ -41,6 +41,12 @@ struct Model {
   OutputSettings output;
   double time_step = 0;               // ms, resolved (automatic or given)
   double stable_time_step = 0;        // ms, 2/omega_max estimate of the linearised model
+  // Multi-rate explicit step (solver.multi_rate; docs/solvers.md): the nodes in a band of
+  // fine_band above the floor take `substeps` sub-steps of fine_time_step per time_step, which
+  // is then set by the lattice and node-node contact alone. substeps == 1: one rate.
+  int substeps = 1;
+  double fine_time_step = 0;          // ms, time_step / substeps
+  double fine_band = 0;               // mm
 };
 
 }  // namespace metachron

@@ -18,25 +18,28 @@ VolumeTerm::VolumeTerm(int n, std::vector<VolumeElement> elements) : elements_(s
     for (int a = 0; a < 8; ++a) incidence_[fill[elements_[e].nodes[a]]++] = e * 8 + a;
 }
 
+bool VolumeTerm::element_force(int e, const double* x, double* g) const {
+  const VolumeElement& el = elements_[e];
+  double xe[24];
+  for (int a = 0; a < 8; ++a) {
+    const double* p = x + 3 * el.nodes[a];
+    xe[3 * a] = p[0]; xe[3 * a + 1] = p[1]; xe[3 * a + 2] = p[2];
+  }
+  const double J = hex8::volume_gradient_flat(xe, g) / el.v0;
+  // "Negative volume!" in the reference; the caller reports it with context.
+  const double s = J > 0 ? (el.shear_modulus - el.lame_lambda * std::log(J)) / J : 0.0;
+  for (int q = 0; q < 24; ++q) g[q] *= s;
+  return J > 0;
+}
+
 void VolumeTerm::element_forces(const double* x, double* scratch, int& inverted) const {
   const int ne = element_count();
 #pragma omp for schedule(static)
   for (int e = 0; e < ne; ++e) {
-    const VolumeElement& el = elements_[e];
-    double xe[24];
-    for (int a = 0; a < 8; ++a) {
-      const double* p = x + 3 * el.nodes[a];
-      xe[3 * a] = p[0]; xe[3 * a + 1] = p[1]; xe[3 * a + 2] = p[2];
-    }
-    double* g = scratch + 24 * e;
-    const double J = hex8::volume_gradient_flat(xe, g) / el.v0;
-    // "Negative volume!" in the reference; here the caller reports it with context.
-    const double s = J > 0 ? (el.shear_modulus - el.lame_lambda * std::log(J)) / J : 0.0;
-    if (!(J > 0)) {
+    if (!element_force(e, x, scratch + 24 * e)) {
 #pragma omp atomic write
       inverted = e;
     }
-    for (int q = 0; q < 24; ++q) g[q] *= s;
   }
 }
 

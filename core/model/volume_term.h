@@ -37,6 +37,8 @@ class VolumeTerm {
   // stores its index in `inverted` (which must be shared by the region); gather adds node i's
   // share.
   void element_forces(const double* x, double* scratch, int& inverted) const;
+  // One element's 24 nodal forces into g; false if it is inverted (J <= 0; g is then zero).
+  bool element_force(int e, const double* x, double* g) const;
   void gather(int i, const double* scratch, double& fx, double& fy, double& fz) const {
     for (int q = incidence_start_[i]; q < incidence_start_[i + 1]; ++q) {
       const double* g = scratch + 3 * incidence_[q];
@@ -48,6 +50,9 @@ class VolumeTerm {
   double volume(const double* x, int element) const;
 
   int element_count() const { return static_cast<int>(elements_.size()); }
+  // Node i's element slots e*8 + a are incidence()[incidence_start()[i] .. incidence_start()[i+1]).
+  const std::vector<int>& incidence_start() const { return incidence_start_; }
+  const std::vector<int>& incidence() const { return incidence_; }
   const std::vector<VolumeElement>& elements() const { return elements_; }
 
  private:

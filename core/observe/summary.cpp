@@ -51,6 +51,8 @@ Summary SummaryBuilder::finish(const Model& m) const {
   Summary s;
   s.time_step = m.time_step;
   s.stable_time_step = m.stable_time_step;
+  s.substeps = m.substeps;
+  s.fine_time_step = m.fine_time_step;
   s.nodes = m.node_count;
   s.elements = m.mesh.element_count();
   s.cilia = static_cast<int>(m.cilia.size());
@@ -122,6 +124,10 @@ std::string summary_json(const Summary& s) {
   o << "  \"steps\": " << s.steps << ",\n  \"frames\": " << s.frames << ",\n";
   o << "  \"time_step_s\": " << num(s.time_step * 1e-3) << ",\n";
   o << "  \"stable_time_step_s\": " << num(s.stable_time_step * 1e-3) << ",\n";
+  if (s.substeps > 1)
+    o << "  \"multi_rate\": {\"substeps\": " << s.substeps << ", \"fine_time_step_s\": " << num(s.fine_time_step * 1e-3)
+      << ", \"mean_fine_nodes\": " << num(s.mean_fine_nodes) << ", \"missed_touchdowns\": " << s.missed_touchdowns
+      << "},\n";
   o << "  \"wall_seconds\": " << num(s.wall_seconds) << ",\n";
   o << "  \"us_per_node_step\": "
     << num(s.steps > 0 && s.nodes > 0 ? s.wall_seconds * 1e6 / (double(s.steps) * s.nodes) : 0.0) << ",\n";

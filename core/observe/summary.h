@@ -13,7 +13,13 @@ struct Summary {
   double duration = 0;          // ms simulated
   std::int64_t steps = 0, frames = 0;
   double time_step = 0;         // ms: the explicit step; IMPLICIT: the mean step taken (duration / steps)
-  double stable_time_step = 0;  // ms
+  double stable_time_step = 0;  // ms: the limit of time_step (multi-rate: of the lattice's step)
+  // Multi-rate explicit runs (substeps > 1): the floor band's sub-step, the band's mean size and
+  // the touch-downs the band missed (MultiRateVerlet::Stats).
+  int substeps = 1;
+  double fine_time_step = 0;    // ms
+  double mean_fine_nodes = 0;
+  std::int64_t missed_touchdowns = 0;
   double wall_seconds = 0;
   // Rotations of the field while it was on (from FieldProgram::start_ms, the robots' 0.3-s
   // gravity relaxation excluded).

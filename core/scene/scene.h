@@ -65,6 +65,7 @@ struct SolverSettings {
   double temperature = 0;     // kT in core energy units (1e-6 J); 0 = deterministic
   std::uint64_t seed = 1;
   int threads = 1;
+  bool multi_rate = false;    // EXPLICIT: sub-steps for the nodes near the floor (Model::substeps)
 };
 
 struct OutputSettings {

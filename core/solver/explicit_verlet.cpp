@@ -3,6 +3,7 @@
 
 #include "core/solver/implicit_euler.h"
 #include "core/solver/integrator.h"
+#include "core/solver/multirate_verlet.h"
 
 namespace metachron {
 
@@ -68,6 +69,7 @@ void ExplicitVerlet::step(State& s) {
 
 std::unique_ptr<Integrator> make_integrator(const Model& model) {
   if (model.solver.method == SolverMethod::kImplicit) return std::make_unique<ImplicitEuler>(model);
+  if (model.substeps > 1) return std::make_unique<MultiRateVerlet>(model);
   return std::make_unique<ExplicitVerlet>(model);
 }
 

@@ -23,10 +23,21 @@ void check_inverted(int e) {
 }
 }  // namespace
 
-double noise_uniform(std::uint64_t seed, std::int64_t step, std::uint64_t component) {
-  const std::uint64_t h = splitmix64(splitmix64(seed ^ 0x6A09E667F3BCC909ull) + static_cast<std::uint64_t>(step)) ^
-                          splitmix64(component + 0xBB67AE8584CAA73Bull);
+std::uint64_t noise_step_key(std::uint64_t seed, std::int64_t step) {
+  return splitmix64(splitmix64(seed ^ 0x6A09E667F3BCC909ull) + static_cast<std::uint64_t>(step));
+}
+
+std::uint64_t noise_substep_key(std::uint64_t seed, std::int64_t substep) {
+  return splitmix64(splitmix64(seed ^ 0x3C6EF372FE94F82Bull) + static_cast<std::uint64_t>(substep));
+}
+
+double noise_uniform_keyed(std::uint64_t key, std::uint64_t component) {
+  const std::uint64_t h = key ^ splitmix64(component + 0xBB67AE8584CAA73Bull);
   return static_cast<double>(splitmix64(h) >> 11) * 0x1.0p-53;
+}
+
+double noise_uniform(std::uint64_t seed, std::int64_t step, std::uint64_t component) {
+  return noise_uniform_keyed(noise_step_key(seed, step), component);
 }
 
 void internal_forces(const Model& m, ForceWorkspace& ws, const double* x, double* f) {
@@ -51,80 +62,121 @@ void prepare_contact(const Model& m, const ForceInputs& in) {
   }
 }
 
+namespace {
+// What every node's force of one evaluation shares.
+struct NodeForceTerms {
+  const Model& m;
+  const ForceInputs& in;
+  const double* scratch;  // volume-term element forces
+  Vec3 B;
+  bool drag, noisy, wall;
+  const double* pair_f;
+};
+
+NodeForceTerms node_force_terms(const Model& m, const ForceInputs& in, const double* scratch, double time) {
+  const bool drag = m.solver.drag_time > 0;
+  return {m,
+          in,
+          scratch,
+          field_vector(m.field, time),
+          drag,
+          drag && m.solver.temperature > 0,
+          m.wall.enabled && in.contact != nullptr,
+          m.self.enabled && in.contact ? in.contact->self.force.data() : nullptr};
+}
+
+// Node i's total force with step dt (noise amplitude, floor history) and noise stream `key`.
+inline void node_force(const NodeForceTerms& t, int i, double dt, std::uint64_t key, double out[3]) {
+  const Model& m = t.m;
+  const ForceInputs& in = t.in;
+  // Fixed sum order per node: gravity, springs, volume term, magnetic, drag/noise.
+  const double* g = m.gravity_force.data();
+  double fx = g[3 * i], fy = g[3 * i + 1], fz = g[3 * i + 2];
+  m.springs.accumulate(i, in.x, fx, fy, fz);
+  m.volume.gather(i, t.scratch, fx, fy, fz);
+  const double q = m.magnetic.weight()[i];
+  fx += q * t.B.x;
+  fy += q * t.B.y;
+  fz += q * t.B.z;
+  if (t.drag) {
+    // fix langevin: F = -(m/tau) v + sqrt(24 kT m / (tau dt)) (U - 1/2) per component.
+    const double mi = m.mass[i], tau = m.solver.drag_time, c = mi / tau;
+    const double* v = in.v + 3 * i;
+    fx -= c * v[0];
+    fy -= c * v[1];
+    fz -= c * v[2];
+    if (t.noisy) {
+      const double amp = std::sqrt(24.0 * m.solver.temperature * mi / (tau * dt));
+      const std::uint64_t k = 3ull * static_cast<std::uint64_t>(i);
+      fx += amp * (noise_uniform_keyed(key, k) - 0.5);
+      fy += amp * (noise_uniform_keyed(key, k + 1) - 0.5);
+      fz += amp * (noise_uniform_keyed(key, k + 2) - 0.5);
+    }
+  }
+  if (t.pair_f) {
+    fx += t.pair_f[3 * i];
+    fy += t.pair_f[3 * i + 1];
+    fz += t.pair_f[3 * i + 2];
+  }
+  if (t.wall) {  // fix wall/gran, post_force after addforce and langevin
+    WallContactState& w = in.contact->wall;
+    double* fw = w.force.data() + 3 * i;
+    if (in.wall_set) {
+      wall_force_smoothed(m.wall, in.x[3 * i + 2], in.v + 3 * i, m.mass[i], dt, in.wall_set[i] != 0, in.wall_cap[i],
+                          in.wall_eps[i], w.history[i], fw);
+      w.touching[i] = in.wall_set[i];
+    } else {
+      wall_force(m.wall, in.x[3 * i + 2], in.v + 3 * i, m.mass[i], dt, in.setup, w.history[i], fw, w.touching[i]);
+    }
+    fx += fw[0];
+    fy += fw[1];
+    fz += fw[2];
+  }
+  // setforce-style constraints act last, on the total (model.md §8.1: fix order).
+  if (const std::uint8_t mask = m.lock_mask[i]) {
+    if (mask & 1) fx = 0;
+    if (mask & 2) fy = 0;
+    if (mask & 4) fz = 0;
+  }
+  out[0] = fx;
+  out[1] = fy;
+  out[2] = fz;
+}
+}  // namespace
+
 void force_pass(const Model& m, ForceWorkspace& ws, const ForceInputs& in, double* f, double* kick_v, double kick,
                 int& inverted) {
   double* scratch = ws.element_scratch.data();
   m.volume.element_forces(in.x, scratch, inverted);  // ends with a barrier
   const int n = m.node_count;
-  const Vec3 B = field_vector(m.field, in.time);
-  const double* q = m.magnetic.weight().data();
-  const double* g = m.gravity_force.data();
-  const bool drag = m.solver.drag_time > 0;
-  const double tau = m.solver.drag_time, kT = m.solver.temperature;
-  const bool noisy = drag && kT > 0;
-  const std::uint8_t* lock = m.lock_mask.data();
-  const bool wall = m.wall.enabled && in.contact;
-  const double* pair_f = m.self.enabled && in.contact ? in.contact->self.force.data() : nullptr;
+  const NodeForceTerms terms = node_force_terms(m, in, scratch, in.time);
+  const bool noisy = terms.noisy;
+  const std::uint64_t key = noisy ? noise_step_key(m.solver.seed, in.step) : 0;
+  const std::uint64_t fine_key = noisy && in.fine ? noise_substep_key(m.solver.seed, in.fine_step) : 0;
+  const double fine_kick = in.fine ? 0.5 * in.fine_dt : 0.0;
 #pragma omp for schedule(static)
   for (int i = 0; i < n; ++i) {
-    // Fixed sum order per node: gravity, springs, volume term, magnetic, drag/noise.
-    double fx = g[3 * i], fy = g[3 * i + 1], fz = g[3 * i + 2];
-    m.springs.accumulate(i, in.x, fx, fy, fz);
-    m.volume.gather(i, scratch, fx, fy, fz);
-    fx += q[i] * B.x;
-    fy += q[i] * B.y;
-    fz += q[i] * B.z;
-    if (drag) {
-      // fix langevin: F = -(m/tau) v + sqrt(24 kT m / (tau dt)) (U - 1/2) per component.
-      const double mi = m.mass[i], c = mi / tau;
-      const double* v = in.v + 3 * i;
-      fx -= c * v[0];
-      fy -= c * v[1];
-      fz -= c * v[2];
-      if (noisy) {
-        const double amp = std::sqrt(24.0 * kT * mi / (tau * in.dt));
-        const std::uint64_t k = 3ull * static_cast<std::uint64_t>(i);
-        fx += amp * (noise_uniform(m.solver.seed, in.step, k) - 0.5);
-        fy += amp * (noise_uniform(m.solver.seed, in.step, k + 1) - 0.5);
-        fz += amp * (noise_uniform(m.solver.seed, in.step, k + 2) - 0.5);
-      }
-    }
-    if (pair_f) {
-      fx += pair_f[3 * i];
-      fy += pair_f[3 * i + 1];
-      fz += pair_f[3 * i + 2];
-    }
-    if (wall) {  // fix wall/gran, post_force after addforce and langevin
-      WallContactState& w = in.contact->wall;
-      double* fw = w.force.data() + 3 * i;
-      if (in.wall_set) {
-        wall_force_smoothed(m.wall, in.x[3 * i + 2], in.v + 3 * i, m.mass[i], in.dt, in.wall_set[i] != 0,
-                            in.wall_cap[i], in.wall_eps[i], w.history[i], fw);
-        w.touching[i] = in.wall_set[i];
-      } else {
-        wall_force(m.wall, in.x[3 * i + 2], in.v + 3 * i, m.mass[i], in.dt, in.setup, w.history[i], fw,
-                   w.touching[i]);
-      }
-      fx += fw[0];
-      fy += fw[1];
-      fz += fw[2];
-    }
-    // setforce-style constraints act last, on the total (model.md §8.1: fix order).
-    if (const std::uint8_t mask = lock[i]) {
-      if (mask & 1) fx = 0;
-      if (mask & 2) fy = 0;
-      if (mask & 4) fz = 0;
-    }
-    f[3 * i] = fx;
-    f[3 * i + 1] = fy;
-    f[3 * i + 2] = fz;
+    const bool fine = in.fine && in.fine[i];
+    node_force(terms, i, fine ? in.fine_dt : in.dt, fine ? fine_key : key, f + 3 * i);
     if (kick_v) {
-      const double h = kick * m.inv_mass[i];
-      kick_v[3 * i] += h * fx;
-      kick_v[3 * i + 1] += h * fy;
-      kick_v[3 * i + 2] += h * fz;
+      const double h = (fine ? fine_kick : kick) * m.inv_mass[i];
+      kick_v[3 * i] += h * f[3 * i];
+      kick_v[3 * i + 1] += h * f[3 * i + 1];
+      kick_v[3 * i + 2] += h * f[3 * i + 2];
     }
   }
+}
+
+int fine_node_forces(const Model& m, ForceWorkspace& ws, const ForceInputs& in, const std::vector<int>& nodes,
+                     const std::vector<int>& elements, double* f) {
+  double* scratch = ws.element_scratch.data();
+  int inverted = -1;
+  for (int e : elements)
+    if (!m.volume.element_force(e, in.x, scratch + 24 * e)) inverted = e;
+  const NodeForceTerms terms = node_force_terms(m, in, scratch, in.time);
+  const std::uint64_t key = terms.noisy ? noise_substep_key(m.solver.seed, in.fine_step) : 0;
+  for (int i : nodes) node_force(terms, i, in.fine_dt, key, f + 3 * i);
+  return inverted;
 }
 
 void compute_forces(const Model& m, ForceWorkspace& ws, const ForceInputs& in, double* f, ForceBreakdown* parts) {

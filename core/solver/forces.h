@@ -41,6 +41,13 @@ struct ForceInputs {
   const std::uint8_t* wall_set = nullptr;
   const double* wall_cap = nullptr;
   const double* wall_eps = nullptr;
+  // Multi-rate explicit step (docs/solvers.md, "Multi-rate floor contact"): nodes with
+  // fine[i] != 0 are the ones near the floor, which take sub-steps of fine_dt. Their noise
+  // amplitude, floor-history increment and kick use fine_dt and their noise is drawn from the
+  // sub-step stream at fine_step; null = one rate for every node.
+  const std::uint8_t* fine = nullptr;
+  double fine_dt = 0;
+  std::int64_t fine_step = 0;
 };
 
 // f = total force (overwritten). Throws SimulationError on an inverted element.
@@ -55,6 +62,14 @@ void compute_forces(const Model& model, ForceWorkspace& ws, const ForceInputs& i
 void force_pass(const Model& model, ForceWorkspace& ws, const ForceInputs& in, double* f, double* kick_v,
                 double kick, int& inverted);
 
+// The multi-rate sub-step's force on the fine nodes only (serial; the few nodes near the floor):
+// the volume term of `elements` (every element touching a fine node) into the workspace, then
+// f_i for each i in `nodes`, as force_pass computes it with dt = in.fine_dt and the sub-step
+// noise stream; node-node contact forces are the ones of the last prepare_contact. Returns an
+// inverted element's index or -1.
+int fine_node_forces(const Model& model, ForceWorkspace& ws, const ForceInputs& in, const std::vector<int>& nodes,
+                     const std::vector<int>& elements, double* f);
+
 // Serial part of contact, run before force_pass: sizes the wall state, updates the pair list
 // and computes node-node contact forces into state.self.force.
 void prepare_contact(const Model& model, const ForceInputs& in);
@@ -63,6 +78,12 @@ void prepare_contact(const Model& model, const ForceInputs& in);
 void internal_forces(const Model& model, ForceWorkspace& ws, const double* x, double* f);
 
 // Uniform [0,1) deviate of a counter-based stream: reproducible for any thread count.
+// noise_uniform(seed, step, c) == noise_uniform_keyed(noise_step_key(seed, step), c); the key is
+// what a step shares, so the hot loop hashes it once. The multi-rate sub-steps draw from a
+// stream of their own (noise_substep_key), so no two draws of one node coincide.
 double noise_uniform(std::uint64_t seed, std::int64_t step, std::uint64_t component);
+std::uint64_t noise_step_key(std::uint64_t seed, std::int64_t step);
+std::uint64_t noise_substep_key(std::uint64_t seed, std::int64_t substep);
+double noise_uniform_keyed(std::uint64_t key, std::uint64_t component);
 
 }  // namespace metachron

@@ -79,6 +79,7 @@ SolverSettings translate_solver(const v1::Solver& s) {
   o.temperature = s.temperature() * units::kEnergyPerJ;
   o.seed = s.seed();
   o.threads = s.threads() == 0 ? 1 : static_cast<int>(s.threads());
+  o.multi_rate = s.multi_rate();
   return o;
 }
 

@@ -91,6 +91,9 @@ void validate_solver_output(const v1::JobSpec& spec, Checker& c) {
                                     " s with solver.method=IMPLICIT is an explicit solver's step (allowed 0 = "
                                     "automatic, or " + format_number(kMinImplicitStepS) + " .. " +
                                     format_number(kMaxTimeStepS) + " s with IMPLICIT)");
+  if (s.multi_rate() && s.method() == v1::Solver::IMPLICIT)
+    c.add("solver.multi_rate", "true with solver.method=IMPLICIT: sub-stepping is for the explicit solver "
+                               "(allowed false with IMPLICIT; true or false with EXPLICIT)");
   if (s.threads() > static_cast<unsigned>(kMaxThreads))
     c.add("solver.threads", std::to_string(s.threads()) + " must be <= " +
                                 std::to_string(kMaxThreads) + " (allowed 1..64; 0 = default)");
