@@ -10,6 +10,8 @@
 
 namespace metachron {
 
+double default_checkpoint_interval(const Model& m) { return m.solver.duration / 20; }
+
 std::int64_t steps_per_frame(const Model& m) {
   const double interval = m.output.frame_interval;
   if (!(interval > 0)) return std::max<std::int64_t>(1, total_steps(m));
@@ -29,24 +31,50 @@ void check_finite(const State& s) {
 }
 }  // namespace
 
-RunResult run(const Model& m, const RunHooks& hooks, State* resume_from) {
+RunResult run(const Model& m, const RunHooks& hooks, const Checkpoint* resume) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
+  const double wall_before = resume ? resume->wall_seconds : 0.0;
+  auto wall_now = [&] { return wall_before + std::chrono::duration<double>(clock::now() - t0).count(); };
   RunResult out;
-  State s = resume_from ? *resume_from : initial_state(m);
+  State s = resume ? resume->state : initial_state(m);
+  if (static_cast<int>(s.x.size()) != 3 * m.node_count)
+    throw SimulationError("the checkpoint is of another model (" + std::to_string(s.x.size() / 3) + " nodes, not " +
+                          std::to_string(m.node_count) + ")");
   auto integrator = make_integrator(m);
-  integrator->setup(s);
+  if (resume) integrator->load_state(resume->integrator);
+  if (!s.forces_valid) integrator->setup(s);  // a checkpoint carries the forces the next step starts from
   const std::int64_t per_frame = steps_per_frame(m), total = total_steps(m);
   const std::int64_t start_step = s.step;
-  SummaryBuilder summary;
+  SummaryBuilder summary = resume ? resume->summary : SummaryBuilder{};
   const int full_every = m.output.full_state_every;
+  std::int64_t last_emitted = resume ? resume->frame_index : -1;
   auto emit = [&](std::int64_t index) {
     Frame f = observe(m, s, index, full_every > 0 && index % full_every == 0);
     summary.add(f);
+    last_emitted = index;
     if (index >= hooks.first_frame && hooks.on_frame) hooks.on_frame(f);
   };
+  const double every = resume ? resume->interval : hooks.checkpoint_interval;
+  double next_checkpoint = every > 0 ? (std::floor(s.time / every + 1e-9) + 1) * every : INFINITY;
+  // After a frame: a checkpoint when one is due and the run goes on.
+  auto maybe_checkpoint = [&](bool finished) {
+    if (finished || !(s.time >= next_checkpoint * (1 - 1e-12))) return;
+    next_checkpoint = (std::floor(s.time / every + 1e-9) + 1) * every;
+    integrator->checkpoint_sync();
+    if (!hooks.on_checkpoint) return;
+    Checkpoint c;
+    c.state = s;
+    c.frame_index = last_emitted;
+    c.summary = summary;
+    c.integrator = integrator->save_state();
+    c.interval = every;
+    c.wall_seconds = wall_now();
+    hooks.on_checkpoint(c);
+  };
   std::int64_t frame_index = s.step / per_frame;
-  if (m.solver.method != SolverMethod::kImplicit && (s.step % per_frame == 0 || s.step == total)) emit(frame_index);
+  if (!resume && m.solver.method != SolverMethod::kImplicit && (s.step % per_frame == 0 || s.step == total))
+    emit(frame_index);
   auto last_report = clock::now();
   bool cancelled = false;
   // Progress at most every 0.2 s of wall time (always when `force`); `done` is the fraction.
@@ -60,7 +88,7 @@ RunResult run(const Model& m, const RunHooks& hooks, State* resume_from) {
     p.step = s.step;
     p.total_steps = steps_total;
     p.frames = frames;
-    p.wall_seconds = std::chrono::duration<double>(now - t0).count();
+    p.wall_seconds = wall_before + std::chrono::duration<double>(now - t0).count();
     p.eta_seconds = done > 0 ? p.wall_seconds * (1 - done) / done : 0;
     hooks.on_progress(p);
   };
@@ -71,7 +99,7 @@ RunResult run(const Model& m, const RunHooks& hooks, State* resume_from) {
     const std::int64_t frames = std::max<std::int64_t>(1, std::llround(std::ceil(m.solver.duration / interval - 1e-9)));
     std::int64_t k = static_cast<std::int64_t>(std::floor(s.time / interval + 1e-9));
     if (std::abs(s.time - k * interval) > 1e-9 * interval) throw SimulationError("resume state is not on a frame time");
-    emit(k);
+    if (!resume) emit(k);
     for (++k; k <= frames && !cancelled; ++k) {
       const double target = std::min(m.solver.duration, k * interval);
       while (s.time < target - 1e-12 * target) {
@@ -82,6 +110,7 @@ RunResult run(const Model& m, const RunHooks& hooks, State* resume_from) {
       if (cancelled) break;
       check_finite(s);
       emit(k);
+      maybe_checkpoint(k == frames);
     }
   }
   while (m.solver.method != SolverMethod::kImplicit && s.step < total) {
@@ -91,6 +120,7 @@ RunResult run(const Model& m, const RunHooks& hooks, State* resume_from) {
       check_finite(s);
       emit(s.step % per_frame == 0 ? s.step / per_frame : frame_index + 1);
       frame_index = s.step / per_frame;
+      maybe_checkpoint(s.step == total);
     }
     if ((s.step & 255) == 0 || frame_due) {
       if (hooks.cancelled && hooks.cancelled()) { cancelled = true; break; }
@@ -101,13 +131,14 @@ RunResult run(const Model& m, const RunHooks& hooks, State* resume_from) {
   check_finite(s);
   out.status = cancelled ? RunStatus::kCancelled : RunStatus::kCompleted;
   out.summary = summary.finish(m);
+  out.summary.complete = !cancelled;
   out.summary.solver = integrator->name();
   if (const auto* multi = dynamic_cast<const MultiRateVerlet*>(integrator.get())) {
     const auto& st = multi->stats();
     out.summary.mean_fine_nodes = st.steps > 0 ? double(st.fine_node_steps) / double(st.steps) : 0.0;
     out.summary.missed_touchdowns = st.missed_touchdowns;
   }
-  out.summary.wall_seconds = std::chrono::duration<double>(clock::now() - t0).count();
+  out.summary.wall_seconds = wall_now();
   out.final_state = std::move(s);
   return out;
 }

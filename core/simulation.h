@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "core/checkpoint.h"
 #include "core/model/model.h"
 #include "core/observe/frame.h"
 #include "core/observe/summary.h"
@@ -22,7 +23,13 @@ struct RunHooks {
   std::function<void(const Frame&)> on_frame;           // every frame, in order
   std::function<void(const Progress&)> on_progress;     // about every 0.2 s of wall time
   std::function<bool()> cancelled;                      // polled every few hundred steps
-  std::int64_t first_frame = 0;  // resume: frames before this are not emitted (state must match)
+  std::int64_t first_frame = 0;  // frames before this are not handed to on_frame
+  // Checkpoints: at the first frame at or after each multiple of checkpoint_interval (ms of
+  // simulated time; 0 = none) the integrator drops what it cannot save (checkpoint_sync) and
+  // on_checkpoint gets the checkpoint to store. A resumed run keeps the interval it was
+  // started with, so both take the same sync points.
+  double checkpoint_interval = 0;
+  std::function<void(Checkpoint&)> on_checkpoint;
 };
 
 enum class RunStatus { kCompleted, kCancelled };
@@ -33,11 +40,16 @@ struct RunResult {
   State final_state;
 };
 
+// The checkpoint interval runs get unless told otherwise: a twentieth of the duration (ms).
+double default_checkpoint_interval(const Model& model);
+
 // Number of steps between frames and in total for the model's settings.
 std::int64_t steps_per_frame(const Model& model);
 std::int64_t total_steps(const Model& model);
 
-// Throws SimulationError (with time and reason) if the run diverges.
-RunResult run(const Model& model, const RunHooks& hooks, State* resume_from = nullptr);
+// Throws SimulationError (with time and reason) if the run diverges. With `resume`, goes on from
+// that checkpoint (frames after its frame_index are emitted) and ends bit for bit as the
+// uninterrupted run with the same checkpoint interval would.
+RunResult run(const Model& model, const RunHooks& hooks, const Checkpoint* resume = nullptr);
 
 }  // namespace metachron

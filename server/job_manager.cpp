@@ -223,7 +223,9 @@ void JobManager::recover() {
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(store_.frames_dir(), ec)) {
     const auto p = entry.path();
-    if (p.extension() == ".frames" && !known.count(p.stem().string())) std::filesystem::remove(p, ec);
+    if ((p.extension() == ".frames" || p.extension() == ".checkpoint" || p.extension() == ".tmp") &&
+        !known.count(p.stem().string()))
+      std::filesystem::remove(p, ec);
   }
   for (auto& [id, job] : store_.in_states({v1::QUEUED, v1::RUNNING})) {
     auto live = std::make_shared<Live>();

@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
+#include <optional>
 
+#include "core/checkpoint.h"
 #include "core/model/compile.h"
 #include "core/simulation.h"
 #include "core/solver/forces.h"
@@ -36,6 +39,40 @@ void set_progress(v1::JobProgress* p, const Progress& core, std::int64_t frames)
   // By simulated time: the implicit solver's steps are adaptive (no total_steps).
   p->set_fraction(core.duration > 0 ? std::clamp(core.time / core.duration, 0.0, 1.0) : 0.0);
 }
+
+// The spec a checkpoint must be of, and the checkpoint to resume from, if any.
+std::string checkpoint_fingerprint(const v1::JobSpec& spec) {
+  v1::JobSpec s = spec;
+  s.mutable_solver()->clear_threads();  // results do not depend on the thread count
+  std::string out;
+  s.SerializeToString(&out);
+  return out;
+}
+
+std::optional<Checkpoint> usable_checkpoint(const std::string& path, const std::string& fingerprint,
+                                            std::int64_t stored_frames, const std::string& job) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return std::nullopt;
+  try {
+    Checkpoint c = read_checkpoint(path);
+    if (c.fingerprint != fingerprint) {
+      spdlog::warn("{}: its checkpoint is of another spec; rerunning from the start", job);
+      return std::nullopt;
+    }
+    if (c.frame_index >= stored_frames) {
+      spdlog::warn("{}: its checkpoint is past the stored frames ({} > {}); rerunning from the start", job,
+                   c.frame_index + 1, stored_frames);
+      return std::nullopt;
+    }
+    spdlog::info("{}: resuming from its checkpoint at t = {:.6g} s (frame {})", job, c.state.time * 1e-3,
+                 c.frame_index);
+    return c;
+  } catch (const CheckpointError& e) {
+    spdlog::warn("{}: {}; rerunning from the start", job, e.what());
+    return std::nullopt;
+  }
+}
+
 
 }  // namespace
 
@@ -103,6 +140,22 @@ void JobManager::run_job(Live& live) {
     // Re-emit the last stored frame too: it must come out bit for bit as stored, or the rerun
     // is not the run that produced the stored frames (a changed binary or data file).
     hooks.first_frame = std::max<std::int64_t>(0, stored - 1);
+    // A checkpoint of this spec whose frames are all stored: go on from it instead of t = 0.
+    const std::string checkpoint_path = store_.checkpoint_path(live.id);
+    const std::string print = checkpoint_fingerprint(spec);
+    std::optional<Checkpoint> resume = usable_checkpoint(checkpoint_path, print, stored, describe(start));
+    hooks.checkpoint_interval = resume ? resume->interval : default_checkpoint_interval(model);
+    bool checkpoint_failed = false;
+    hooks.on_checkpoint = [&](Checkpoint& c) {
+      c.fingerprint = print;
+      try {
+        live.log->sync();  // the checkpoint never claims frames that are not on disk
+        write_checkpoint(checkpoint_path, c);
+      } catch (const std::exception& e) {  // a full disk: the job goes on, a restart reruns further back
+        if (!checkpoint_failed) spdlog::warn("{}: checkpoint not stored: {}", describe(start), e.what());
+        checkpoint_failed = true;
+      }
+    };
     auto last_sync = Clock::now();
     const auto sync_every = std::chrono::duration<double>(opt_.sync_interval_s);
     hooks.on_frame = [&](const Frame& f) {
@@ -132,7 +185,7 @@ void JobManager::run_job(Live& live) {
       set_progress(live.job.mutable_progress(), p, live.log->count());
     };
     hooks.cancelled = [&] { return live.cancel.load() || stopping_.load(); };
-    result = run(model, hooks);
+    result = run(model, hooks, resume ? &*resume : nullptr);
   } catch (const JobFailure& f) {
     failure = f;
   } catch (const SimulationError& e) {
@@ -202,6 +255,8 @@ void JobManager::finish(Live& live, v1::JobState state, const v1::JobError* erro
     done = job;
   }
   if (is_terminal(state)) {
+    std::error_code ec;
+    std::filesystem::remove(store_.checkpoint_path(live.id), ec);  // only unfinished jobs resume
     std::lock_guard lock(mu_);
     live_.erase(live.id);
   }

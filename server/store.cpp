@@ -211,5 +211,6 @@ void Store::remove(const std::string& id) {
 }
 
 std::string Store::frames_path(const std::string& id) const { return frames_dir_ + "/" + id + ".frames"; }
+std::string Store::checkpoint_path(const std::string& id) const { return frames_dir_ + "/" + id + ".checkpoint"; }
 
 }  // namespace metachron::server

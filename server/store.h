@@ -46,6 +46,8 @@ class Store {
   void remove(const std::string& id);
 
   std::string frames_path(const std::string& id) const;
+  // The job's latest checkpoint (core/checkpoint.h), beside its frames while it is unfinished.
+  std::string checkpoint_path(const std::string& id) const;
   const std::string& frames_dir() const { return frames_dir_; }
 
  private:

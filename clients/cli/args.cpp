@@ -51,6 +51,16 @@ Args parse_args(int argc, const char* const* argv) {
     } else if (arg == "--reference-dir") {
       a.reference_dir = value();
       if (a.reference_dir->empty()) throw UsageError("--reference-dir needs a directory");
+    } else if (arg == "--resume") {
+      a.resume = value();
+      if (a.resume->empty()) throw UsageError("--resume needs a run directory");
+    } else if (arg == "--checkpoint-every") {
+      const std::string text = value();
+      char* end = nullptr;
+      const double s = std::strtod(text.c_str(), &end);
+      if (text.empty() || *end != '\0' || !(s >= 0) || s > 1e4)
+        throw UsageError("--checkpoint-every: '" + text + "' must be simulated seconds in [0, 1e4] (0 = none)");
+      a.checkpoint_every = s;
     } else if (arg == "--quiet" || arg == "-q") {
       a.quiet = true;
     } else if (arg == "--version") {

@@ -37,6 +37,8 @@ struct Args {
   bool help = false;                     // --help / -h
   std::optional<std::string> preset;         // run --preset NAME (instead of SPEC.json)
   std::optional<std::string> reference_dir;  // --reference-dir DIR: presets on the decks' meshes
+  std::optional<std::string> resume;         // run --resume DIR: go on from DIR/checkpoint.bin
+  std::optional<double> checkpoint_every;    // run --checkpoint-every S (simulated s; 0 = none)
   RemoteArgs remote;                     // --server, --watch, --json, ... (daemon commands)
 };
 

@@ -2,6 +2,8 @@
 #include <atomic>
 #include <csignal>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <iostream>
 #include <optional>
 
@@ -32,9 +34,114 @@ std::string job_name(const Job& job) {
   return std::filesystem::path(job.spec_path).stem().string();
 }
 
+// What a checkpoint is of: the spec as run (threads aside: results do not depend on them).
+std::string fingerprint(const spec::JobSpec& spec) {
+  spec::JobSpec s = spec;
+  s.mutable_solver()->clear_threads();
+  std::string out;
+  s.SerializeToString(&out);
+  return out;
+}
+
+double checkpoint_interval(const Args& args, const Model& model) {
+  if (args.checkpoint_every) return *args.checkpoint_every * 1e3;  // s -> ms
+  return default_checkpoint_interval(model);
+}
+
+// Runs `model` into out_dir (fresh, or from `resume`), checkpointing as it goes; the exit code.
+int execute(const Args& args, const Job& job, const Model& model, const std::string& out_dir,
+            const Checkpoint* resume) {
+  const std::string checkpoint_path = out_dir + "/checkpoint.bin";
+  std::optional<ResultWriter> writer;
+  if (resume)
+    writer.emplace(out_dir, resume->files);
+  else
+    writer.emplace(out_dir);
+  std::optional<VtkWriter> vtk;  // full-state frames for ParaView: OUT/vtk/
+  if (model.output.full_state_every > 0) {
+    vtk.emplace(out_dir + "/vtk", model);
+    if (resume) vtk->resume_after(resume->frame_index);
+  }
+  if (!resume) spec::save_spec_file(job.spec, out_dir + "/spec.json");  // what ran, overrides included
+
+  ProgressBar bar(!args.quiet);
+  RunHooks hooks;
+  hooks.on_frame = [&](const Frame& f) {
+    writer->write_frame(f);
+    if (vtk) vtk->write_frame(f);
+  };
+  hooks.on_progress = [&](const Progress& p) { bar.update(p); };
+  hooks.cancelled = [] { return g_interrupted.load(); };
+  hooks.checkpoint_interval = checkpoint_interval(args, model);
+  const std::string print = fingerprint(job.spec);
+  hooks.on_checkpoint = [&](Checkpoint& c) {
+    c.fingerprint = print;
+    c.base_dir = job.options.base_dir;
+    c.files = writer->sizes();  // flushed: the files hold every frame the checkpoint claims
+    write_checkpoint(checkpoint_path, c);
+  };
+  g_interrupted.store(false);
+  std::signal(SIGINT, on_sigint);
+
+  RunResult result;
+  try {
+    result = run(model, hooks, resume);
+  } catch (const std::invalid_argument& e) {  // e.g. a solver method the core lacks
+    throw BadInput(e.what());
+  }
+  std::signal(SIGINT, SIG_DFL);
+  bar.finish();
+  writer->flush();
+  const bool cancelled = result.status == RunStatus::kCancelled;
+  writer->write_summary(result.summary);  // last; "complete": false for a stopped run
+
+  if (!args.quiet) print_summary(std::cout, job_name(job), result.summary, out_dir, cancelled);
+  if (cancelled && !args.quiet)
+    std::cout << "  interrupted: `metachron run --resume " << out_dir
+              << "` goes on from the last checkpoint (taken every "
+              << hooks.checkpoint_interval * 1e-3 << " s of simulated time)\n";
+  return cancelled ? kExitInterrupted : kExitOk;
+}
+
+bool summary_complete(const std::string& path) {
+  std::ifstream f(path);
+  std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  return f && text.find("\"complete\": true") != std::string::npos;
+}
+
+int resume_run(const Args& args) {
+  const std::string dir = *args.resume;
+  if (args.preset || !args.positional.empty() || !args.sets.empty() || args.out || args.checkpoint_every)
+    throw UsageError("run --resume DIR takes only --threads and --quiet: the spec and the output are DIR's");
+  namespace fs = std::filesystem;
+  if (!fs::exists(dir + "/spec.json")) throw BadInput(dir + ": not a run directory (no spec.json)");
+  if (summary_complete(dir + "/summary.json")) {
+    std::cout << dir << ": the run has finished already (summary.json); nothing to resume\n";
+    return kExitOk;
+  }
+  Checkpoint c;
+  try {
+    c = read_checkpoint(dir + "/checkpoint.bin");
+  } catch (const CheckpointError& e) {
+    throw BadInput(std::string(e.what()) + " (a run stopped before its first checkpoint must be started again)");
+  }
+  Job job;
+  job.spec_path = dir + "/spec.json";
+  job.spec = spec::load_spec_file(job.spec_path);
+  job.options.base_dir = c.base_dir;
+  if (fingerprint(job.spec) != c.fingerprint)
+    throw BadInput(dir + "/checkpoint.bin: taken for another spec than " + dir + "/spec.json; cannot resume");
+  if (args.threads) job.spec.mutable_solver()->set_threads(static_cast<unsigned>(*args.threads));
+  const Model model = compile_model(build_scene(job));
+  if (!args.quiet)
+    std::cout << "resuming " << dir << " at t = " << c.state.time * 1e-3 << " s (frame " << c.frame_index << ")\n";
+  return execute(args, job, model, dir, &c);
+}
+
 }  // namespace
 
 int cmd_run(const Args& args) {
+  if (args.resume) return resume_run(args);
   const std::string out_dir = require_out(args, "run");
   const Job job = load_job(args, "run");
   const Scene scene = build_scene(job);
@@ -43,37 +150,12 @@ int cmd_run(const Args& args) {
     spdlog::warn("warning: solver.time_step_s: {:g} s is above the estimated stability limit {:g} s; "
                  "the run may diverge (0 = automatic)",
                  model.time_step * 1e-3, model.stable_time_step * 1e-3);
-
-  ResultWriter writer(out_dir);
-  std::optional<VtkWriter> vtk;  // full-state frames for ParaView: OUT/vtk/
-  if (model.output.full_state_every > 0) vtk.emplace(out_dir + "/vtk", model);
-  spec::save_spec_file(job.spec, out_dir + "/spec.json");  // what ran, overrides included
-
-  ProgressBar bar(!args.quiet);
-  RunHooks hooks;
-  hooks.on_frame = [&](const Frame& f) {
-    writer.write_frame(f);
-    if (vtk) vtk->write_frame(f);
-  };
-  hooks.on_progress = [&](const Progress& p) { bar.update(p); };
-  hooks.cancelled = [] { return g_interrupted.load(); };
-  g_interrupted.store(false);
-  std::signal(SIGINT, on_sigint);
-
-  RunResult result;
-  try {
-    result = run(model, hooks);
-  } catch (const std::invalid_argument& e) {  // e.g. a solver method the core lacks
-    throw BadInput(e.what());
-  }
-  std::signal(SIGINT, SIG_DFL);
-  bar.finish();
-  writer.write_summary(result.summary);
-  writer.flush();
-
-  const bool cancelled = result.status == RunStatus::kCancelled;
-  if (!args.quiet) print_summary(std::cout, job_name(job), result.summary, out_dir, cancelled);
-  return cancelled ? kExitInterrupted : kExitOk;
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  // A fresh run: an earlier run's end marker and checkpoint in this folder no longer apply.
+  std::filesystem::remove(out_dir + "/summary.json", ec);
+  std::filesystem::remove(out_dir + "/checkpoint.bin", ec);
+  return execute(args, job, model, out_dir, nullptr);
 }
 
 }  // namespace metachron::cli

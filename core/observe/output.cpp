@@ -30,6 +30,41 @@ ResultWriter::ResultWriter(const std::string& dir) : dir_(dir) {
   centroid_ = open_csv(dir + "/centroid.csv", "frame,time_s,field_angle_deg,x_m,y_m,z_m");
 }
 
+namespace {
+constexpr const char* kResultFiles[3] = {"tips.csv", "friction.csv", "centroid.csv"};
+}
+
+ResultWriter::ResultWriter(const std::string& dir, const FileSizes& resume_from) : dir_(dir) {
+  std::ofstream* streams[3] = {&tips_, &friction_, &centroid_};
+  for (int k = 0; k < 3; ++k) {
+    const std::string path = dir + "/" + kResultFiles[k];
+    std::uint64_t size = 0;
+    bool recorded = false;
+    for (const auto& [name, bytes] : resume_from)
+      if (name == kResultFiles[k]) size = bytes, recorded = true;
+    std::error_code ec;
+    const auto have = std::filesystem::file_size(path, ec);
+    if (!recorded || ec || have < size)
+      throw std::runtime_error(path + ": missing or shorter than at the checkpoint; cannot resume");
+    std::filesystem::resize_file(path, size, ec);
+    if (ec) throw std::runtime_error(path + ": cannot cut back to the checkpoint: " + ec.message());
+    streams[k]->open(path, std::ios::app);
+    if (!*streams[k]) throw std::runtime_error(path + ": cannot write");
+  }
+}
+
+ResultWriter::FileSizes ResultWriter::sizes() {
+  flush();
+  FileSizes out;
+  for (int k = 0; k < 3; ++k) {
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(dir_ + "/" + kResultFiles[k], ec);
+    if (ec) throw std::runtime_error(dir_ + "/" + kResultFiles[k] + ": " + ec.message());
+    out.emplace_back(kResultFiles[k], size);
+  }
+  return out;
+}
+
 void ResultWriter::write_frame(const Frame& f) {
   const std::string fr = std::to_string(f.index), t = g(f.time * 1e-3);
   for (size_t c = 0; c < f.cilia.size(); ++c) {

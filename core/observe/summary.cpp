@@ -1,5 +1,7 @@
 #include "core/observe/summary.h"
 
+#include "core/util/bytes.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -45,6 +47,68 @@ void SummaryBuilder::add(const Frame& f) {
   }
   last_ = f;
   last_.positions.clear();
+}
+
+namespace {
+void save_frame(ByteWriter& w, const Frame& f) {
+  w.put(f.index);
+  w.put(f.step);
+  w.put(f.time);
+  w.put(f.field_angle);
+  w.put(f.field_time);
+  w.put_vector(f.cilia);
+  w.put(f.substrate);
+  w.put(f.centroid);
+  w.put(f.body_rotation);
+}
+void load_frame(ByteReader& r, Frame& f) {
+  r.get(f.index);
+  r.get(f.step);
+  r.get(f.time);
+  r.get(f.field_angle);
+  r.get(f.field_time);
+  r.get_vector(f.cilia);
+  r.get(f.substrate);
+  r.get(f.centroid);
+  r.get(f.body_rotation);
+  f.positions.clear();
+}
+}  // namespace
+
+void SummaryBuilder::save(ByteWriter& w) const {
+  w.put(have_first_);
+  save_frame(w, first_);
+  save_frame(w, last_);
+  w.put_vector(excursion_);
+  w.put(have_start_);
+  w.put(start_distance_);
+  w.put(start_centroid_);
+  w.put(rotation_);
+  w.put(max_rotation_);
+  w.put(last_wrapped_);
+  w.put(frames_);
+  w.put(contact_nodes_sum_);
+  w.put_vector(cilium_nodes_sum_);
+  w.put_vector(abs_friction_sum_);
+  w.put_vector(friction_sum_);
+}
+
+void SummaryBuilder::load(ByteReader& r) {
+  r.get(have_first_);
+  load_frame(r, first_);
+  load_frame(r, last_);
+  r.get_vector(excursion_);
+  r.get(have_start_);
+  r.get(start_distance_);
+  r.get(start_centroid_);
+  r.get(rotation_);
+  r.get(max_rotation_);
+  r.get(last_wrapped_);
+  r.get(frames_);
+  r.get(contact_nodes_sum_);
+  r.get_vector(cilium_nodes_sum_);
+  r.get_vector(abs_friction_sum_);
+  r.get_vector(friction_sum_);
 }
 
 Summary SummaryBuilder::finish(const Model& m) const {
@@ -117,6 +181,7 @@ std::string vec_m(const Vec3& v) {  // mm -> m for the SI outputs
 std::string summary_json(const Summary& s) {
   std::ostringstream o;
   o << "{\n";
+  o << "  \"complete\": " << (s.complete ? "true" : "false") << ",\n";
   o << "  \"solver\": \"" << s.solver << "\",\n";
   o << "  \"threads\": " << s.threads << ",\n";
   o << "  \"nodes\": " << s.nodes << ",\n  \"elements\": " << s.elements << ",\n  \"cilia\": " << s.cilia << ",\n";

@@ -10,6 +10,9 @@
 namespace metachron {
 
 struct Summary {
+  // false: the run was stopped before its end (cancelled, interrupted); the figures are those of
+  // the part that ran (summary.json "complete": false).
+  bool complete = true;
   double duration = 0;          // ms simulated
   std::int64_t steps = 0, frames = 0;
   double time_step = 0;         // ms: the explicit step; IMPLICIT: the mean step taken (duration / steps)
@@ -56,10 +59,16 @@ struct Summary {
 // crawling robot rocks by a few degrees per stroke, a rolling one turns over.
 inline constexpr double kRolledAngle = 1.5707963267948966;  // rad, 90 deg
 
+class ByteWriter;
+class ByteReader;
+
 class SummaryBuilder {
  public:
   void add(const Frame& f);
   Summary finish(const Model& model) const;
+  // Checkpoints: the accumulated state, so that a resumed run's summary is the uninterrupted one's.
+  void save(ByteWriter& w) const;
+  void load(ByteReader& r);
  private:
   bool have_first_ = false;
   Frame first_, last_;

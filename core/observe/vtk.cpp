@@ -86,6 +86,19 @@ VtkWriter::VtkWriter(const std::string& dir, const Model& model) : dir_(dir), mo
   if (ec) throw std::runtime_error(dir + ": cannot create directory: " + ec.message());
 }
 
+void VtkWriter::resume_after(std::int64_t last_frame) {
+  entries_.clear();
+  std::ifstream in(dir_ + "/frames.pvd");
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto t = line.find("timestep=\""), f = line.find("file=\"frame_");
+    if (t == std::string::npos || f == std::string::npos) continue;
+    const std::string file = line.substr(f + 6, line.find('"', f + 6) - (f + 6));
+    if (std::stoll(file.substr(6)) > last_frame) continue;
+    entries_.push_back({std::stod(line.substr(t + 10)), file});
+  }
+}
+
 bool VtkWriter::write_frame(const Frame& f) {
   if (f.positions.empty()) return false;
   char name[48];

@@ -22,6 +22,9 @@ class VtkWriter {
   // Returns whether a file was written.
   bool write_frame(const Frame& f);
   int frames_written() const { return static_cast<int>(entries_.size()); }
+  // Resume: keeps the collection's entries of frames up to `last_frame` (frames.pvd as written
+  // before), so the resumed run's collection lists them too.
+  void resume_after(std::int64_t last_frame);
 
  private:
   struct Entry {

@@ -1,5 +1,7 @@
 #include "core/solver/implicit_euler.h"
 
+#include "core/util/bytes.h"
+
 #include <algorithm>
 #include <chrono>
 #include <limits>
@@ -24,6 +26,9 @@ struct ImplicitEuler::Impl {
   TangentFactor factor;
   double factor_h = 0;
   bool refresh = true;  // refactorize at the next opportunity
+  // Assemble and factorize at the next step's start, as a fresh solver does (its local contact
+  // solves read the lattice blocks of the last assembled tangent): checkpoints (checkpoint_sync).
+  bool restart = false;
   std::vector<double> x_n, v_n, x, v, F, R, dx, x_try, F_try, R_try, blocks;
   State work;  // contact histories of the trial states (restored from the step start each time)
   GmresWorkspace krylov;  // Krylov basis of the inexact Newton solves
@@ -73,6 +78,25 @@ ImplicitEuler::ImplicitEuler(const Model& model, ImplicitSettings settings)
 }
 
 ImplicitEuler::~ImplicitEuler() = default;
+
+std::string ImplicitEuler::save_state() const {
+  ByteWriter w;
+  w.put(h_);
+  w.put(streak_);
+  w.put(stats_);
+  return w.bytes();
+}
+
+void ImplicitEuler::load_state(const std::string& bytes) {
+  if (bytes.empty()) return;
+  ByteReader r(bytes);
+  r.get(h_);
+  r.get(streak_);
+  r.get(stats_);
+  impl_->refresh = true;
+}
+
+void ImplicitEuler::checkpoint_sync() { impl_->refresh = impl_->restart = true; }
 
 void ImplicitEuler::setup(State& s) {
   ExplicitVerlet(model_).setup(s);  // forces at the start, contact state sized, histories kept
@@ -464,7 +488,8 @@ bool ImplicitEuler::try_step(State& s, double h) {
   double tol = cfg_.residual_tol * force_scale();
   if (wall) {
     // The local solves read the lattice blocks of an assembled tangent.
-    if (!I.factor.analysed() && !factor()) return reject(1);
+    if ((!I.factor.analysed() || I.restart) && !factor()) return reject(1);
+    I.restart = false;
     local_contact_solve(I.x, I.R, 0.1 * tol);
     rnorm = evaluate(I.x, I.F, I.R);
     tol = cfg_.residual_tol * force_scale();

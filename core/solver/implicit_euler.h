@@ -59,6 +59,11 @@ class ImplicitEuler final : public Integrator {
   void setup(State& state) override;
   void step(State& state) override;  // one step of the current size (accepted or retried smaller)
   void advance_to(State& state, double t) override;
+  // Checkpoints: the step size and its growth streak are saved; the kept factorization is not
+  // (it is dropped at each checkpoint, in the interrupted and the uninterrupted run alike).
+  std::string save_state() const override;
+  void load_state(const std::string& bytes) override;
+  void checkpoint_sync() override;
 
   double current_step() const { return h_; }
   // The step to take toward a target `remaining` ms ahead: the current size, evened out so that

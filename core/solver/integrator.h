@@ -20,6 +20,12 @@ class Integrator {
   virtual void setup(State& state) = 0;
   // One step of the model's time step.
   virtual void step(State& state) = 0;
+  // Checkpoints (core/checkpoint.h): what the integrator carries from step to step beyond the
+  // State, and a point where it drops what cannot be saved (the implicit solver's kept
+  // factorization), taken at every checkpoint by the interrupted and the uninterrupted run alike.
+  virtual std::string save_state() const { return {}; }
+  virtual void load_state(const std::string& /*bytes*/) {}
+  virtual void checkpoint_sync() {}
   // Steps until state.time reaches t (ms), landing on it exactly where the integrator can.
   virtual void advance_to(State& state, double t) {
     while (state.time < t - 1e-9 * std::max(1.0, std::abs(t))) step(state);

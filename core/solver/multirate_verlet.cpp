@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "core/util/bytes.h"
+
 namespace metachron {
 
 MultiRateVerlet::MultiRateVerlet(const Model& model)
@@ -11,6 +13,24 @@ MultiRateVerlet::MultiRateVerlet(const Model& model)
       fine_(model.node_count, 0),
       mark_(model.node_count, -1),
       element_mark_(model.volume.element_count(), -1) {}
+
+std::string MultiRateVerlet::save_state() const {
+  ByteWriter w;
+  w.put_vector(fine_);
+  w.put(stats_);
+  return w.bytes();
+}
+
+void MultiRateVerlet::load_state(const std::string& bytes) {
+  if (bytes.empty()) return;
+  ByteReader r(bytes);
+  std::vector<std::uint8_t> fine;
+  r.get_vector(fine);
+  if (fine.size() != fine_.size()) throw std::runtime_error("multi-rate state of another model");
+  fine_ = std::move(fine);
+  r.get(stats_);
+  force_rebuild_ = true;
+}
 
 void MultiRateVerlet::setup(State& s) {
   compute_forces(model_, ws_, {s.x.data(), s.v.data(), s.time, s.step, model_.time_step, true, &s}, s.f.data());
@@ -39,9 +59,10 @@ void MultiRateVerlet::select_fine_nodes(const State& s) {
     changed |= in != fine_[i];
     fine_[i] = in;
   }
-  if (changed || stats_.steps == 0) {
+  if (changed || stats_.steps == 0 || force_rebuild_) {
     rebuild_lists();
-    ++stats_.set_rebuilds;
+    if (!force_rebuild_) ++stats_.set_rebuilds;
+    force_rebuild_ = false;
   }
 }
 

@@ -20,6 +20,8 @@ class MultiRateVerlet final : public Integrator {
   std::string name() const override { return "explicit-verlet-multirate"; }
   void setup(State& state) override;
   void step(State& state) override;
+  std::string save_state() const override;  // the band (it has hysteresis) and the stats
+  void load_state(const std::string& bytes) override;
 
   struct Stats {
     std::int64_t steps = 0;
@@ -45,6 +47,7 @@ class MultiRateVerlet final : public Integrator {
   std::vector<int> mark_;            // per node / element: epoch of the last list build
   std::vector<int> element_mark_;
   int epoch_ = 0;
+  bool force_rebuild_ = false;  // lists to be rebuilt from a loaded band
   Stats stats_;
 };
 

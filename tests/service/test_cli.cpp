@@ -97,6 +97,44 @@ TEST(ServiceCli, SubmitStatusListResultsMatchRun) {
   EXPECT_TRUE(slurp(tmp / "remote/tips.csv") == slurp(tmp / "local/tips.csv"));
 }
 
+// `run --resume DIR` after a kill -9 (partial lines past the checkpoint, no summary): the same
+// files, byte for byte, as the run that was never stopped; a finished run is left alone.
+TEST(ServiceCli, RunResumesFromItsLastCheckpoint) {
+  TempDir tmp;
+  const std::string spec_path = tmp / "spec.json";
+  spec::save_spec_file(tiny_spec(0.4, 0.001), spec_path);
+  const std::string common = "run " + quote(spec_path) + " --checkpoint-every 0.01 --quiet --out ";
+  Cli whole = cli(tmp, common + quote(tmp / "whole"));
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  // Killed once its second checkpoint is on disk.
+  const std::string dir = tmp / "killed";
+  const std::string script = "(" + quote(METACHRON_CLI_PATH) + " " + common + quote(dir) +
+                             " & p=$!; n=0; while [ \"$n\" -lt 2 ] && kill -0 $p 2>/dev/null; do "
+                             "[ -f " + quote(dir + "/checkpoint.bin") + " ] && n=$((n+1)); sleep 0.3; done; "
+                             "kill -9 $p; wait $p) >/dev/null 2>&1";
+  std::system(script.c_str());
+  ASSERT_FALSE(std::filesystem::exists(dir + "/summary.json")) << "the run finished before it was killed";
+  Cli resumed = cli(tmp, "run --resume " + quote(dir) + " --quiet");
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  for (const char* f : {"tips.csv", "friction.csv", "centroid.csv", "vtk/frames.pvd", "vtk/frame_000400.vtu"})
+    EXPECT_TRUE(slurp(tmp / ("whole/" + std::string(f))) == slurp(dir + "/" + f)) << f << " differs after the resume";
+  EXPECT_EQ(without_timing(slurp(tmp / "whole/summary.json")), without_timing(slurp(dir + "/summary.json")));
+  Cli again = cli(tmp, "run --resume " + quote(dir));
+  EXPECT_EQ(again.code, 0);
+  EXPECT_NE(again.out.find("finished already"), std::string::npos) << again.out;
+  // Not a run directory, or a damaged checkpoint: exit 2 with one line naming the file.
+  EXPECT_EQ(cli(tmp, "run --resume " + quote(tmp / "nowhere")).code, 2);
+  std::filesystem::remove(dir + "/summary.json");
+  {
+    std::fstream f(dir + "/checkpoint.bin", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(100);
+    f.put('\x7f');
+  }
+  Cli damaged = cli(tmp, "run --resume " + quote(dir));
+  EXPECT_EQ(damaged.code, 2);
+  EXPECT_NE(damaged.err.find("checkpoint.bin"), std::string::npos) << damaged.err;
+}
+
 TEST(ServiceCli, ResultsResumesAKilledDownload) {
   TempDir tmp;
   Daemon daemon(tmp / "data");

@@ -3,6 +3,8 @@
 // uninterrupted run. SIGTERM drains: the daemon exits cleanly and the job resumes likewise.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <fstream>
 
 #include "tests/service/harness.h"
@@ -58,6 +60,10 @@ TEST(ServiceCrash, Kill9MidJobThenRestartFinishesWithTheSameResult) {
   expect_same_frames(stream_all(*stub, interrupted.name()), local.frames);
   expect_same_summary(finished.summary(), local.summary);
   EXPECT_NE(daemon.log().find("torn frame record"), std::string::npos);
+  // It went on from its last checkpoint (taken every 1/20 of the duration), not from t = 0.
+  EXPECT_NE(daemon.log().find("resuming from its checkpoint"), std::string::npos) << daemon.log();
+  EXPECT_FALSE(std::filesystem::exists(data + "/frames/" + id_of(interrupted) + ".checkpoint"))
+      << "a finished job's checkpoint is removed";
 }
 
 TEST(ServiceCrash, SigtermDrainsAndTheJobResumesAtTheNextStart) {
