@@ -3,6 +3,11 @@
 #include <cmath>
 
 #include "core/model/hex8.h"
+#include "core/model/hex8_kernel.h"
+
+// Lanes4 values cross inlined helpers only (hex8_kernel.h); GCC reports their ABI note at the end
+// of the file, after the header has restored the warning.
+#pragma GCC diagnostic ignored "-Wpsabi"
 
 namespace metachron {
 
@@ -32,10 +37,41 @@ bool VolumeTerm::element_force(int e, const double* x, double* g) const {
   return J > 0;
 }
 
+// Four elements at a time in SIMD lanes (hex8_kernel.h: the same operations as element_force,
+// so the same bits); compiled also for x86-64-v3 (AVX2) and picked at run time where it exists.
+__attribute__((target_clones("arch=x86-64-v3", "default")))
 void VolumeTerm::element_forces(const double* x, double* scratch, int& inverted) const {
-  const int ne = element_count();
+  using hex8::kernel::Lanes4;
+  const int ne = element_count(), blocks = ne / 4;
 #pragma omp for schedule(static)
-  for (int e = 0; e < ne; ++e) {
+  for (int blk = 0; blk < blocks; ++blk) {
+    const int e0 = 4 * blk;
+    Lanes4 xe[24], g[24];
+    for (int l = 0; l < 4; ++l) {
+      const VolumeElement& el = elements_[e0 + l];
+      for (int a = 0; a < 8; ++a) {
+        const double* p = x + 3 * el.nodes[a];
+        xe[3 * a][l] = p[0];
+        xe[3 * a + 1][l] = p[1];
+        xe[3 * a + 2][l] = p[2];
+      }
+    }
+    Lanes4 V;
+    hex8::kernel::volume_gradient(xe, g, V);
+    for (int l = 0; l < 4; ++l) {
+      const VolumeElement& el = elements_[e0 + l];
+      const double J = V[l] / el.v0;
+      const double s = J > 0 ? (el.shear_modulus - el.lame_lambda * std::log(J)) / J : 0.0;
+      if (!(J > 0)) {
+#pragma omp atomic write
+        inverted = e0 + l;
+      }
+      double* out = scratch + 24 * (e0 + l);
+      for (int q = 0; q < 24; ++q) out[q] = g[q][l] * s;
+    }
+  }
+#pragma omp for schedule(static)
+  for (int e = 4 * blocks; e < ne; ++e) {
     if (!element_force(e, x, scratch + 24 * e)) {
 #pragma omp atomic write
       inverted = e;
