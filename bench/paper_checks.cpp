@@ -22,14 +22,17 @@
 //   --seeds A,B      crawl: run each preset once per thermal-noise seed (solver.seed) and rank
 //                    the presets by their mean speed against the seeds' scatter
 //   --jobs N         crawl: N runs at once (each on --threads threads)
-//   --resume         crawl: read back the runs that already finished in --out with the same
-//                    spec instead of running them again (bench/run_store.h), so a seed study
-//                    can grow across sittings: the same command with more --seeds
+//   --resume         crawl, rolling: read back the runs that already finished in --out with the
+//                    same spec instead of running them again (bench/run_store.h), and go on
+//                    with an unfinished one from its last checkpoint (DIR/<run>/checkpoint.bin,
+//                    every 1/20 of the run), so a study grows across sittings and a run of
+//                    hours survives the end of one: the same command again (more --seeds)
 // The crawling and rolling decks need many field cycles of a robot with contact, which the
 // explicit solver cannot do in reasonable time (hours per cycle): `crawl` and `rolling` refuse
 // EXPLICIT at full duration unless --force. Exit status: 0 when every check passes.
 #include <algorithm>
 #include <atomic>
+#include <optional>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -107,8 +110,8 @@ Options parse(int argc, char** argv) {
   if (o.method != "EXPLICIT" && o.method != "IMPLICIT") usage("--method must be EXPLICIT or IMPLICIT");
   if (o.cycles < 0 || o.cycles > 1000) usage("--cycles must be in (0, 1000]");
   if (o.jobs < 1 || o.jobs > 64) usage("--jobs must be in [1, 64]");
-  if ((!o.seeds.empty() || o.jobs > 1 || o.resume) && o.check != "crawl")
-    usage("--seeds, --jobs and --resume apply to crawl only");
+  if ((!o.seeds.empty() || o.jobs > 1) && o.check != "crawl") usage("--seeds and --jobs apply to crawl only");
+  if (o.resume && o.check != "crawl" && o.check != "rolling") usage("--resume applies to crawl and rolling");
   if (o.resume && o.out.empty()) usage("--resume needs --out DIR (where the finished runs are)");
   for (const auto& seed : o.seeds)
     if (seed.size() > 18 || seed.find_first_not_of("0123456789") != std::string::npos)
@@ -144,27 +147,66 @@ bool selected(const Options& o, const std::string& name) {
 // Serializes the progress lines of runs that go on at once (crawl --jobs).
 std::mutex print_lock;
 
-// Runs a spec, printing its start, and writes its files to --out/<dir> (dir: the preset's name
-// unless given).
+void print_start(const Options& o, const spec::JobSpec& s, const char* what) {
+  std::lock_guard<std::mutex> lock(print_lock);
+  std::printf("  %s %s seed %llu (%s, %g s simulated)...\n", what, s.preset().c_str(),
+              static_cast<unsigned long long>(s.solver().seed()), o.method.c_str(), s.solver().duration_s());
+  std::fflush(stdout);
+}
+
+// Runs a spec, printing its start. With --out, its files go to --out/<dir> (dir: the preset's
+// name unless given) as the frames come, with a checkpoint every 1/20 of the run
+// (core/checkpoint.h); with --resume, an unfinished run of the same spec there goes on from its
+// last checkpoint, so a run of hours survives the end of a sitting. Such a run's Run::frames
+// hold only the frames after the checkpoint; the checks that use it read the summary.
 Run execute(const Options& o, const spec::JobSpec& s, std::string dir = "") {
-  {
-    std::lock_guard<std::mutex> lock(print_lock);
-    std::printf("  running %s seed %llu (%s, %g s simulated)...\n", s.preset().c_str(),
-                static_cast<unsigned long long>(s.solver().seed()), o.method.c_str(), s.solver().duration_s());
-    std::fflush(stdout);
+  if (o.out.empty()) {
+    print_start(o, s, "running");
+    return run_spec(s);
   }
-  Run r = run_spec(s);
-  if (!o.out.empty()) {
+  const std::string path = o.out + "/" + (dir.empty() ? s.preset() : dir), checkpoint = path + "/checkpoint.bin";
+  const std::string print = spec::fingerprint(s);
+  std::optional<Checkpoint> resume;
+  if (o.resume && std::filesystem::exists(checkpoint)) {
+    try {
+      Checkpoint c = read_checkpoint(checkpoint);
+      if (c.fingerprint == print) resume = std::move(c);
+    } catch (const CheckpointError& e) {
+      std::lock_guard<std::mutex> lock(print_lock);
+      std::printf("  %s; starting that run again\n", e.what());
+    }
+  }
+  print_start(o, s, resume ? "resuming" : "running");
+  Run r;
+  r.model = compile(spec::to_scene(s));
+  r.period_ms = 2 * std::numbers::pi / r.model.field.rate_rad_per_ms;
+  std::optional<ResultWriter> w;
+  if (resume) {
+    w.emplace(path, resume->files);
+  } else {
     // summary.json last: it is what marks the directory as a finished run (--resume), so a
     // stale one must not outlive a write that fails half way.
-    const std::string path = o.out + "/" + (dir.empty() ? s.preset() : dir);
-    ResultWriter w(path);
+    w.emplace(path);
     std::filesystem::remove(path + "/summary.json");
+    std::filesystem::remove(checkpoint);
     spec::save_spec_file(s, path + "/spec.json");
-    for (const auto& f : r.frames) w.write_frame(f);
-    w.flush();
-    w.write_summary(r.summary);
   }
+  RunHooks hooks;
+  hooks.on_frame = [&](const Frame& f) {
+    w->write_frame(f);
+    r.frames.push_back(f);
+    r.frames.back().positions.clear();
+  };
+  hooks.checkpoint_interval = default_checkpoint_interval(r.model);
+  hooks.on_checkpoint = [&](Checkpoint& c) {
+    c.fingerprint = print;
+    c.files = w->sizes();
+    write_checkpoint(checkpoint, c);
+  };
+  r.summary = run(r.model, hooks, resume ? &*resume : nullptr).summary;
+  w->flush();
+  w->write_summary(r.summary);
+  r.wall_seconds = r.summary.wall_seconds;
   return r;
 }
 
@@ -228,7 +270,21 @@ bool refuse_explicit(const Options& o) {
 
 void rolling(const Options& o) {
   if (refuse_explicit(o)) return;
-  const Run r = execute(o, make(o, "rolling", {}));
+  const spec::JobSpec spec = make(o, "rolling", {});
+  if (o.resume) {  // a finished run of this spec in --out: its figures, not a rerun
+    const StoredRun stored = find_stored_run(o.out + "/rolling", spec);
+    if (stored.state == StoredRun::kOtherSpec || stored.state == StoredRun::kUnknownSpec)
+      throw std::runtime_error(o.out + "/rolling holds a finished run of another (or unknown) spec: use another --out");
+    if (stored.state == StoredRun::kSameSpec) {
+      const StoredSummary& t = stored.summary;
+      std::printf("rolling (reused): body rotation %.1f deg (max |.| %.1f), rolled %s, displacement %.3f mm per "
+                  "cycle, %.0f s\n", t.body_rotation_deg, t.max_abs_body_rotation_deg, t.rolled ? "yes" : "no",
+                  t.displacement_per_cycle, t.wall_seconds);
+      if (o.duration_s == 0) verdict(t.rolled, "the robot rolls");
+      return;
+    }
+  }
+  const Run r = execute(o, spec);
   const Summary& s = r.summary;
   std::printf("rolling: body rotation %.1f deg (max |.| %.1f), %.2f turns, rolled %s, "
               "displacement %.3f mm per cycle, %.0f s\n", s.body_rotation * kDeg,

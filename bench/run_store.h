@@ -26,6 +26,8 @@ struct StoredSummary {
   double mean_contact_nodes = NAN;      // NaN without floor contact
   double wall_seconds = NAN;
   bool rolled = false;
+  double body_rotation_deg = NAN, max_abs_body_rotation_deg = NAN;
+  bool complete = true;  // false: the run was stopped (its checkpoint resumes it)
 };
 
 struct StoredRun {
@@ -62,6 +64,8 @@ inline StoredSummary read_stored_summary(const std::filesystem::path& file) {
   if (!json.fields().count("displacement_per_cycle_mm"))
     throw std::runtime_error(file.string() + ": not a summary (no displacement_per_cycle_mm)");
   StoredSummary s;
+  if (auto c = json.fields().find("complete"); c != json.fields().end() && c->second.has_bool_value())
+    s.complete = c->second.bool_value();
   s.displacement_per_cycle = detail::number_or_nan(json, "displacement_per_cycle_mm");
   s.wall_seconds = detail::number_or_nan(json, "wall_seconds");
   const auto& f = json.fields();
@@ -71,6 +75,8 @@ inline StoredSummary read_stored_summary(const std::filesystem::path& file) {
     const auto& rf = r->second.struct_value().fields();
     const auto rolled = rf.find("rolled");
     s.rolled = rolled != rf.end() && rolled->second.bool_value();
+    s.body_rotation_deg = detail::number_or_nan(r->second.struct_value(), "body_rotation_deg");
+    s.max_abs_body_rotation_deg = detail::number_or_nan(r->second.struct_value(), "max_abs_body_rotation_deg");
   }
   return s;
 }
@@ -92,8 +98,8 @@ inline StoredRun find_stored_run(const std::filesystem::path& dir, const spec::J
     r.state = StoredRun::kOtherSpec;
     return r;
   }
-  r.state = StoredRun::kSameSpec;
   r.summary = read_stored_summary(dir / "summary.json");
+  r.state = r.summary.complete ? StoredRun::kSameSpec : StoredRun::kAbsent;  // stopped: resume it
   return r;
 }
 

@@ -35,6 +35,7 @@ void save_state(ByteWriter& w, const State& s) {
   w.put_vector(s.self.pairs);
   w.put_vector(s.self.x_at_build);
   w.put_vector(s.self.force);
+  w.put_vector(s.self.forced_nodes);
   w.put(s.self.rebuilds);
   w.put(s.self.touching);
 }
@@ -52,6 +53,7 @@ void load_state(ByteReader& r, State& s) {
   r.get_vector(s.self.pairs);
   r.get_vector(s.self.x_at_build);
   r.get_vector(s.self.force);
+  r.get_vector(s.self.forced_nodes);
   r.get(s.self.rebuilds);
   r.get(s.self.touching);
 }

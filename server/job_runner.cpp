@@ -11,6 +11,7 @@
 #include "core/model/compile.h"
 #include "core/simulation.h"
 #include "core/solver/forces.h"
+#include "core/spec/spec_io.h"
 #include "core/spec/translate.h"
 #include "server/errors.h"
 #include "server/job_live.h"
@@ -41,14 +42,6 @@ void set_progress(v1::JobProgress* p, const Progress& core, std::int64_t frames)
 }
 
 // The spec a checkpoint must be of, and the checkpoint to resume from, if any.
-std::string checkpoint_fingerprint(const v1::JobSpec& spec) {
-  v1::JobSpec s = spec;
-  s.mutable_solver()->clear_threads();  // results do not depend on the thread count
-  std::string out;
-  s.SerializeToString(&out);
-  return out;
-}
-
 std::optional<Checkpoint> usable_checkpoint(const std::string& path, const std::string& fingerprint,
                                             std::int64_t stored_frames, const std::string& job) {
   std::error_code ec;
@@ -142,7 +135,7 @@ void JobManager::run_job(Live& live) {
     hooks.first_frame = std::max<std::int64_t>(0, stored - 1);
     // A checkpoint of this spec whose frames are all stored: go on from it instead of t = 0.
     const std::string checkpoint_path = store_.checkpoint_path(live.id);
-    const std::string print = checkpoint_fingerprint(spec);
+    const std::string print = spec::fingerprint(spec);
     std::optional<Checkpoint> resume = usable_checkpoint(checkpoint_path, print, stored, describe(start));
     hooks.checkpoint_interval = resume ? resume->interval : default_checkpoint_interval(model);
     bool checkpoint_failed = false;

@@ -34,15 +34,6 @@ std::string job_name(const Job& job) {
   return std::filesystem::path(job.spec_path).stem().string();
 }
 
-// What a checkpoint is of: the spec as run (threads aside: results do not depend on them).
-std::string fingerprint(const spec::JobSpec& spec) {
-  spec::JobSpec s = spec;
-  s.mutable_solver()->clear_threads();
-  std::string out;
-  s.SerializeToString(&out);
-  return out;
-}
-
 double checkpoint_interval(const Args& args, const Model& model) {
   if (args.checkpoint_every) return *args.checkpoint_every * 1e3;  // s -> ms
   return default_checkpoint_interval(model);
@@ -73,7 +64,7 @@ int execute(const Args& args, const Job& job, const Model& model, const std::str
   hooks.on_progress = [&](const Progress& p) { bar.update(p); };
   hooks.cancelled = [] { return g_interrupted.load(); };
   hooks.checkpoint_interval = checkpoint_interval(args, model);
-  const std::string print = fingerprint(job.spec);
+  const std::string print = spec::fingerprint(job.spec);
   hooks.on_checkpoint = [&](Checkpoint& c) {
     c.fingerprint = print;
     c.base_dir = job.options.base_dir;
@@ -129,7 +120,7 @@ int resume_run(const Args& args) {
   job.spec_path = dir + "/spec.json";
   job.spec = spec::load_spec_file(job.spec_path);
   job.options.base_dir = c.base_dir;
-  if (fingerprint(job.spec) != c.fingerprint)
+  if (spec::fingerprint(job.spec) != c.fingerprint)
     throw BadInput(dir + "/checkpoint.bin: taken for another spec than " + dir + "/spec.json; cannot resume");
   if (args.threads) job.spec.mutable_solver()->set_threads(static_cast<unsigned>(*args.threads));
   const Model model = compile_model(build_scene(job));

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/model/lattice_springs.h"
+#include "core/util/threads.h"
 
 namespace metachron {
 
@@ -42,18 +43,40 @@ void build_exclusions(SelfContact& sc, const LatticeSprings& springs, int hops) 
   }
 }
 
-void update_pair_list(const SelfContact& sc, const double* x, int n, SelfContactState& st) {
-  if (!st.x_at_build.empty()) {
-    // Any node past half the skin (an OR reduction, which vectorizes where a max does not).
-    const double half_skin = 0.5 * sc.skin, limit2 = half_skin * half_skin;
-    const double* x0 = st.x_at_build.data();
-    bool moved = false;
-    for (int q = 0; q < 3 * n; q += 3) {
-      const double dx = x[q] - x0[q], dy = x[q + 1] - x0[q + 1], dz = x[q + 2] - x0[q + 2];
-      moved |= dx * dx + dy * dy + dz * dz >= limit2;
-    }
-    if (!moved) return;
+namespace {
+// Nodes [lo, hi) moved past half the skin (an OR, which vectorizes where a max does not).
+bool moved_past_half_skin(const SelfContact& sc, const double* x, const double* x0, int lo, int hi) {
+  const double half_skin = 0.5 * sc.skin, limit2 = half_skin * half_skin;
+  bool moved = false;
+  for (int q = 3 * lo; q < 3 * hi; q += 3) {
+    const double dx = x[q] - x0[q], dy = x[q + 1] - x0[q + 1], dz = x[q + 2] - x0[q + 2];
+    moved |= dx * dx + dy * dy + dz * dz >= limit2;
   }
+  return moved;
+}
+}  // namespace
+
+bool pair_list_stale(const SelfContact& sc, const double* x, int n, const SelfContactState& st) {
+  return st.x_at_build.empty() || moved_past_half_skin(sc, x, st.x_at_build.data(), 0, n);
+}
+
+void mark_pair_list_stale(const SelfContact& sc, const double* x, int n, const SelfContactState& st, bool& stale) {
+  bool local = st.x_at_build.empty();
+  if (!local) {
+    const ThreadSlot t = this_thread_slot();
+    const int lo = static_cast<int>(static_cast<long long>(n) * t.index / t.count);
+    const int hi = static_cast<int>(static_cast<long long>(n) * (t.index + 1) / t.count);
+    local = moved_past_half_skin(sc, x, st.x_at_build.data(), lo, hi);
+  }
+  if (local) {
+#pragma omp atomic write
+    stale = true;
+  }
+#pragma omp barrier
+}
+
+void update_pair_list(const SelfContact& sc, const double* x, int n, SelfContactState& st, int stale) {
+  if (stale < 0 ? !pair_list_stale(sc, x, n, st) : stale == 0) return;
   const double cut = 2 * sc.radius + sc.skin, cut2 = cut * cut;
   // Cell grid of side `cut` over the bounding box: every pair closer than `cut` lies in the same
   // or adjacent cells. Nodes are sorted by cell key (z fastest, so the three cells of a column
@@ -116,7 +139,14 @@ void update_pair_list(const SelfContact& sc, const double* x, int n, SelfContact
 
 void self_contact_forces(const SelfContact& sc, const double* x, const double* v, const double* mass, int n,
                          double dt, bool setup, SelfContactState& st) {
-  st.force.assign(3 * n, 0.0);
+  // Only the entries of nodes that touched last time are non-zero: clear those, not all 3N.
+  if (st.force.size() != static_cast<size_t>(3 * n)) {
+    st.force.assign(3 * n, 0.0);
+  } else {
+    for (int i : st.forced_nodes)
+      for (int d = 0; d < 3; ++d) st.force[3 * i + d] = 0.0;
+  }
+  st.forced_nodes.clear();
   st.touching = 0;
   const double contact_d = 2 * sc.radius, R_eff = 0.5 * sc.radius;
   for (auto& p : st.pairs) {
@@ -140,6 +170,8 @@ void self_contact_forces(const SelfContact& sc, const double* x, const double* v
       st.force[3 * i + d] += f[d];
       st.force[3 * j + d] -= f[d];
     }
+    st.forced_nodes.push_back(i);
+    st.forced_nodes.push_back(j);
   }
 }
 

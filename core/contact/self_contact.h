@@ -48,13 +48,24 @@ struct SelfContactState {
   std::vector<ContactPair> pairs;      // candidate pairs, sorted by (i, j)
   std::vector<double> x_at_build;      // positions at the last rebuild
   std::vector<double> force;           // 3N, mN, last evaluation
+  std::vector<int> forced_nodes;       // nodes with a non-zero entry in force (repeats allowed)
   std::int64_t rebuilds = 0;
   int touching = 0;                    // pairs in contact at the last evaluation
   PairListScratch scratch;
 };
 
-// Rebuilds the candidate list when some node moved more than skin/2 since the last build.
-void update_pair_list(const SelfContact& sc, const double* x, int node_count, SelfContactState& st);
+// Whether some node moved more than skin/2 since the last build (or there is no list yet).
+bool pair_list_stale(const SelfContact& sc, const double* x, int node_count, const SelfContactState& st);
+// The same test split over the threads of an enclosing parallel region (every thread calls it;
+// serially it is the plain test): `stale`, shared and false on entry, is set when some node
+// moved. Ends with a barrier.
+void mark_pair_list_stale(const SelfContact& sc, const double* x, int node_count, const SelfContactState& st,
+                          bool& stale);
+
+// Rebuilds the candidate list when it is stale (`stale` < 0: find out here; 0/1: as found by
+// pair_list_stale).
+void update_pair_list(const SelfContact& sc, const double* x, int node_count, SelfContactState& st,
+                      int stale = -1);
 
 // Pair forces into st.force (overwritten); serial, cost proportional to the candidates.
 void self_contact_forces(const SelfContact& sc, const double* x, const double* v, const double* mass,

@@ -19,7 +19,7 @@ inline constexpr int kBinary[8] = {0, 1, 3, 2, 4, 5, 7, 6};
 // c_k = (1/8) sum_a s_k(a) x_a for all eight k at once: an 8-point Walsh-Hadamard transform
 // (three butterfly stages, 24 additions per coordinate instead of six dense sums of eight).
 template <class T>
-inline void walsh_hadamard(T* p) {
+[[gnu::always_inline]] inline void walsh_hadamard(T* p) {
   for (int h = 1; h < 8; h <<= 1)
     for (int b = 0; b < 8; ++b)
       if (!(b & h)) {
@@ -30,7 +30,7 @@ inline void walsh_hadamard(T* p) {
 }
 // Its transpose: g_a = sum_k s_k(a) G_k.
 template <class T>
-inline void walsh_hadamard_transposed(T* p) {
+[[gnu::always_inline]] inline void walsh_hadamard_transposed(T* p) {
   for (int h = 4; h >= 1; h >>= 1)
     for (int b = 0; b < 8; ++b)
       if (!(b & h)) {
@@ -41,19 +41,19 @@ inline void walsh_hadamard_transposed(T* p) {
 }
 
 template <class T>
-inline void cross(const T* a, const T* b, T* out) {
+[[gnu::always_inline]] inline void cross(const T* a, const T* b, T* out) {
   out[0] = a[1] * b[2] - a[2] * b[1];
   out[1] = a[2] * b[0] - a[0] * b[2];
   out[2] = a[0] * b[1] - a[1] * b[0];
 }
 template <class T>
-inline T dot(const T* a, const T* b) {
+[[gnu::always_inline]] inline T dot(const T* a, const T* b) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
 // x: 24 values (node-major xyz), g: dV/dx (24), V: the volume.
 template <class T>
-inline void volume_gradient(const T* x, T* g, T& V) {
+[[gnu::always_inline]] inline void volume_gradient(const T* x, T* g, T& V) {
   // Monomial coefficients by mask: 1 -> c1 (xi1), 2 -> c2, 4 -> c3, 3 -> c4 (xi1 xi2),
   // 6 -> c5 (xi2 xi3), 5 -> c6 (xi1 xi3); c0 and c7 do not enter the volume.
   T c[8][3];

@@ -41,14 +41,29 @@ class LatticeSprings {
   void add_forces(const double* x, double* f, int threads) const;
   // Spring force on one node added to (fx, fy, fz): the row kernel of the fused force pass.
   void accumulate(int a, const double* x, double& fx, double& fy, double& fz) const {
+    // Two interleaved partial sums: each one's chain of dependent additions is half as long,
+    // which is what bounds this loop (~26 neighbours per node).
     const double xa = x[3 * a], ya = x[3 * a + 1], za = x[3 * a + 2];
-    for (int q = row_start_[a]; q < row_start_[a + 1]; ++q) {
+    double sx[2] = {0, 0}, sy[2] = {0, 0}, sz[2] = {0, 0};
+    const int end = row_start_[a + 1];
+    int q = row_start_[a];
+    for (; q + 1 < end; q += 2)
+      for (int k = 0; k < 2; ++k) {
+        const double* xb = x + 3 * col_[q + k];
+        const double w = w_[q + k];
+        sx[k] += w * (xb[0] - xa);
+        sy[k] += w * (xb[1] - ya);
+        sz[k] += w * (xb[2] - za);
+      }
+    if (q < end) {
       const double* xb = x + 3 * col_[q];
-      const double w = w_[q];
-      fx += w * (xb[0] - xa);
-      fy += w * (xb[1] - ya);
-      fz += w * (xb[2] - za);
+      sx[0] += w_[q] * (xb[0] - xa);
+      sy[0] += w_[q] * (xb[1] - ya);
+      sz[0] += w_[q] * (xb[2] - za);
     }
+    fx += sx[0] + sx[1];
+    fy += sy[0] + sy[1];
+    fz += sz[0] + sz[1];
   }
   // Elastic energy sum K |x_i - x_j|^2.
   double energy(const double* x) const;

@@ -40,12 +40,25 @@ class VolumeTerm {
   // One element's 24 nodal forces into g; false if it is inverted (J <= 0; g is then zero).
   bool element_force(int e, const double* x, double* g) const;
   void gather(int i, const double* scratch, double& fx, double& fy, double& fz) const {
-    for (int q = incidence_start_[i]; q < incidence_start_[i + 1]; ++q) {
+    double sx[2] = {0, 0}, sy[2] = {0, 0}, sz[2] = {0, 0};  // two chains, as LatticeSprings::accumulate
+    const int end = incidence_start_[i + 1];
+    int q = incidence_start_[i];
+    for (; q + 1 < end; q += 2)
+      for (int k = 0; k < 2; ++k) {
+        const double* g = scratch + 3 * incidence_[q + k];
+        sx[k] += g[0];
+        sy[k] += g[1];
+        sz[k] += g[2];
+      }
+    if (q < end) {
       const double* g = scratch + 3 * incidence_[q];
-      fx += g[0];
-      fy += g[1];
-      fz += g[2];
+      sx[0] += g[0];
+      sy[0] += g[1];
+      sz[0] += g[2];
     }
+    fx += sx[0] + sx[1];
+    fy += sy[0] + sy[1];
+    fz += sz[0] + sz[1];
   }
   double volume(const double* x, int element) const;
 

@@ -39,6 +39,8 @@ void ExplicitVerlet::step(State& s) {
   // Time from the step count (as LAMMPS' elapsed time), not accumulated, so it never drifts.
   const ForceInputs in{x, v, static_cast<double>(next) * dt, next, dt, false, &s};
   int inverted = -1;
+  bool pairs_stale = false;
+  const bool self = m.self.enabled;
   // One parallel region per step: kick + drift, element pass, node pass + kick.
 #pragma omp parallel num_threads(m.solver.threads) if (m.solver.threads > 1)
   {
@@ -56,8 +58,9 @@ void ExplicitVerlet::step(State& s) {
         }
       }
     }
+    if (self) mark_pair_list_stale(m.self, x, n, s.self, pairs_stale);
 #pragma omp single
-    prepare_contact(m, in);  // serial: pair list and node-node forces (implicit barrier)
+    prepare_contact(m, in, self ? int(pairs_stale) : -1);  // serial: pair list and node-node forces
     force_pass(m, ws_, in, f, v, half, inverted);
   }
   s.step = next;

@@ -47,7 +47,7 @@ void internal_forces(const Model& m, ForceWorkspace& ws, const double* x, double
   check_inverted(m.volume.add_forces(x, f, ws.element_scratch.data(), threads));
 }
 
-void prepare_contact(const Model& m, const ForceInputs& in) {
+void prepare_contact(const Model& m, const ForceInputs& in, int pairs_stale) {
   if (!in.contact) return;
   State& s = *in.contact;
   const int n = m.node_count;
@@ -57,7 +57,7 @@ void prepare_contact(const Model& m, const ForceInputs& in) {
     s.wall.touching.assign(n, 0);
   }
   if (m.self.enabled) {
-    update_pair_list(m.self, in.x, n, s.self);
+    update_pair_list(m.self, in.x, n, s.self, pairs_stale);
     self_contact_forces(m.self, in.x, in.v, m.mass.data(), n, in.dt, in.setup, s.self);
   }
 }

@@ -72,7 +72,8 @@ int fine_node_forces(const Model& model, ForceWorkspace& ws, const ForceInputs& 
 
 // Serial part of contact, run before force_pass: sizes the wall state, updates the pair list
 // and computes node-node contact forces into state.self.force.
-void prepare_contact(const Model& model, const ForceInputs& in);
+// `pairs_stale`: the pair list's staleness as found by mark_pair_list_stale (-1: find out here).
+void prepare_contact(const Model& model, const ForceInputs& in, int pairs_stale = -1);
 
 // Internal (elastic) forces only: springs + volume term. Used for statics and stability.
 void internal_forces(const Model& model, ForceWorkspace& ws, const double* x, double* f);

@@ -39,7 +39,9 @@ void MultiRateVerlet::setup(State& s) {
 
 // The band: a node is fine while its gap to the floor (beyond the contact distance) is below
 // the band width plus twice its normal travel in one step, or while it touches; it leaves at
-// twice that width, so a node rattling at the band's edge does not switch every step.
+// twice that width, so a node rattling at the band's edge does not switch every step. Called by
+// every thread of the step's region (each decides its share of the nodes); ends with the lists
+// rebuilt by one thread when the band changed.
 void MultiRateVerlet::select_fine_nodes(const State& s) {
   const Model& m = model_;
   const double dT = m.time_step, band = m.fine_band;
@@ -47,6 +49,8 @@ void MultiRateVerlet::select_fine_nodes(const State& s) {
   const double* v = s.v.data();
   const std::uint8_t* touching = s.wall.touching.empty() ? nullptr : s.wall.touching.data();
   bool changed = false;
+  std::int64_t missed = 0;
+#pragma omp for schedule(static) nowait
   for (int i = 0; i < m.node_count; ++i) {
     std::uint8_t in = 0;
     if (m.inv_mass[i] > 0) {
@@ -54,15 +58,30 @@ void MultiRateVerlet::select_fine_nodes(const State& s) {
       const double reach = 2 * std::abs(v[3 * i + 2]) * dT + (fine_[i] ? 2 * band : band);
       const bool touches = touching && touching[i];
       in = touches || gap < reach;
-      if (touches && !fine_[i]) ++stats_.missed_touchdowns;
+      if (touches && !fine_[i]) ++missed;
     }
     changed |= in != fine_[i];
     fine_[i] = in;
   }
-  if (changed || stats_.steps == 0 || force_rebuild_) {
-    rebuild_lists();
-    if (!force_rebuild_) ++stats_.set_rebuilds;
-    force_rebuild_ = false;
+  if (changed) {
+#pragma omp atomic write
+    band_changed_ = true;
+  }
+  if (missed) {
+#pragma omp atomic
+    stats_.missed_touchdowns += missed;
+  }
+#pragma omp barrier
+#pragma omp single
+  {
+    if (band_changed_ || stats_.steps == 0 || force_rebuild_) {
+      rebuild_lists();
+      if (!force_rebuild_) ++stats_.set_rebuilds;
+      force_rebuild_ = false;
+    }
+    band_changed_ = false;
+    for (size_t h = 0; h < halo_.size(); ++h)
+      for (int d = 0; d < 3; ++d) halo_x0_[3 * h + d] = x[3 * halo_[h] + d];
   }
 }
 
@@ -140,9 +159,6 @@ void MultiRateVerlet::step(State& s) {
   double* v = s.v.data();
   double* f = s.f.data();
   const double* im = m.inv_mass.data();
-  select_fine_nodes(s);
-  for (size_t h = 0; h < halo_.size(); ++h)
-    for (int d = 0; d < 3; ++d) halo_x0_[3 * h + d] = x[3 * halo_[h] + d];
   const std::int64_t next = s.step + 1, fine0 = s.step * m.substeps;
   ForceInputs in{x, v, static_cast<double>(next) * dT, next, dT, false, &s};
   in.fine = fine_.data();
@@ -150,8 +166,11 @@ void MultiRateVerlet::step(State& s) {
   in.fine_step = fine0 + m.substeps;
   const std::uint8_t* fine = fine_.data();
   int inverted = -1;
+  bool pairs_stale = false;
+  const bool self = m.self.enabled;
 #pragma omp parallel num_threads(m.solver.threads) if (m.solver.threads > 1)
   {
+    select_fine_nodes(s);
 #pragma omp for schedule(static)
     for (int i = 0; i < n; ++i) {
       const double h = fine[i] ? dt : dT;
@@ -167,10 +186,10 @@ void MultiRateVerlet::step(State& s) {
       }
     }
 #pragma omp single
-    {
-      fine_substeps(s, fine0, inverted);
-      prepare_contact(m, in);  // node-node contact at the step's end (implicit barrier)
-    }
+    fine_substeps(s, fine0, inverted);
+    if (self) mark_pair_list_stale(m.self, x, n, s.self, pairs_stale);
+#pragma omp single
+    prepare_contact(m, in, self ? int(pairs_stale) : -1);  // node-node contact at the step's end
     force_pass(m, ws_, in, f, v, 0.5 * dT, inverted);
   }
   s.step = next;

@@ -48,6 +48,7 @@ class MultiRateVerlet final : public Integrator {
   std::vector<int> element_mark_;
   int epoch_ = 0;
   bool force_rebuild_ = false;  // lists to be rebuilt from a loaded band
+  bool band_changed_ = false;   // shared by the step's threads
   Stats stats_;
 };
 

@@ -152,4 +152,12 @@ void save_spec_file(const JobSpec& spec, const std::string& path) {
   if (!out) throw std::runtime_error("cannot write spec file '" + path + "'");
 }
 
+std::string fingerprint(const JobSpec& spec) {
+  JobSpec s = spec;
+  s.mutable_solver()->clear_threads();
+  std::string out;
+  s.SerializeToString(&out);
+  return out;
+}
+
 }  // namespace metachron::spec

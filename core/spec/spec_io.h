@@ -26,6 +26,10 @@ std::string spec_base_dir(const std::string& spec_path);
 std::string to_json(const JobSpec& spec);
 void save_spec_file(const JobSpec& spec, const std::string& path);
 
+// What a checkpoint is of (core/checkpoint.h): the spec's bytes without the thread count, which
+// changes the wall time, not the results. Resuming under another fingerprint is refused.
+std::string fingerprint(const JobSpec& spec);
+
 // Applies one "path=value" assignment (the CLI's --set):
 //   scalars        field.magnitude_t=0.04, solver.seed=7, name=sweep-3
 //   enums by name  solver.method=IMPLICIT            bools  field.clockwise=true (or 1/0)
