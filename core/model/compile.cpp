@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -215,6 +216,28 @@ void set_multi_rate(Model& m, const Scene& s, double lattice_limit) {
   m.fine_band = 0.05 * m.wall.radius;
 }
 
+// Model::node_order and the volume term's element order: by slabs of reference x one
+// millimetre thick (the robots are 20-90 mm long), the files' own order within a slab, which
+// keeps their locality.
+void set_thread_order(Model& m) {
+  auto slab = [](const Vec3& p) { return static_cast<long long>(std::floor(p.x)); };
+  m.node_order.resize(m.node_count);
+  std::iota(m.node_order.begin(), m.node_order.end(), 0);
+  std::stable_sort(m.node_order.begin(), m.node_order.end(),
+                   [&](int a, int b) { return slab(m.reference[a]) < slab(m.reference[b]); });
+  const auto& elements = m.volume.elements();
+  std::vector<long long> element_slab(elements.size());
+  for (size_t e = 0; e < elements.size(); ++e) {
+    Vec3 c;
+    for (int a : elements[e].nodes) c += m.reference[a];
+    element_slab[e] = slab(c * 0.125);
+  }
+  std::vector<int> order(elements.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return element_slab[a] < element_slab[b]; });
+  m.volume.set_order(std::move(order));
+}
+
 }  // namespace
 
 Model compile(const Scene& s) {
@@ -238,6 +261,7 @@ Model compile(const Scene& s) {
     for (int d = 0; d < 3; ++d) m.gravity_force[3 * i + d] = m.mass[i] * s.gravity[d];
   build_constraints(s, m);
   build_cilia(m);
+  set_thread_order(m);
   build_contact(s, m);
   m.solver = s.solver;
   m.output = s.output;

@@ -36,6 +36,11 @@ struct Model {
   std::vector<int> locked;            // nodes with a non-zero lock_mask, for the hot loop
   std::vector<CiliumInfo> cilia;
   std::vector<int> body_nodes;        // nodes of no cilium (substrate / body)
+  // The order in which the threads of a step share the nodes (and the volume term its elements,
+  // VolumeTerm::set_order): along x, the robots' long axis, so that a thread mostly reads the
+  // positions and element forces it wrote itself (the files' own numbering sends ~1/5 of the
+  // reads to the other core's cache). Each node's force is the same in any order.
+  std::vector<int> node_order;
   HexMesh mesh;                       // for observers / export (reference coordinates, no offset)
   SolverSettings solver;
   OutputSettings output;

@@ -43,12 +43,14 @@ __attribute__((target_clones("arch=x86-64-v3", "default")))
 void VolumeTerm::element_forces(const double* x, double* scratch, int& inverted) const {
   using hex8::kernel::Lanes4;
   const int ne = element_count(), blocks = ne / 4;
+  const int* order = order_.size() == static_cast<size_t>(ne) ? order_.data() : nullptr;
+  auto element = [&](int k) { return order ? order[k] : k; };
 #pragma omp for schedule(static)
   for (int blk = 0; blk < blocks; ++blk) {
-    const int e0 = 4 * blk;
+    const int k0 = 4 * blk;
     Lanes4 xe[24], g[24];
     for (int l = 0; l < 4; ++l) {
-      const VolumeElement& el = elements_[e0 + l];
+      const VolumeElement& el = elements_[element(k0 + l)];
       for (int a = 0; a < 8; ++a) {
         const double* p = x + 3 * el.nodes[a];
         xe[3 * a][l] = p[0];
@@ -59,19 +61,21 @@ void VolumeTerm::element_forces(const double* x, double* scratch, int& inverted)
     Lanes4 V;
     hex8::kernel::volume_gradient(xe, g, V);
     for (int l = 0; l < 4; ++l) {
-      const VolumeElement& el = elements_[e0 + l];
+      const int e = element(k0 + l);
+      const VolumeElement& el = elements_[e];
       const double J = V[l] / el.v0;
       const double s = J > 0 ? (el.shear_modulus - el.lame_lambda * std::log(J)) / J : 0.0;
       if (!(J > 0)) {
 #pragma omp atomic write
-        inverted = e0 + l;
+        inverted = e;
       }
-      double* out = scratch + 24 * (e0 + l);
+      double* out = scratch + 24 * e;
       for (int q = 0; q < 24; ++q) out[q] = g[q][l] * s;
     }
   }
 #pragma omp for schedule(static)
-  for (int e = 4 * blocks; e < ne; ++e) {
+  for (int k = 4 * blocks; k < ne; ++k) {
+    const int e = element(k);
     if (!element_force(e, x, scratch + 24 * e)) {
 #pragma omp atomic write
       inverted = e;

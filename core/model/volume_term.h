@@ -63,6 +63,9 @@ class VolumeTerm {
   double volume(const double* x, int element) const;
 
   int element_count() const { return static_cast<int>(elements_.size()); }
+  // The order in which element_forces shares the elements among threads (compile.cpp:
+  // set_thread_order); the forces do not depend on it.
+  void set_order(std::vector<int> order) { order_ = std::move(order); }
   // Node i's element slots e*8 + a are incidence()[incidence_start()[i] .. incidence_start()[i+1]).
   const std::vector<int>& incidence_start() const { return incidence_start_; }
   const std::vector<int>& incidence() const { return incidence_; }
@@ -72,6 +75,7 @@ class VolumeTerm {
   std::vector<VolumeElement> elements_;
   std::vector<int> incidence_start_;  // per node, into incidence_
   std::vector<int> incidence_;        // element slot e*8 + a
+  std::vector<int> order_;            // elements in thread order (empty: 0, 1, ...)
 };
 
 }  // namespace metachron

@@ -39,13 +39,15 @@ void ExplicitVerlet::step(State& s) {
   // Time from the step count (as LAMMPS' elapsed time), not accumulated, so it never drifts.
   const ForceInputs in{x, v, static_cast<double>(next) * dt, next, dt, false, &s};
   int inverted = -1;
+  const int* order = m.node_order.size() == static_cast<size_t>(n) ? m.node_order.data() : nullptr;
   bool pairs_stale = false;
   const bool self = m.self.enabled;
   // One parallel region per step: kick + drift, element pass, node pass + kick.
 #pragma omp parallel num_threads(m.solver.threads) if (m.solver.threads > 1)
   {
 #pragma omp for schedule(static)
-    for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < n; ++k) {
+      const int i = order ? order[k] : k;  // the node pass's order: each thread drifts what it reads next
       const double h = half * im[i];
       for (int d = 0; d < 3; ++d) {
         v[3 * i + d] += h * f[3 * i + d];

@@ -154,8 +154,10 @@ void force_pass(const Model& m, ForceWorkspace& ws, const ForceInputs& in, doubl
   const std::uint64_t key = noisy ? noise_step_key(m.solver.seed, in.step) : 0;
   const std::uint64_t fine_key = noisy && in.fine ? noise_substep_key(m.solver.seed, in.fine_step) : 0;
   const double fine_kick = in.fine ? 0.5 * in.fine_dt : 0.0;
+  const int* order = m.node_order.size() == static_cast<size_t>(n) ? m.node_order.data() : nullptr;
 #pragma omp for schedule(static)
-  for (int i = 0; i < n; ++i) {
+  for (int k = 0; k < n; ++k) {
+    const int i = order ? order[k] : k;
     const bool fine = in.fine && in.fine[i];
     node_force(terms, i, fine ? in.fine_dt : in.dt, fine ? fine_key : key, f + 3 * i);
     if (kick_v) {

@@ -166,13 +166,15 @@ void MultiRateVerlet::step(State& s) {
   in.fine_step = fine0 + m.substeps;
   const std::uint8_t* fine = fine_.data();
   int inverted = -1;
+  const int* order = m.node_order.size() == static_cast<size_t>(n) ? m.node_order.data() : nullptr;
   bool pairs_stale = false;
   const bool self = m.self.enabled;
 #pragma omp parallel num_threads(m.solver.threads) if (m.solver.threads > 1)
   {
     select_fine_nodes(s);
 #pragma omp for schedule(static)
-    for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < n; ++k) {
+      const int i = order ? order[k] : k;  // the node pass's order: each thread drifts what it reads next
       const double h = fine[i] ? dt : dT;
       for (int d = 0; d < 3; ++d) {
         v[3 * i + d] += 0.5 * h * im[i] * f[3 * i + d];
