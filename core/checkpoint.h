@@ -1,5 +1,5 @@
 #pragma once
-// Checkpoints of a run (docs/results.md, "Checkpoints"): everything run() needs to go on from a
+// Checkpoints of a run (docs/architecture.md, "Checkpoints"): everything run() needs to go on from a
 // frame as if it had never stopped — the state (positions, velocities, last forces, contact
 // histories, step counter, which is also the noise counter), the summary accumulated so far and
 // the integrator's own state — plus what the caller records with it (its result files' sizes,

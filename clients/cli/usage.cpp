@@ -7,13 +7,17 @@ namespace {
 
 constexpr const char* kRun =
     "metachron run SPEC.json|--preset NAME [--reference-dir DIR] --out DIR [--set path=value ...]\n"
-    "              [--threads N] [--quiet]\n"
+    "              [--threads N] [--quiet] [--checkpoint-every S]\n"
+    "metachron run --resume DIR [--threads N] [--quiet]\n"
     "  Runs the job in this process and writes DIR/tips.csv, friction.csv, centroid.csv,\n"
     "  summary.json and spec.json (the spec as run, overrides applied). A progress bar is\n"
     "  shown on a terminal; a short summary is printed at the end. Ctrl-C stops the run\n"
     "  early and keeps what it wrote (exit 130). With output.full_state_every > 0 it also\n"
     "  writes DIR/vtk/frame_NNNNNN.vtu and DIR/vtk/frames.pvd (ParaView). --preset NAME runs a\n"
-    "  preset (see `metachron presets`) instead of a spec file.\n";
+    "  preset (see `metachron presets`) instead of a spec file.\n"
+    "  Every 1/20 of the simulated duration (--checkpoint-every S simulated seconds; 0 = none)\n"
+    "  it writes DIR/checkpoint.bin; after a stop or a crash, --resume DIR goes on from the\n"
+    "  last one and ends with the same files as a run never stopped.\n";
 constexpr const char* kValidate =
     "metachron validate SPEC.json [--set path=value ...]\n"
     "  Checks the spec, including what needs the mesh (list lengths, node selections, the\n"

@@ -90,3 +90,23 @@ TEST(SeedScatter, OneRunComparesPlainlyAndSaysSo) {
 
 }  // namespace
 }  // namespace metachron::paper
+
+namespace metachron::paper {
+namespace {
+// Two-sided Welch test on the signed means (same_mean): equal samples, a textbook case (t = -1
+// on 8 degrees of freedom: P(|T| > 1) = 0.3466), and too few runs.
+TEST(SeedScatter, SameMeanIsAWelchTestOnTheSignedMeans) {
+  const SameMean equal = same_mean(scatter({1, 2, 3}), scatter({1, 2, 3}));
+  EXPECT_EQ(equal.gap, 0);
+  EXPECT_NEAR(equal.p, 1.0, 1e-12);
+  const SameMean r = same_mean(scatter({1, 2, 3, 4, 5}), scatter({2, 3, 4, 5, 6}));
+  EXPECT_NEAR(r.gap, -1.0, 1e-12);
+  EXPECT_NEAR(r.se, 1.0, 1e-12);
+  EXPECT_NEAR(r.dof, 8.0, 1e-12);
+  EXPECT_NEAR(r.p, 0.3466, 1e-4);
+  const SameMean apart = same_mean(scatter({-1.0, -1.1, -0.9}), scatter({1.0, 1.1, 0.9}));
+  EXPECT_LT(apart.p, 1e-4);  // opposite signs: |means| equal but the means are not
+  EXPECT_TRUE(std::isnan(same_mean(scatter({1}), scatter({1, 2})).p));
+}
+}  // namespace
+}  // namespace metachron::paper

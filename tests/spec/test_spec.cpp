@@ -228,6 +228,10 @@ TEST(SpecValidate, MalformedSpecsReportTheFieldPath) {
          s.mutable_solver()->set_time_step_s(3e-7);
          s.mutable_solver()->set_method(v1::Solver::IMPLICIT);
        }, "solver.time_step_s", "allowed 0 = automatic, or 1e-5 .. 0.001 s with IMPLICIT"},
+      {"multi-rate with the implicit solver", [](JobSpec& s) {
+         s.mutable_solver()->set_multi_rate(true);
+         s.mutable_solver()->set_method(v1::Solver::IMPLICIT);
+       }, "solver.multi_rate", "allowed false with IMPLICIT"},
       {"field too strong", [](JobSpec& s) { s.mutable_field()->set_magnitude_t(100); }, "field.magnitude_t", "<= 10"},
       {"negative rate", [](JobSpec& s) { s.mutable_field()->set_rotation_rate_deg_per_s(-30); },
        "field.rotation_rate_deg_per_s", ">= 0"},
