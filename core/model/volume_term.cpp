@@ -39,7 +39,12 @@ bool VolumeTerm::element_force(int e, const double* x, double* g) const {
 
 // Four elements at a time in SIMD lanes (hex8_kernel.h: the same operations as element_force,
 // so the same bits); compiled also for x86-64-v3 (AVX2) and picked at run time where it exists.
-__attribute__((target_clones("arch=x86-64-v3", "default")))
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define METACHRON_AVX2_CLONE __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define METACHRON_AVX2_CLONE
+#endif
+METACHRON_AVX2_CLONE
 void VolumeTerm::element_forces(const double* x, double* scratch, int& inverted) const {
   using hex8::kernel::Lanes4;
   const int ne = element_count(), blocks = ne / 4;
