@@ -5,7 +5,10 @@
 //   rolling  the 8-cilium robot: does it roll (body rotation)?
 //   crawl    crawl-*: displacement per field cycle (Fig. 5): anti-10d and sym-10d move in
 //            opposite directions, anti-6d is the fastest (paper: about 2.5 mm per cycle).
-// Usage: paper_checks single|wave|rolling|crawl [--method EXPLICIT|IMPLICIT] [--reduced]
+//   gait     a finished crawl run in --out (Fig. 6-7): groups of cilia on the floor, x friction
+//            per cilium, tip x ranges against twice the cilium length, the centroid's crawl in
+//            each half of the cycle, over the last 2.5 cycles (bench/gait.h)
+// Usage: paper_checks single|wave|rolling|crawl|gait [--method EXPLICIT|IMPLICIT] [--reduced]
 //          [--reference-dir DIR] [--duration-s S] [--period-s P] [--threads N] [--out DIR]
 //          [--only A,B] [--force] [--cycles N] [--set path=value]... [--seeds A,B] [--jobs N]
 //          [--resume]
@@ -42,6 +45,7 @@
 #include <string>
 #include <thread>
 
+#include "bench/gait.h"
 #include "bench/paper_runs.h"
 #include "bench/run_store.h"
 #include "bench/seed_scatter.h"
@@ -110,7 +114,8 @@ Options parse(int argc, char** argv) {
   if (o.method != "EXPLICIT" && o.method != "IMPLICIT") usage("--method must be EXPLICIT or IMPLICIT");
   if (o.cycles < 0 || o.cycles > 1000) usage("--cycles must be in (0, 1000]");
   if (o.jobs < 1 || o.jobs > 64) usage("--jobs must be in [1, 64]");
-  if ((!o.seeds.empty() || o.jobs > 1) && o.check != "crawl") usage("--seeds and --jobs apply to crawl only");
+  if ((!o.seeds.empty() || o.jobs > 1) && o.check != "crawl" && o.check != "gait")
+    usage("--seeds and --jobs apply to crawl (and --seeds to gait) only");
   if (o.resume && o.check != "crawl" && o.check != "rolling") usage("--resume applies to crawl and rolling");
   if (o.resume && o.out.empty()) usage("--resume needs --out DIR (where the finished runs are)");
   for (const auto& seed : o.seeds)
@@ -433,6 +438,51 @@ void crawl(const Options& o) {
   std::printf("  anti-6d: %.2f mm per cycle (paper: about 2.5)\n", a6.mean);
 }
 
+// The gait of a finished crawl run (Fig. 6-7) over its last 2.5 field cycles (all of them when
+// it has fewer): reads --out DIR/<preset>[-seed<S>]/ (default preset crawl-anti-6d).
+void gait(const Options& o) {
+  if (o.out.empty()) usage("gait reads a crawl run's folder: --out DIR (where crawl --out wrote it)");
+  std::vector<std::string> names;
+  for (const auto& n : o.only) names.push_back(n);
+  if (names.empty()) names.push_back("crawl-anti-6d");
+  for (const auto& name : names)
+    for (const auto& seed : o.seeds.empty() ? std::vector<std::string>{""} : o.seeds) {
+      const std::string dir = o.out + "/" + name + (seed.empty() ? "" : "-seed" + seed);
+      const spec::JobSpec s = spec::load_spec_file(dir + "/spec.json");
+      const Model m = compile(spec::to_scene(s));
+      const double period = 360 / s.field().rotation_rate_deg_per_s(), start = s.field().start_time_s();
+      const auto frames = read_gait_frames(dir);
+      if (frames.empty()) throw std::runtime_error(dir + ": no frames");
+      const double end = frames.back().time_s, cycles = std::floor((end - start) / period + 1e-9);
+      const double from = start + std::max(0.0, cycles - 2.5) * period, to = start + cycles * period;
+      const Gait g = analyse_gait(frames, start, period, from, to);
+      double length = 0;  // cilium length: root centre to tip face centre, reference pose
+      for (const auto& c : m.cilia) {
+        Vec3 root, tip;
+        for (int i : c.root_nodes) root += m.reference[i];
+        for (int i : c.tip_nodes) tip += m.reference[i];
+        length = std::max(length, norm(tip * (1.0 / c.tip_nodes.size()) - root * (1.0 / c.root_nodes.size())));
+      }
+      std::printf("%s: %.2f-%.2f s (%d frames, %d whole cycles of %.4g s), cilium length %.2f mm\n", dir.c_str(),
+                  from, to, g.frames, g.cycles, period, length);
+      std::printf("  groups of neighbouring cilia on the floor (paper: two):");
+      for (const auto& [k, n] : g.groups) std::printf(" %d: %.0f%%", k, 100.0 * n / g.frames);
+      std::printf("; mean %.2f\n", g.mean_groups);
+      int wide = 0;
+      std::printf("  cilium  mean x friction (mN)  tip x range (mm)  / 2L\n");
+      for (size_t c = 0; c < g.mean_fx_n.size(); ++c) {
+        const double range = g.tip_x_range_m[c] * 1e3;
+        wide += range > 2 * length;
+        std::printf("  %6zu  %20.4f  %16.3f  %5.2f\n", c + 1, g.mean_fx_n[c] * 1e3, range, range / (2 * length));
+      }
+      std::printf("  tips sweeping more than twice the cilium length: %d of %zu (paper: all but the four end cilia)\n",
+                  wide, g.mean_fx_n.size());
+      std::printf("  centroid: %+.3f mm in the first halves, %+.3f mm in the second halves of %d cycles "
+                  "(paper: crawls in the first half, stalls in the second)\n",
+                  g.first_half_m * 1e3, g.second_half_m * 1e3, g.cycles);
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -442,6 +492,7 @@ int main(int argc, char** argv) {
     else if (o.check == "wave") wave(o);
     else if (o.check == "rolling") rolling(o);
     else if (o.check == "crawl") crawl(o);
+    else if (o.check == "gait") gait(o);
     else usage("unknown check '" + o.check + "'");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "paper_checks: %s\n", e.what());
