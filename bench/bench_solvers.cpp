@@ -1,17 +1,23 @@
 // One field cycle of a crawling preset with each solver: wall time per cycle, the ratio of the
 // two measured in the same run, crawl speed per cycle from each and how far the tip paths are
 // apart (docs/solvers.md records the figures).
-//   build/bench/bench_solvers [REF_DIR] [--preset NAME] [--period-s P] [--start-s S]
-//                             [--threads N] [--only EXPLICIT|IMPLICIT]
+//   build/bench/bench_solvers [REF_DIR] [--preset NAME] [--case deck|low-adhesion|no-adhesion]
+//                             [--period-s P] [--start-s S] [--threads N] [--only EXPLICIT|IMPLICIT]
+//                             [--set path=value]...
 // REF_DIR (default ../shared/reference) selects the decks' meshes (the reference form of the
 // preset). --period-s sets the field period (default the decks' 12.0005 s; the explicit solver
 // needs about 4.5 h for that cycle on this 2-core machine, so the measured figures use 1.2 s);
 // --start-s the gravity-only settling before the field starts (default 0.05 s: the robot
 // lands within 20 ms). Thermal noise is off in both runs so that they are comparable.
+// --case picks the floor: the decks' adhesive wall (default; the tips stay on the floor), the
+// wall's cohesion at 1/100 (0.015 J/m^2: the tips lift and land every stroke) or no adhesion
+// at all with friction 0.5. --set adds any other override to both runs.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 #include <string>
+#include <vector>
 
 #include "bench/paper_runs.h"
 
@@ -25,8 +31,23 @@ struct Result {
   double speed = 0;  // mm per cycle, centroid x from the field start to one period later
 };
 
+// The floor of each --case, as spec overrides.
+bool case_sets(const std::string& name, std::vector<std::string>& sets) {
+  if (name == "deck") return true;
+  if (name == "low-adhesion") {
+    sets.push_back("contact.wall.cohesion_j_per_m2=0.015");
+    return true;
+  }
+  if (name == "no-adhesion") {
+    sets.push_back("contact.wall.cohesion_j_per_m2=0");
+    sets.push_back("contact.wall.friction_coefficient=0.5");
+    return true;
+  }
+  return false;
+}
+
 Result run_one(const std::string& preset_name, const std::string& ref, const std::string& method, double period_s,
-               double start_s, int threads) {
+               double start_s, int threads, const std::vector<std::string>& extra) {
   const double rate = 360.0 / period_s;
   char buf[6][96];
   std::snprintf(buf[0], sizeof buf[0], "field.rotation_rate_deg_per_s=%.9g", rate);
@@ -37,6 +58,7 @@ Result run_one(const std::string& preset_name, const std::string& ref, const std
   std::snprintf(buf[5], sizeof buf[5], "solver.method=%s", method.c_str());
   std::vector<std::string> sets = {"solver.temperature=0", "solver.time_step_s=0"};
   for (auto& b : buf) sets.push_back(b);
+  sets.insert(sets.end(), extra.begin(), extra.end());
   Result r{run_spec(preset(preset_name, sets, ref))};
   const auto cycle = window(r.run, 0, r.run.period_ms);
   if (cycle.size() >= 2) r.speed = cycle.back()->centroid.x - cycle.front()->centroid.x;
@@ -46,7 +68,8 @@ Result run_one(const std::string& preset_name, const std::string& ref, const std
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string ref = "../shared/reference", preset_name = "crawl-anti-6d", only;
+  std::string ref = "../shared/reference", preset_name = "crawl-anti-6d", only, floor_case = "deck";
+  std::vector<std::string> extra;
   double period_s = 12.0005, start_s = 0.05;
   int threads = 1;
   for (int i = 1; i < argc; ++i) {
@@ -63,24 +86,38 @@ int main(int argc, char** argv) {
     else if (a == "--start-s") start_s = std::atof(value().c_str());
     else if (a == "--threads") threads = std::atoi(value().c_str());
     else if (a == "--only") only = value();
+    else if (a == "--case") floor_case = value();
+    else if (a == "--set") extra.push_back(value());
     else if (!a.empty() && a[0] != '-') ref = a;
     else {
-      std::fprintf(stderr, "usage: bench_solvers [REF_DIR] [--preset NAME] [--period-s P] [--start-s S] "
-                           "[--threads N] [--only EXPLICIT|IMPLICIT]\n");
+      std::fprintf(stderr, "usage: bench_solvers [REF_DIR] [--preset NAME] [--case deck|low-adhesion|no-adhesion] "
+                           "[--period-s P] [--start-s S] [--threads N] [--only EXPLICIT|IMPLICIT] [--set path=value]...\n");
       return 2;
     }
   }
+  std::vector<std::string> floor_sets;
+  if (!case_sets(floor_case, floor_sets)) {
+    std::fprintf(stderr, "bench_solvers: --case must be deck, low-adhesion or no-adhesion (got '%s')\n",
+                 floor_case.c_str());
+    return 2;
+  }
+  extra.insert(extra.begin(), floor_sets.begin(), floor_sets.end());
   if (!(period_s > 0) || !(start_s >= 0) || threads < 1) {
     std::fprintf(stderr, "bench_solvers: --period-s must be > 0, --start-s >= 0, --threads >= 1\n");
     return 2;
   }
-  std::printf("%s (%s), one field cycle of %.4g s after %.3g s of settling, %d thread(s)\n", preset_name.c_str(),
-              ref.c_str(), period_s, start_s, threads);
+  std::printf("%s (%s), floor: %s, one field cycle of %.4g s after %.3g s of settling, %d thread(s)\n",
+              preset_name.c_str(), ref.c_str(), floor_case.c_str(), period_s, start_s, threads);
   Result res[2];
   const char* methods[2] = {"IMPLICIT", "EXPLICIT"};
   for (int k = 0; k < 2; ++k) {
     if (!only.empty() && only != methods[k]) continue;
-    res[k] = run_one(preset_name, ref, methods[k], period_s, start_s, threads);
+    try {
+      res[k] = run_one(preset_name, ref, methods[k], period_s, start_s, threads, extra);
+    } catch (const std::exception& e) {
+      std::printf("  %-8s failed: %s\n", methods[k], e.what());
+      return 1;
+    }
     const Summary& s = res[k].run.summary;
     std::printf("  %-8s %10.1f s wall (%lld steps, mean step %.4g ms)   crawl %+.4f mm/cycle   contact nodes %.1f\n",
                 methods[k], res[k].run.wall_seconds, (long long)s.steps, s.duration / std::max<std::int64_t>(1, s.steps),

@@ -137,8 +137,79 @@ void update_pair_list(const SelfContact& sc, const double* x, int n, SelfContact
   ++st.rebuilds;
 }
 
+namespace {
+// The smoothed tangential law of PairFrictionSmoothing, added to f (which holds the normal part).
+void smoothed_pair_friction(const SelfContact& sc, int i, int j, const double* mass, bool was_touching,
+                            const double n[3], const double vr[3], const PairFrictionSmoothing& sm,
+                            contact::TangentialHistory& history, double f[3]) {
+  const double R_eff = 0.5 * sc.radius, m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
+  // The step's cap (and the stick stiffness it goes with), independent of the iterate.
+  contact::ContactForceParts parts;
+  contact::TangentialHistory h0 = history;
+  double scratch[3];
+  const double* xs = sm.x_start;
+  const double r3[3] = {xs[3 * i] - xs[3 * j], xs[3 * i + 1] - xs[3 * j + 1], xs[3 * i + 2] - xs[3 * j + 2]};
+  const double r = std::sqrt(r3[0] * r3[0] + r3[1] * r3[1] + r3[2] * r3[2]);
+  if (was_touching && r > 0) {
+    const double n0[3] = {r3[0] / r, r3[1] / r, r3[2] / r};
+    const double* vs = sm.v_start;
+    const double v0[3] = {vs[3 * i] - vs[3 * j], vs[3 * i + 1] - vs[3 * j + 1], vs[3 * i + 2] - vs[3 * j + 2]};
+    contact::contact_force(sc.law, std::max(2 * sc.radius - r, 1e-14), R_eff, m_eff, n0, v0, sm.dt, true, h0, scratch,
+                           &parts);
+  } else {
+    const double rest[3] = {0, 0, 0};
+    contact::contact_force(sc.law, 1e-14, R_eff, m_eff, n, rest, sm.dt, true, h0, scratch, &parts);
+  }
+  const double cap = parts.critical_force;
+  const double k = sc.law.models.tangential == contact::TangentialModel::kLinearHistory
+                       ? sc.law.k_t
+                       : sc.law.k_t * std::max(parts.contact_radius, 1e-6);
+  const double eps = std::max(sm.stick_displacement, k > 0 ? cap / k : 0.0);
+  // Travel in the tangent plane: the history turned into it, plus the step's tangential motion.
+  const double vn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
+  const double xin = history.xi[0] * n[0] + history.xi[1] * n[1] + history.xi[2] * n[2];
+  double u[3];
+  for (int d = 0; d < 3; ++d) u[d] = history.xi[d] - xin * n[d] + (vr[d] - vn * n[d]) * sm.dt;
+  const double s = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+  const double per_length = s > 1e-12 * eps ? cap * std::tanh(s / eps) / s : (eps > 0 ? cap / eps : 0.0);
+  const double keep = s > 3 * eps ? 3 * eps / s : 1.0;
+  for (int d = 0; d < 3; ++d) {
+    f[d] -= per_length * u[d];
+    history.xi[d] = u[d] * keep;
+  }
+}
+}  // namespace
+
+bool pair_contact_force(const SelfContact& sc, int i, int j, const double* x, const double* v, const double* mass,
+                        double dt, bool setup, bool was_touching, contact::TangentialHistory& history, double f[3],
+                        const PairFrictionSmoothing* smooth) {
+  const double contact_d = 2 * sc.radius, R_eff = 0.5 * sc.radius;
+  const double r3[3] = {x[3 * i] - x[3 * j], x[3 * i + 1] - x[3 * j + 1], x[3 * i + 2] - x[3 * j + 2]};
+  const double r = std::sqrt(r3[0] * r3[0] + r3[1] * r3[1] + r3[2] * r3[2]);
+  const double delta = contact_d - r;
+  if (r == 0 || !contact::in_contact(sc.law, delta, R_eff, was_touching)) {
+    history = {};
+    f[0] = f[1] = f[2] = 0;
+    return false;
+  }
+  const double nrm[3] = {r3[0] / r, r3[1] / r, r3[2] / r};
+  const double vr[3] = {v[3 * i] - v[3 * j], v[3 * i + 1] - v[3 * j + 1], v[3 * i + 2] - v[3 * j + 2]};
+  const double m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
+  if (!smooth) {
+    contact::contact_force(sc.law, delta, R_eff, m_eff, nrm, vr, dt, setup, history, f);
+    return true;
+  }
+  // Normal part: the law with the normal relative velocity only and no tangential history.
+  const double vn = vr[0] * nrm[0] + vr[1] * nrm[1] + vr[2] * nrm[2];
+  const double vnn[3] = {vn * nrm[0], vn * nrm[1], vn * nrm[2]};
+  contact::TangentialHistory none;
+  contact::contact_force(sc.law, delta, R_eff, m_eff, nrm, vnn, dt, false, none, f);
+  smoothed_pair_friction(sc, i, j, mass, was_touching, nrm, vr, *smooth, history, f);
+  return true;
+}
+
 void self_contact_forces(const SelfContact& sc, const double* x, const double* v, const double* mass, int n,
-                         double dt, bool setup, SelfContactState& st) {
+                         double dt, bool setup, SelfContactState& st, const PairFrictionSmoothing* smooth) {
   // Only the entries of nodes that touched last time are non-zero: clear those, not all 3N.
   if (st.force.size() != static_cast<size_t>(3 * n)) {
     st.force.assign(3 * n, 0.0);
@@ -148,30 +219,17 @@ void self_contact_forces(const SelfContact& sc, const double* x, const double* v
   }
   st.forced_nodes.clear();
   st.touching = 0;
-  const double contact_d = 2 * sc.radius, R_eff = 0.5 * sc.radius;
   for (auto& p : st.pairs) {
-    const int i = p.i, j = p.j;
-    const double r3[3] = {x[3 * i] - x[3 * j], x[3 * i + 1] - x[3 * j + 1], x[3 * i + 2] - x[3 * j + 2]};
-    const double r = std::sqrt(r3[0] * r3[0] + r3[1] * r3[1] + r3[2] * r3[2]);
-    const double delta = contact_d - r;
-    if (r == 0 || !contact::in_contact(sc.law, delta, R_eff, p.touching != 0)) {
-      p.history = {};
-      p.touching = 0;
-      continue;
-    }
-    p.touching = 1;
-    ++st.touching;
-    const double nrm[3] = {r3[0] / r, r3[1] / r, r3[2] / r};
-    const double vr[3] = {v[3 * i] - v[3 * j], v[3 * i + 1] - v[3 * j + 1], v[3 * i + 2] - v[3 * j + 2]};
-    const double m_eff = mass[i] * mass[j] / (mass[i] + mass[j]);
     double f[3];
-    contact::contact_force(sc.law, delta, R_eff, m_eff, nrm, vr, dt, setup, p.history, f);
+    p.touching = pair_contact_force(sc, p.i, p.j, x, v, mass, dt, setup, p.touching != 0, p.history, f, smooth) ? 1 : 0;
+    if (!p.touching) continue;
+    ++st.touching;
     for (int d = 0; d < 3; ++d) {
-      st.force[3 * i + d] += f[d];
-      st.force[3 * j + d] -= f[d];
+      st.force[3 * p.i + d] += f[d];
+      st.force[3 * p.j + d] -= f[d];
     }
-    st.forced_nodes.push_back(i);
-    st.forced_nodes.push_back(j);
+    st.forced_nodes.push_back(p.i);
+    st.forced_nodes.push_back(p.j);
   }
 }
 

@@ -67,8 +67,29 @@ void mark_pair_list_stale(const SelfContact& sc, const double* x, int node_count
 void update_pair_list(const SelfContact& sc, const double* x, int node_count, SelfContactState& st,
                       int stale = -1);
 
+// Implicit solver (docs/solvers.md): node-node friction as the floor's smoothed Coulomb law,
+// F_t = -cap tanh(|u|/eps) u/|u| with u the history plus the step's tangential travel, and the
+// cap fixed for the step: the law's at the step start (positions x_start, velocities v_start)
+// for a pair touching then, the law's at first touch (overlap 0+, at rest) for one that comes
+// into contact within the step. eps = max(stick_displacement, cap / the law's stick stiffness).
+struct PairFrictionSmoothing {
+  const double* x_start = nullptr;
+  const double* v_start = nullptr;
+  double dt = 0;                    // the step (ms)
+  double stick_displacement = 1e-4;  // mm
+};
+
+// The force on node i from its contact with node j (f; the force on j is -f), from positions
+// x and velocities v (3N): false and f = 0 when they do not touch (with the law's hysteresis
+// from was_touching). history is the pair's tangential history, advanced over dt.
+// With `smooth`, the tangential part is the smoothed law above.
+bool pair_contact_force(const SelfContact& sc, int i, int j, const double* x, const double* v, const double* mass,
+                        double dt, bool setup, bool was_touching, contact::TangentialHistory& history, double f[3],
+                        const PairFrictionSmoothing* smooth = nullptr);
+
 // Pair forces into st.force (overwritten); serial, cost proportional to the candidates.
 void self_contact_forces(const SelfContact& sc, const double* x, const double* v, const double* mass,
-                         int node_count, double dt, bool setup, SelfContactState& st);
+                         int node_count, double dt, bool setup, SelfContactState& st,
+                         const PairFrictionSmoothing* smooth = nullptr);
 
 }  // namespace metachron

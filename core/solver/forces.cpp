@@ -58,7 +58,7 @@ void prepare_contact(const Model& m, const ForceInputs& in, int pairs_stale) {
   }
   if (m.self.enabled) {
     update_pair_list(m.self, in.x, n, s.self, pairs_stale);
-    self_contact_forces(m.self, in.x, in.v, m.mass.data(), n, in.dt, in.setup, s.self);
+    self_contact_forces(m.self, in.x, in.v, m.mass.data(), n, in.dt, in.setup, s.self, in.pair_smoothing);
   }
 }
 

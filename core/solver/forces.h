@@ -41,6 +41,9 @@ struct ForceInputs {
   const std::uint8_t* wall_set = nullptr;
   const double* wall_cap = nullptr;
   const double* wall_eps = nullptr;
+  // Implicit solver: node-node friction smoothed with the step's caps (self_contact.h); null =
+  // the explicit law.
+  const PairFrictionSmoothing* pair_smoothing = nullptr;
   // Multi-rate explicit step (docs/solvers.md, "Multi-rate floor contact"): nodes with
   // fine[i] != 0 are the ones near the floor, which take sub-steps of fine_dt. Their noise
   // amplitude, floor-history increment and kick use fine_dt and their noise is drawn from the

@@ -21,7 +21,9 @@
 // granularity, the cap lags by one step. The friction smoothing (ImplicitSettings::
 // stick_displacement) does not depend on h.
 #include <cmath>
+#include <cstdint>
 #include <memory>
+#include <optional>
 
 #include "core/solver/integrator.h"
 
@@ -49,7 +51,27 @@ struct ImplicitSettings {
   // Floor friction: the stick spring is softened so that the cap is reached after at least this
   // tangential displacement (mm); the law's own spring reaches it after ~1e-6 mm.
   double stick_displacement = 1e-4;
+  // Touching node pairs in the Newton system (implicit_contact.cpp); false leaves them out of
+  // the tangent, as before they were added (for comparison only: Newton then converges only
+  // for steps of ~0.02 ms while cilia press on each other).
+  bool pair_tangent = true;
+  // Node-node friction smoothed as the floor's, with the cap fixed per step (self_contact.h,
+  // PairFrictionSmoothing); false: the pair law's own kinked stick/slip, whose switches within
+  // the Newton iterations make them converge only linearly (for comparison).
+  bool smooth_pair_friction = true;
 };
+
+// Why a step was rejected (and retried with half the step). The values index
+// ImplicitEuler::Stats::rejected_by.
+enum class StepRejection : int {
+  kFactorization = 1,          // the tangent was not positive definite
+  kNoDescent = 2,              // no line-search descent even with a fresh factorization
+  kIterations = 3,             // Newton ran out of iterations
+  kTouchDownUnconverged = 4,   // not converged after the contact set grew within the step
+  kTouchDownRounds = 5,        // the contact set kept growing (16 rounds)
+  kSnapLimit = 6,              // some element deformed by more than the snap limit in the step
+};
+const char* describe(StepRejection why);
 
 class ImplicitEuler final : public Integrator {
  public:
@@ -81,21 +103,19 @@ class ImplicitEuler final : public Integrator {
     double local_seconds = 0;  // the local contact solves
     double rejected_seconds = 0;          // wall time of the tries that were rejected
     std::int64_t rejected_iterations = 0;  // Newton iterations of the rejected tries
-    // Rejected steps by reason: 1 factorization failed, 2 no descent after a fresh factorization,
-    // 3 Newton out of iterations, 4 not converged after touch-down, 5 touch-down rounds exhausted,
-    // 6 snap limit.
-    std::int64_t rejected_by[8] = {};
+    std::int64_t rejected_by[8] = {};  // rejected steps by StepRejection (index = its value)
+    std::int64_t rejections(StepRejection why) const { return rejected_by[static_cast<int>(why)]; }
   };
   const Stats& stats() const { return stats_; }
 
  private:
-  struct Impl;
-  bool try_step(State& s, double h);
+  struct Impl;  // the solver's context and the stages of a step (implicit_context.h)
+  // One step of size h from s: s advanced, or the reason it was rejected (s unchanged).
+  std::optional<StepRejection> try_step(State& s, double h);
   const Model& model_;
   ImplicitSettings cfg_;
   double h_ = 0, h_max_ = 0;
   int streak_ = 0;
-  int rounds_ = 0;  // contact-set growth rounds in the current step
   Stats stats_;
   std::unique_ptr<Impl> impl_;
 };

@@ -8,6 +8,8 @@
 #include <cstdio>
 
 #include "bench/paper_runs.h"
+#include "core/model/compile.h"
+#include "core/solver/implicit_euler.h"
 
 namespace metachron {
 namespace {
@@ -77,6 +79,46 @@ TEST(ImplicitContact, FollowsTheExplicitSolverOnTheAdhesiveFloor) {
   EXPECT_LT(gf.centroid, g.centroid);
   EXPECT_LT(gf.centroid, 0.005);
   EXPECT_LT(i.summary.steps * 20, e.summary.steps);
+}
+
+// Two cilia 0.25 mm apart (pitch 1.05 mm, coarse 0.4-mm mesh) press on each other from the
+// start: node-node contact with friction. Before the pairs entered the Newton system and their
+// friction was smoothed with a per-step cap (docs/solvers.md, "Node-node contact in the implicit
+// solver") this took 762 steps of ~0.13 ms for these 0.2 s; now it keeps its 5-ms steps, and the
+// tip paths come closer to the explicit solver's as the step shrinks.
+spec::JobSpec pressing_cilia(const char* method, const char* step = "solver.time_step_s=0") {
+  return preset("crawl-anti-6d", {"field.rotation_rate_deg_per_s=300", "solver.temperature=0", "solver.duration_s=0.2",
+                                  "output.frame_interval_s=0.01", "field.start_time_s=0.03",
+                                  "geometry.carpet.mesh_size_m=0.0004", "geometry.carpet.cilia_count=2",
+                                  "geometry.carpet.pitch_m=0.00105", std::string("solver.method=") + method, step});
+}
+
+TEST(ImplicitContact, KeepsLargeStepsWhileCiliaPressOnEachOther) {
+  const Model model = compile(spec::to_scene(pressing_cilia("IMPLICIT")));
+  ASSERT_TRUE(model.self.enabled);
+  State s = initial_state(model);
+  ImplicitEuler solver(model);
+  solver.advance_to(s, 200.0);
+  const auto& st = solver.stats();
+  std::printf("[ pressing cilia ] %lld steps, %lld rejected, %lld iterations, %d touching pairs at the end\n",
+              (long long)st.steps, (long long)st.rejected, (long long)st.iterations, s.self.touching);
+  EXPECT_GT(s.self.touching, 0);  // the cilia do press on each other
+  EXPECT_LE(st.steps, 60);        // 40 steps of 5 ms, measured 0 rejected
+  EXPECT_LE(st.rejected, 5);
+
+  const paper::Run e = run_spec(pressing_cilia("EXPLICIT"));
+  const paper::Run i = run_spec(pressing_cilia("IMPLICIT"));
+  const paper::Run fine = run_spec(pressing_cilia("IMPLICIT", "solver.time_step_s=0.001"));
+  ASSERT_EQ(e.frames.size(), i.frames.size());
+  ASSERT_EQ(e.frames.size(), fine.frames.size());
+  const Gap g = gap(e, i), gf = gap(e, fine);
+  std::printf("[ pressing cilia ] tips against the explicit solver: 5-ms steps rms %.4f mm (worst %.4f), "
+              "1-ms steps %.4f mm (%.4f)\n",
+              g.rms, g.worst, gf.rms, gf.worst);
+  // Measured 0.077 mm (1.9 % of the 4-mm cilium) and 0.020 mm.
+  EXPECT_LT(g.rms, 0.15);
+  EXPECT_LT(gf.rms, g.rms);
+  EXPECT_LT(gf.rms, 0.04);
 }
 
 }  // namespace
