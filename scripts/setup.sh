@@ -9,7 +9,7 @@ PACKAGES=(
   libeigen3-dev libspdlog-dev libgtest-dev libgmock-dev
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc
   libsqlite3-dev
-  python3 python3-grpcio python3-protobuf python3-numpy
+  python3 python3-grpcio python3-protobuf python3-numpy python3-matplotlib
   openssl  # the service tests make throwaway TLS certificates
 )
 

@@ -59,6 +59,11 @@ if(METACHRON_BUILD_SERVER)
     ENVIRONMENT "PYTHONPATH=${METACHRON_PYTHON_DIR};METACHROND=$<TARGET_FILE:metachrond>")
 endif()
 
+# `metachron plot` on a small real run (tests/python/test_plot.py): Debian's /usr/bin/python3
+# with python3-matplotlib and python3-numpy.
+add_test(NAME PythonPlotOfARealRun COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_plot.py)
+set_tests_properties(PythonPlotOfARealRun PROPERTIES TIMEOUT 300 ENVIRONMENT "METACHRON=$<TARGET_FILE:metachron>")
+
 # The paper's qualitative results (tip path shapes, wave direction) on reduced sizes, each test
 # under a minute on one core; the full-size runs are bench/paper_checks (docs/validation.md).
 file(GLOB PHYSICS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp)

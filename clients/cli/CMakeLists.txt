@@ -3,6 +3,8 @@
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(metachron ${CLI_SOURCES})
 target_link_libraries(metachron PRIVATE metachron_spec metachron_core spdlog::spdlog)
+# `metachron plot` runs the Python package from the source tree (metachron.plot needs no stubs).
+target_compile_definitions(metachron PRIVATE METACHRON_PYTHON_PACKAGE_DIR="${PROJECT_SOURCE_DIR}/clients/python")
 # The daemon commands (submit, status, list, cancel, delete, results) live in remote/ and need
 # the gRPC client; without the server build they answer with an error (remote/off/).
 target_sources(metachron PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/remote/remote_args.cpp)

@@ -61,6 +61,8 @@ Args parse_args(int argc, const char* const* argv) {
       if (text.empty() || *end != '\0' || !(s >= 0) || s > 1e4)
         throw UsageError("--checkpoint-every: '" + text + "' must be simulated seconds in [0, 1e4] (0 = none)");
       a.checkpoint_every = s;
+    } else if (arg == "--plot") {
+      a.plot = true;
     } else if (arg == "--quiet" || arg == "-q") {
       a.quiet = true;
     } else if (arg == "--version") {

@@ -39,6 +39,7 @@ struct Args {
   std::optional<std::string> reference_dir;  // --reference-dir DIR: presets on the decks' meshes
   std::optional<std::string> resume;         // run --resume DIR: go on from DIR/checkpoint.bin
   std::optional<double> checkpoint_every;    // run --checkpoint-every S (simulated s; 0 = none)
+  bool plot = false;                         // run --plot: draw the figures at the end
   RemoteArgs remote;                     // --server, --watch, --json, ... (daemon commands)
 };
 
@@ -53,6 +54,9 @@ int cmd_validate(const Args& args);
 int cmd_export_lammps(const Args& args);
 int cmd_presets(const Args& args);  // list the presets
 int cmd_preset(const Args& args);   // print one preset's spec JSON
+int cmd_plot(const Args& args);     // figures from a run folder (the Python package)
+// The figures of run_dir into out (default run_dir/plots); the exit code of the plotter.
+int draw_plots(const std::string& run_dir, const std::optional<std::string>& out);
 
 // Runs the command, catching everything: no input makes the process crash.
 int dispatch(int argc, const char* const* argv);

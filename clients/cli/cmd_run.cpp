@@ -91,7 +91,14 @@ int execute(const Args& args, const Job& job, const Model& model, const std::str
     std::cout << "  interrupted: `metachron run --resume " << out_dir
               << "` goes on from the last checkpoint (taken every "
               << hooks.checkpoint_interval * 1e-3 << " s of simulated time)\n";
-  return cancelled ? kExitInterrupted : kExitOk;
+  if (cancelled) return kExitInterrupted;
+  if (args.plot) {
+    if (!args.quiet) std::cout << "  plots       (metachron plot " << out_dir << ")\n";
+    std::cout.flush();
+    return draw_plots(out_dir, std::nullopt);
+  }
+  if (!args.quiet) std::cout << "  figures     metachron plot " << out_dir << "\n";
+  return kExitOk;
 }
 
 bool summary_complete(const std::string& path) {

@@ -40,7 +40,7 @@ int route(const Args& args) {
     throw UsageError(args.command + ": --server, --watch, --json, ... belong to the daemon commands");
   const bool known = args.command == "run" || args.command == "validate" ||
                      args.command == "export-lammps" || args.command == "presets" ||
-                     args.command == "preset";
+                     args.command == "preset" || args.command == "plot";
   if (!known) throw UsageError("unknown command '" + args.command + "'");
   if (args.help) {
     std::cout << usage(args.command);
@@ -50,6 +50,7 @@ int route(const Args& args) {
   if (args.command == "validate") return cmd_validate(args);
   if (args.command == "presets") return cmd_presets(args);
   if (args.command == "preset") return cmd_preset(args);
+  if (args.command == "plot") return cmd_plot(args);
   return cmd_export_lammps(args);
 }
 

@@ -7,7 +7,7 @@ namespace {
 
 constexpr const char* kRun =
     "metachron run SPEC.json|--preset NAME [--reference-dir DIR] --out DIR [--set path=value ...]\n"
-    "              [--threads N] [--quiet] [--checkpoint-every S]\n"
+    "              [--threads N] [--quiet] [--checkpoint-every S] [--plot]\n"
     "metachron run --resume DIR [--threads N] [--quiet]\n"
     "  Runs the job in this process and writes DIR/tips.csv, friction.csv, centroid.csv,\n"
     "  summary.json and spec.json (the spec as run, overrides applied). A progress bar is\n"
@@ -17,7 +17,8 @@ constexpr const char* kRun =
     "  preset (see `metachron presets`) instead of a spec file.\n"
     "  Every 1/20 of the simulated duration (--checkpoint-every S simulated seconds; 0 = none)\n"
     "  it writes DIR/checkpoint.bin; after a stop or a crash, --resume DIR goes on from the\n"
-    "  last one and ends with the same files as a run never stopped.\n";
+    "  last one and ends with the same files as a run never stopped.\n"
+    "  --plot draws the figures into DIR/plots at the end (metachron plot DIR).\n";
 constexpr const char* kValidate =
     "metachron validate SPEC.json [--set path=value ...]\n"
     "  Checks the spec, including what needs the mesh (list lengths, node selections, the\n"
@@ -33,6 +34,13 @@ constexpr const char* kPresets =
     "  Prints the preset's full spec (protobuf JSON), ready for --set or editing. Without\n"
     "  --reference-dir: native meshes with the paper's parameters; with it: the reference\n"
     "  deck's own data file under DIR (the layout of shared/reference), path made absolute.\n";
+constexpr const char* kPlot =
+    "metachron plot RUN_DIR [--out DIR]\n"
+    "  Draws the paper's figures from a run folder (metachron run --out, metachron results):\n"
+    "  tip paths over the last field cycle, tip and centroid x against time, the friction and\n"
+    "  contact map per cilium, as PNG and SVG in DIR (default RUN_DIR/plots), with plots.json\n"
+    "  holding the plotted data. Runs /usr/bin/python3 -m metachron.plot (python3-matplotlib;\n"
+    "  METACHRON_PYTHON picks another interpreter).\n";
 constexpr const char* kCommon =
     "Options:\n"
     "  --set path=value  override a spec field by its protobuf path, e.g.\n"
@@ -54,11 +62,12 @@ std::string usage(const std::string& command) {
   if (command == "validate") return std::string(kValidate) + "\n" + kCommon;
   if (command == "export-lammps") return std::string(kExport) + "\n" + kCommon;
   if (command == "presets" || command == "preset") return std::string(kPresets);
+  if (command == "plot") return std::string(kPlot);
   if (is_remote_command(command)) return remote_usage(command);
   return std::string(
              "metachron: a fast simulator of magnetic cilia carpets.\n\n"
              "Commands:\n") +
-         kRun + kValidate + kExport + kPresets + remote_usage("") + "\n" + kCommon;
+         kRun + kValidate + kExport + kPresets + kPlot + remote_usage("") + "\n" + kCommon;
 }
 
 }  // namespace metachron::cli

@@ -11,10 +11,23 @@
 
 The package is assembled at build time (BUILD/python/metachron): these modules next to the
 stubs generated from proto/metachron/v1/*.proto (metachron.v1.*_pb2). Debian's python3-grpcio
-and python3-protobuf are all it needs.
+and python3-protobuf are all it needs; metachron.plot (figures from a run folder) needs
+python3-matplotlib and python3-numpy instead.
 """
-from metachron.client import Client, JobFailed, summary
-from metachron.spec import load_spec, set_path
-from metachron.sweep import SweepResult, sweep
+# The client's names are imported on first use, so that `python3 -m metachron.plot` (and
+# metachron.spec) work without the grpc packages and the generated stubs.
+_LAZY = {
+    "Client": "metachron.client", "JobFailed": "metachron.client", "summary": "metachron.client",
+    "load_spec": "metachron.spec", "set_path": "metachron.spec",
+    "SweepResult": "metachron.sweep", "sweep": "metachron.sweep",
+}
 
-__all__ = ["Client", "JobFailed", "summary", "load_spec", "set_path", "SweepResult", "sweep"]
+__all__ = list(_LAZY)
+
+
+def __getattr__(name):
+    if name not in _LAZY:
+        raise AttributeError(f"module 'metachron' has no attribute {name!r}")
+    import importlib
+
+    return getattr(importlib.import_module(_LAZY[name]), name)

@@ -1,0 +1,240 @@
+"""The paper's figures from a run folder (docs/results.md has the files they read).
+
+    python3 -m metachron.plot RUN_DIR [--out DIR]        (or: metachron plot RUN_DIR)
+
+RUN_DIR is what `metachron run --out` or `metachron results --out` wrote (tips.csv, centroid.csv,
+friction.csv, summary.json, spec.json). Writes, as PNG and SVG, into DIR (default RUN_DIR/plots):
+
+  tip_paths    every cilium's tip in the x-z plane over the last whole field cycle (Fig. 2, 7a),
+               coloured by the field's angle, with the field direction drawn at eight instants;
+  tip_x        tip x against time per cilium (Fig. 7a's bands) and the centroid's x against time
+               with the field cycles marked (Fig. 7b);
+  friction     the x floor force per cilium (rows) over time (columns) as a diverging map
+               (Fig. 6b), and the floor contact nodes per cilium over time;
+
+and plots.json: the data each figure draws, as plotted (for checks and for replotting elsewhere).
+A run without a floor (no friction rows) gets no friction figure. Uses Debian's
+python3-matplotlib (Agg backend) and python3-numpy; nothing else.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+
+
+def _read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+class RunData:
+    """A run folder's frames, per cilium; lengths in mm, time in s, forces in mN."""
+
+    def __init__(self, run_dir):
+        self.dir = run_dir
+        for name in ("tips.csv", "centroid.csv", "summary.json"):
+            if not os.path.isfile(os.path.join(run_dir, name)):
+                raise FileNotFoundError(
+                    f"{run_dir}: no {name} (a run folder from `metachron run --out DIR` or `metachron results`)")
+        with open(os.path.join(run_dir, "summary.json")) as f:
+            self.summary = json.load(f)
+        spec_path = os.path.join(run_dir, "spec.json")
+        self.spec = {}
+        if os.path.isfile(spec_path):
+            with open(spec_path) as f:
+                self.spec = json.load(f)
+        self.centroid = _read_csv(os.path.join(run_dir, "centroid.csv"))
+        if not self.centroid:
+            raise ValueError(f"{run_dir}/centroid.csv has no frames")
+        self.times = [float(r["time_s"]) for r in self.centroid]
+        self.field_angle = [float(r["field_angle_deg"]) for r in self.centroid]
+        self.centroid_x = [1e3 * float(r["x_m"]) for r in self.centroid]
+        self.tips = {}  # cilium -> {"t": [...], "x": [...], "z": [...]}
+        for r in _read_csv(os.path.join(run_dir, "tips.csv")):
+            c = self.tips.setdefault(int(r["cilium"]), {"t": [], "x": [], "z": []})
+            c["t"].append(float(r["time_s"]))
+            c["x"].append(1e3 * float(r["x_m"]))
+            c["z"].append(1e3 * float(r["z_m"]))
+        self.friction = {}  # cilium -> {"t", "fx", "contact"}; 0 is the substrate
+        fpath = os.path.join(run_dir, "friction.csv")
+        if os.path.isfile(fpath):
+            for r in _read_csv(fpath):
+                c = self.friction.setdefault(int(r["cilium"]), {"t": [], "fx": [], "contact": []})
+                c["t"].append(float(r["time_s"]))
+                c["fx"].append(1e3 * float(r["fx_n"]))
+                c["contact"].append(int(r["contact_nodes"]))
+        field = self.spec.get("field", {})
+        rate = float(field.get("rotationRateDegPerS", field.get("rotation_rate_deg_per_s", 0)) or 0)
+        self.period_s = 360.0 / abs(rate) if rate else None
+        self.field_start_s = float(field.get("startTimeS", field.get("start_time_s", 0)) or 0)
+
+    def cycle_bounds(self):
+        """Start times of the whole field cycles within the run."""
+        if not self.period_s:
+            return []
+        end = self.times[-1]
+        k, out = 0, []
+        while self.field_start_s + k * self.period_s <= end + 1e-9:
+            out.append(self.field_start_s + k * self.period_s)
+            k += 1
+        return out
+
+    def last_cycle(self):
+        """(t0, t1) of the last whole field cycle, or the whole run when it has none."""
+        b = self.cycle_bounds()
+        if len(b) >= 2:
+            return b[-2], b[-1], True
+        return self.times[0], self.times[-1], False
+
+
+def _select(ts, t0, t1):
+    return [i for i, t in enumerate(ts) if t0 - 1e-9 <= t <= t1 + 1e-9]
+
+
+def _save(fig, out_dir, name, written):
+    for ext in ("png", "svg"):
+        path = os.path.join(out_dir, f"{name}.{ext}")
+        fig.savefig(path, dpi=120)
+        written.append(path)
+
+
+def plot_tip_paths(run, plt, out_dir, written, data):
+    t0, t1, whole = run.last_cycle()
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    entry = {"t0_s": t0, "t1_s": t1, "whole_cycle": whole, "cilia": {}}
+    idx = _select(run.times, t0, t1)
+    angles = [run.field_angle[i] for i in idx]
+    sc = None
+    for c, tip in sorted(run.tips.items()):
+        sel = _select(tip["t"], t0, t1)
+        xs = [tip["x"][i] for i in sel]
+        zs = [tip["z"][i] for i in sel]
+        ax.plot(xs, zs, color="0.6", lw=0.8)
+        if len(sel) == len(angles):
+            sc = ax.scatter(xs, zs, c=angles, cmap="hsv", s=6, vmin=-180, vmax=180)
+        entry["cilia"][str(c)] = {"x_mm": xs, "z_mm": zs}
+    # The field's direction at eight instants of the window, as a compass in a corner.
+    if idx:
+        compass = ax.inset_axes([0.86, 0.72, 0.13, 0.26])
+        compass.set_xlim(-1.2, 1.2)
+        compass.set_ylim(-1.2, 1.2)
+        compass.set_aspect("equal")
+        compass.set_xticks([])
+        compass.set_yticks([])
+        compass.set_title("B", fontsize=8)
+        marks = [idx[int(k * (len(idx) - 1) / 7)] for k in range(8)] if len(idx) > 1 else idx
+        for i in marks:
+            a = math.radians(run.field_angle[i])
+            compass.annotate("", xy=(math.cos(a), math.sin(a)), xytext=(0, 0),
+                             arrowprops={"arrowstyle": "->", "color": plt.cm.hsv((run.field_angle[i] + 180) / 360)})
+        entry["field_marks_deg"] = [run.field_angle[i] for i in marks]
+    if sc is not None:
+        fig.colorbar(sc, ax=ax, label="field angle (deg, from +x toward +z)")
+    ax.set_xlabel("tip x (mm)")
+    ax.set_ylabel("tip z (mm)")
+    ax.set_aspect("equal", adjustable="datalim")
+    what = "last field cycle" if whole else "whole run (under one field cycle)"
+    ax.set_title(f"Tip paths, {what}: {t0:.3g}-{t1:.3g} s")
+    fig.tight_layout()
+    _save(fig, out_dir, "tip_paths", written)
+    plt.close(fig)
+    data["tip_paths"] = entry
+
+
+def plot_tip_x(run, plt, out_dir, written, data):
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    entry = {"cilia": {}, "centroid": {"t_s": run.times, "x_mm": run.centroid_x}, "cycle_starts_s": run.cycle_bounds()}
+    for c, tip in sorted(run.tips.items()):
+        a1.plot(tip["t"], tip["x"], lw=0.9, label=f"{c}")
+        entry["cilia"][str(c)] = {"t_s": tip["t"], "x_mm": tip["x"]}
+    a1.set_ylabel("tip x (mm)")
+    if len(run.tips) <= 10:
+        a1.legend(title="cilium", fontsize=7, ncol=5)
+    a2.plot(run.times, run.centroid_x, color="k")
+    for b in run.cycle_bounds():
+        for a in (a1, a2):
+            a.axvline(b, color="0.7", lw=0.7, ls="--")
+    a2.set_ylabel("centroid x (mm)")
+    a2.set_xlabel("time (s)")
+    a1.set_title("Tip x per cilium; centroid x (dashed: field cycle starts)")
+    fig.tight_layout()
+    _save(fig, out_dir, "tip_x", written)
+    plt.close(fig)
+    data["tip_x"] = entry
+
+
+def plot_friction(run, plt, np, out_dir, written, data):
+    cilia = sorted(c for c in run.friction if c > 0)
+    if not cilia or not any(any(run.friction[c]["contact"]) for c in run.friction):
+        return
+    t = run.friction[cilia[0]]["t"]
+    fx = np.array([run.friction[c]["fx"] for c in cilia])
+    contact = np.array([run.friction[c]["contact"] for c in cilia])
+    lim = float(np.max(np.abs(fx))) or 1.0
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    extent = [t[0], t[-1], cilia[0] - 0.5, cilia[-1] + 0.5]
+    im = a1.imshow(fx, aspect="auto", origin="lower", cmap="RdBu_r", vmin=-lim, vmax=lim, extent=extent,
+                   interpolation="nearest")
+    fig.colorbar(im, ax=a1, label="floor force x (mN)")
+    a1.set_ylabel("cilium")
+    a1.set_title("Floor force x per cilium (friction; substrate row left out)")
+    im2 = a2.imshow(contact, aspect="auto", origin="lower", cmap="viridis", extent=extent, interpolation="nearest")
+    fig.colorbar(im2, ax=a2, label="floor contact nodes")
+    a2.set_ylabel("cilium")
+    a2.set_xlabel("time (s)")
+    if len(cilia) <= 25:
+        for a in (a1, a2):
+            a.set_yticks(cilia)
+    fig.tight_layout()
+    _save(fig, out_dir, "friction", written)
+    plt.close(fig)
+    data["friction"] = {"t_s": t, "cilia": cilia, "fx_mn": fx.tolist(), "contact_nodes": contact.tolist(),
+                        "color_limit_mn": lim}
+
+
+def plot_run(run_dir, out_dir=None):
+    """Draws every figure of a run folder; returns the files written."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    run = RunData(run_dir)
+    out_dir = out_dir or os.path.join(run_dir, "plots")
+    os.makedirs(out_dir, exist_ok=True)
+    written, data = [], {"run_dir": os.path.abspath(run_dir)}
+    plot_tip_paths(run, plt, out_dir, written, data)
+    plot_tip_x(run, plt, out_dir, written, data)
+    plot_friction(run, plt, np, out_dir, written, data)
+    path = os.path.join(out_dir, "plots.json")
+    with open(path, "w") as f:
+        json.dump(data, f)
+    written.append(path)
+    return written
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="metachron plot", description=__doc__.split("\n\n")[0])
+    ap.add_argument("run_dir", help="a run folder (metachron run --out DIR)")
+    ap.add_argument("--out", help="folder for the figures (default RUN_DIR/plots)")
+    args = ap.parse_args(argv)
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        print("metachron plot: needs Debian's python3-matplotlib (scripts/setup.sh installs it)", file=sys.stderr)
+        return 1
+    try:
+        written = plot_run(args.run_dir, args.out)
+    except (FileNotFoundError, ValueError, KeyError) as e:
+        print(f"metachron plot: {e}", file=sys.stderr)
+        return 2
+    for p in written:
+        print(p)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,109 @@
+"""`metachron plot` on a small real run: one field cycle of a reduced crawler (3 cilia, coarse
+mesh, implicit solver, 1.2-s period). Every figure is written as a valid PNG and SVG, and the
+data each one draws (plots.json) equal the run's CSV files.
+
+Run by ctest with /usr/bin/python3 (python3-matplotlib, python3-numpy); $METACHRON is the CLI."""
+import csv
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+import unittest
+import xml.etree.ElementTree as ET
+
+CLI = os.environ["METACHRON"]
+PERIOD_S = 1.2
+START_S = 0.03
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+class PlotOfARealRun(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.root = tempfile.mkdtemp(prefix="metachron-plot-")
+        cls.run_dir = os.path.join(cls.root, "run")
+        sets = ["field.rotation_rate_deg_per_s=300", "field.start_time_s=%g" % START_S,
+                "solver.duration_s=%g" % (START_S + PERIOD_S + 0.05), "solver.temperature=0",
+                "solver.method=IMPLICIT", "solver.time_step_s=0", "output.frame_interval_s=0.01",
+                "geometry.carpet.mesh_size_m=0.0008", "geometry.carpet.cilia_count=3",
+                "contact.self.enabled=false"]
+        cmd = [CLI, "run", "--preset", "crawl-anti-6d", "--out", cls.run_dir, "--quiet"]
+        for s in sets:
+            cmd += ["--set", s]
+        subprocess.run(cmd, check=True)
+        cls.plot_dir = os.path.join(cls.root, "plots")
+        out = subprocess.run([CLI, "plot", cls.run_dir, "--out", cls.plot_dir], check=True, capture_output=True,
+                             text=True)
+        cls.printed = out.stdout.split()
+        with open(os.path.join(cls.plot_dir, "plots.json")) as f:
+            cls.data = json.load(f)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.root, ignore_errors=True)
+
+    def test_every_figure_is_a_valid_png_and_svg(self):
+        for name in ("tip_paths", "tip_x", "friction"):
+            png = os.path.join(self.plot_dir, name + ".png")
+            svg = os.path.join(self.plot_dir, name + ".svg")
+            self.assertIn(png, self.printed)
+            with open(png, "rb") as f:
+                self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n", png)
+            self.assertGreater(os.path.getsize(png), 10000, png)
+            root = ET.parse(svg).getroot()
+            self.assertTrue(root.tag.endswith("svg"), svg)
+            paths = [e for e in root.iter() if e.tag.endswith("path")]
+            self.assertGreater(len(paths), 10, svg)
+
+    def test_tip_x_and_centroid_are_the_csv_values(self):
+        tips = read_csv(os.path.join(self.run_dir, "tips.csv"))
+        plotted = self.data["tip_x"]["cilia"]
+        self.assertEqual(sorted(plotted), ["1", "2", "3"])
+        for c in ("1", "2", "3"):
+            rows = [r for r in tips if r["cilium"] == c]
+            self.assertEqual(plotted[c]["t_s"], [float(r["time_s"]) for r in rows])
+            self.assertEqual(plotted[c]["x_mm"], [1e3 * float(r["x_m"]) for r in rows])
+        cen = read_csv(os.path.join(self.run_dir, "centroid.csv"))
+        self.assertEqual(self.data["tip_x"]["centroid"]["x_mm"], [1e3 * float(r["x_m"]) for r in cen])
+        starts = self.data["tip_x"]["cycle_starts_s"]
+        self.assertEqual(len(starts), 2)
+        self.assertAlmostEqual(starts[0], START_S, places=9)
+        self.assertAlmostEqual(starts[1], START_S + PERIOD_S, delta=1e-3)
+
+    def test_tip_paths_are_the_last_whole_cycle(self):
+        paths = self.data["tip_paths"]
+        self.assertTrue(paths["whole_cycle"])
+        self.assertAlmostEqual(paths["t0_s"], START_S, places=9)
+        self.assertAlmostEqual(paths["t1_s"], START_S + PERIOD_S, delta=1e-3)
+        tips = read_csv(os.path.join(self.run_dir, "tips.csv"))
+        for c, xz in paths["cilia"].items():
+            rows = [r for r in tips if r["cilium"] == c and
+                    paths["t0_s"] - 1e-9 <= float(r["time_s"]) <= paths["t1_s"] + 1e-9]
+            self.assertEqual(len(rows), 121)  # frames every 10 ms over the 1.2-s cycle
+            self.assertEqual(xz["x_mm"], [1e3 * float(r["x_m"]) for r in rows])
+            self.assertEqual(xz["z_mm"], [1e3 * float(r["z_m"]) for r in rows])
+        self.assertEqual(len(paths["field_marks_deg"]), 8)
+
+    def test_friction_map_is_the_csv_values(self):
+        fr = read_csv(os.path.join(self.run_dir, "friction.csv"))
+        m = self.data["friction"]
+        self.assertEqual(m["cilia"], [1, 2, 3])
+        for row, c in enumerate(m["cilia"]):
+            rows = [r for r in fr if r["cilium"] == str(c)]
+            self.assertEqual(m["fx_mn"][row], [1e3 * float(r["fx_n"]) for r in rows])
+            self.assertEqual(m["contact_nodes"][row], [int(r["contact_nodes"]) for r in rows])
+        self.assertGreater(max(max(r) for r in m["contact_nodes"]), 0)  # it did land
+
+    def test_a_folder_that_is_not_a_run_is_refused(self):
+        bad = subprocess.run([CLI, "plot", self.root], capture_output=True, text=True)
+        self.assertEqual(bad.returncode, 2)
+        self.assertIn("no tips.csv", bad.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
