@@ -67,6 +67,7 @@ struct ImplicitEuler::Impl {
   bool converged = false;
   int iteration = 0;      // Newton iterations of the step, all rounds together
   int growth_left = 0;    // full Newton steps that may still raise ||R|| in this step
+  double best_l2 = 0;     // the smallest ||R||_2 of the step's iterates (the growth ceiling's base)
   std::vector<double> x_n, v_n, x, v, F, R, dx, x_try, F_try, R_try;
   State work;  // contact histories of the trial states (restored from the step start each time)
   WallContactState wall_start;

@@ -208,7 +208,7 @@ std::optional<StepRejection> ImplicitEuler::Impl::start_iterate() {
     rnorm = evaluate(x, F, R);
     tol = cfg.residual_tol * force_scale();
   }
-  last_l2_current = last_l2;
+  last_l2_current = best_l2 = last_l2;
   converged = rnorm <= tol;
   return std::nullopt;
 }
@@ -267,7 +267,10 @@ bool ImplicitEuler::Impl::line_search() {
       rtry = INFINITY;
     }
     l2try = std::isfinite(rtry) ? last_l2 : INFINITY;
-    if (ls == 0 && growth_left > 0 && l2try < cfg.growth_factor * l2 && l2try >= l2) {
+    // The ceiling is growth_factor over the best iterate of the step, not over the last one:
+    // accepted growths must not compound (three of 100x each took a lift-off step from
+    // ||R|| = 0.45 to 2e3 mN and into an inverted element).
+    if (ls == 0 && growth_left > 0 && l2try < cfg.growth_factor * best_l2 && l2try >= l2) {
       --growth_left;
       accepted = true;
       break;
@@ -285,6 +288,7 @@ bool ImplicitEuler::Impl::line_search() {
   R.swap(R_try);
   rnorm = rtry;
   last_l2_current = l2try;
+  best_l2 = std::min(best_l2, l2try);
   converged = rnorm <= tol || dxmax <= cfg.step_tol;
   return true;
 }
@@ -322,7 +326,7 @@ std::optional<StepRejection> ImplicitEuler::Impl::settle_touch_down() {
     rnorm = evaluate(x, F, R);
     eliminate_contact(x, R, 0.1 * tol);
     rnorm = evaluate(x, F, R);
-    last_l2_current = last_l2;
+    last_l2_current = best_l2 = last_l2;
     converged = rnorm <= tol;
     if (auto why = iterate(iteration + cfg.max_iterations)) return why;
     if (!converged) return StepRejection::kTouchDownUnconverged;
