@@ -89,6 +89,11 @@ class RunData:
         return self.times[0], self.times[-1], False
 
 
+def _wrap(deg):
+    """An angle in [-180, 180)."""
+    return (deg + 180.0) % 360.0 - 180.0
+
+
 def _select(ts, t0, t1):
     return [i for i, t in enumerate(ts) if t0 - 1e-9 <= t <= t1 + 1e-9]
 
@@ -105,7 +110,7 @@ def plot_tip_paths(run, plt, out_dir, written, data):
     fig, ax = plt.subplots(figsize=(8, 4.5))
     entry = {"t0_s": t0, "t1_s": t1, "whole_cycle": whole, "cilia": {}}
     idx = _select(run.times, t0, t1)
-    angles = [run.field_angle[i] for i in idx]
+    angles = [_wrap(run.field_angle[i]) for i in idx]  # centroid.csv's angle keeps counting turns
     sc = None
     for c, tip in sorted(run.tips.items()):
         sel = _select(tip["t"], t0, t1)
@@ -128,7 +133,7 @@ def plot_tip_paths(run, plt, out_dir, written, data):
         for i in marks:
             a = math.radians(run.field_angle[i])
             compass.annotate("", xy=(math.cos(a), math.sin(a)), xytext=(0, 0),
-                             arrowprops={"arrowstyle": "->", "color": plt.cm.hsv((run.field_angle[i] + 180) / 360)})
+                             arrowprops={"arrowstyle": "->", "color": plt.cm.hsv((_wrap(run.field_angle[i]) + 180) / 360)})
         entry["field_marks_deg"] = [run.field_angle[i] for i in marks]
     if sc is not None:
         fig.colorbar(sc, ax=ax, label="field angle (deg, from +x toward +z)")
