@@ -60,6 +60,11 @@ int cmd_submit(const Args& args) {
       std::this_thread::sleep_for(std::chrono::milliseconds(500 << attempt));
       continue;
     }
+    // A daemon that may not read the spec's data file: say which flag sends it along.
+    if (s.error_code() == grpc::StatusCode::INVALID_ARGUMENT && !args.remote.inline_data &&
+        s.error_message().find("geometry.lammps_data.path") != std::string::npos)
+      remote.check(grpc::Status(s.error_code(), s.error_message() + " (metachron submit --inline-data does that)"),
+                   "submit");
     remote.check(s, "submit");
     break;
   }
