@@ -1,5 +1,7 @@
 #include "server/auth.h"
 
+#include <cctype>
+
 #include <fstream>
 #include <stdexcept>
 #include <string_view>
@@ -27,8 +29,12 @@ grpc::Status TokenAuth::check(const grpc::ServerContext& context) const {
     return {grpc::StatusCode::UNAUTHENTICATED,
             "this daemon needs a bearer token (metadata authorization: Bearer TOKEN)"};
   const std::string value(it->second.data(), it->second.size());
-  constexpr std::string_view kBearer = "Bearer ";
-  if (!value.starts_with(kBearer) || !same(std::string_view(value).substr(kBearer.size()), token_))
+  // The scheme name is case-insensitive (RFC 7235 §2.1, RFC 6750 §2.1): "bearer", "BEARER".
+  constexpr std::string_view kBearer = "bearer ";
+  bool scheme = value.size() > kBearer.size();
+  for (std::size_t i = 0; scheme && i < kBearer.size(); ++i)
+    scheme = std::tolower(static_cast<unsigned char>(value[i])) == kBearer[i];
+  if (!scheme || !same(std::string_view(value).substr(kBearer.size()), token_))
     return {grpc::StatusCode::UNAUTHENTICATED, "the bearer token is not accepted"};
   return grpc::Status::OK;
 }

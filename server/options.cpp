@@ -28,6 +28,17 @@ double parse_double(const std::string& opt, const std::string& text, double lo, 
   return v;
 }
 
+// HOST:PORT (HOST may be a [bracketed] IPv6 address or a unix: path): the port is checked here,
+// since gRPC takes an out-of-range one modulo 2^16 and serves on some other port.
+std::string parse_listen(const std::string& text) {
+  if (text.starts_with("unix:")) return text;
+  const std::size_t colon = text.rfind(':');
+  if (colon == std::string::npos || colon == 0 || (text[0] == '[' && text[colon - 1] != ']'))
+    throw OptionError("--listen: '" + text + "' must be HOST:PORT (e.g. 127.0.0.1:50051, [::1]:0)");
+  parse_int("--listen", text.substr(colon + 1), 0, 65535);
+  return text;
+}
+
 }  // namespace
 
 std::string daemon_usage() {
@@ -85,7 +96,7 @@ DaemonOptions parse_options(int argc, const char* const* argv) {
     } else if (arg == "--version") {
       o.version = true;
     } else if (arg == "--listen") {
-      o.listen = value();
+      o.listen = parse_listen(value());
     } else if (arg == "--port-file") {
       o.port_file = path();
     } else if (arg == "--data-dir") {

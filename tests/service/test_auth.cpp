@@ -35,6 +35,11 @@ TEST(ServiceAuth, BearerTokenIsRequired) {
   EXPECT_EQ(get_with_token(*stub, "Bearer wrong").error_code(), grpc::StatusCode::UNAUTHENTICATED);
   EXPECT_EQ(get_with_token(*stub, "s3cret-token").error_code(), grpc::StatusCode::UNAUTHENTICATED);
   EXPECT_EQ(get_with_token(*stub, "Bearer s3cret-token").error_code(), grpc::StatusCode::NOT_FOUND);  // let in
+  // The scheme is case-insensitive (RFC 7235), the token is not.
+  EXPECT_EQ(get_with_token(*stub, "bearer s3cret-token").error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(get_with_token(*stub, "BEARER s3cret-token").error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(get_with_token(*stub, "Bearer S3CRET-TOKEN").error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(get_with_token(*stub, "Bearer").error_code(), grpc::StatusCode::UNAUTHENTICATED);
   // Submitting and streaming too.
   grpc::ClientContext ctx;
   v1::SubmitJobRequest req;

@@ -5,6 +5,9 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <fstream>
+#include <iterator>
+#include <sys/wait.h>
 
 #include "tests/service/harness.h"
 
@@ -260,5 +263,26 @@ TEST(ServiceBadInput, RequestIdsPagesAndQueueLimit) {
   EXPECT_THROW(get_job(*stub, b.name()), std::runtime_error);
 }
 
+}  // namespace
+}  // namespace metachron::test
+
+namespace metachron::test {
+namespace {
+// An out-of-range port in --listen is refused (gRPC would take it modulo 2^16 and serve on
+// another port), and so is an address without one.
+TEST(ServiceBadInput, ListenAddressWithABadPortIsRefused) {
+  TempDir tmp;
+  for (const std::string addr : {"127.0.0.1:99999", "127.0.0.1:-1", "127.0.0.1", "127.0.0.1:http"}) {
+    const std::string err = tmp / "err";
+    const std::string cmd = std::string(METACHROND_PATH) + " --listen '" + addr + "' --data-dir '" +
+                            tmp / "data" + "' 2>'" + err + "' >/dev/null";
+    const int rc = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(rc)) << addr;
+    EXPECT_EQ(WEXITSTATUS(rc), 2) << addr;
+    std::ifstream in(err);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_NE(text.find("--listen"), std::string::npos) << addr << ": " << text;
+  }
+}
 }  // namespace
 }  // namespace metachron::test
