@@ -119,6 +119,14 @@ std::vector<FieldError> validate(const v1::JobSpec& spec) {
   Checker c(out);
   if (spec.name().size() > 256)
     c.add("name", std::to_string(spec.name().size()) + " characters, at most 256");
+  // Names end up in logs, listings and file names: no control characters (a newline would
+  // forge a log line, a NUL cuts the name in C strings).
+  for (const unsigned char ch : spec.name())
+    if (ch < 0x20 || ch == 0x7f) {
+      c.add("name", "contains a control character (code " + std::to_string(ch) +
+                        "); allowed: printable characters, at most 256");
+      break;
+    }
   validate_geometry(spec, out);
   validate_material(spec.materials().cilia(), "materials.cilia", c);
   validate_material(spec.materials().substrate(), "materials.substrate", c);

@@ -4,6 +4,7 @@
 
 #include <google/protobuf/util/message_differencer.h>
 
+#include "core/spec/presets.h"
 #include "tests/spec/spec_test_util.h"
 
 namespace metachron::spec {
@@ -360,6 +361,17 @@ TEST(SpecValidate, ClassicHookeHistoryLaw) {
   EXPECT_DOUBLE_EQ(c.self.hooke.gamma_n, 0);
   apply_override(s, "contact.self.normal_model=DMT");
   EXPECT_TRUE(has_error(validate(s), "contact.self.tangential_model", "needs normal_model HOOKE"));
+}
+
+TEST(SpecValidate, NamesWithControlCharactersAreRefused) {
+  JobSpec s = make_preset("single-cilium-90");
+  for (const std::string bad : {std::string("a\nb"), std::string("a\0b", 3), std::string("tab\there"),
+                                std::string("del\x7f")}) {
+    s.set_name(bad);
+    EXPECT_TRUE(has_error(validate(s), "name", "control character")) << bad.size();
+  }
+  s.set_name("crawl anti-6d, seed 2 (µ = 0.5)");
+  for (const auto& e : validate(s)) EXPECT_NE(e.path, "name") << e.message;
 }
 
 TEST(SpecValidate, UnknownEnumNameInJsonIsReportedAtItsPath) {
