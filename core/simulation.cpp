@@ -1,5 +1,7 @@
 #include "core/simulation.h"
 
+#include <cstdio>
+
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -31,7 +33,36 @@ void check_finite(const State& s) {
 }
 }  // namespace
 
+namespace {
+RunResult run_steps(const Model& m, const RunHooks& hooks, const Checkpoint* resume);
+
+// What a failed run's error should add: an explicit step above the estimated stability limit
+// is the usual cause of an inverted element or a non-finite state.
+std::string failure_context(const Model& m) {
+  if (m.solver.method == SolverMethod::kImplicit || !(m.stable_time_step > 0) ||
+      !(m.time_step > m.stable_time_step))
+    return "";
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                " (solver.time_step_s = %.4g s is %.3gx the estimated stable step %.4g s; 0 picks the step "
+                "automatically)",
+                m.time_step * 1e-3, m.time_step / m.stable_time_step, m.stable_time_step * 1e-3);
+  return buf;
+}
+}  // namespace
+
 RunResult run(const Model& m, const RunHooks& hooks, const Checkpoint* resume) {
+  try {
+    return run_steps(m, hooks, resume);
+  } catch (const SimulationError& e) {
+    const std::string context = failure_context(m);
+    if (context.empty()) throw;
+    throw SimulationError(e.what() + context);
+  }
+}
+
+namespace {
+RunResult run_steps(const Model& m, const RunHooks& hooks, const Checkpoint* resume) {
   using clock = std::chrono::steady_clock;
   const auto t0 = clock::now();
   const double wall_before = resume ? resume->wall_seconds : 0.0;
@@ -142,5 +173,6 @@ RunResult run(const Model& m, const RunHooks& hooks, const Checkpoint* resume) {
   out.final_state = std::move(s);
   return out;
 }
+}  // namespace
 
 }  // namespace metachron

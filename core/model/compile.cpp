@@ -1,5 +1,7 @@
 #include "core/model/compile.h"
 
+#include <cstdio>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -238,6 +240,25 @@ void set_thread_order(Model& m) {
   m.volume.set_order(std::move(order));
 }
 
+// A node whose centre starts below the floor plane is pushed further down by the wall law (as
+// in LAMMPS' zplane): the run would fail later as an inverted element, far from the cause.
+void check_start_above_floor(const Model& m) {
+  if (!m.wall.enabled) return;
+  int below = 0;
+  double lowest = INFINITY;
+  for (const Vec3& p : m.reference) {
+    lowest = std::min(lowest, p.z);
+    if (p.z < m.wall.height) ++below;
+  }
+  if (below == 0) return;
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "contact.wall.height_m: %d node(s) start with their centres below the floor (lowest at z = %.6g m, "
+                "floor at %.6g m); raise geometry.placement_offset_m.z or lower contact.wall.height_m",
+                below, lowest * 1e-3, m.wall.height * 1e-3);
+  throw std::invalid_argument(buf);
+}
+
 }  // namespace
 
 Model compile(const Scene& s) {
@@ -263,6 +284,7 @@ Model compile(const Scene& s) {
   build_cilia(m);
   set_thread_order(m);
   build_contact(s, m);
+  check_start_above_floor(m);
   m.solver = s.solver;
   m.output = s.output;
   if (m.solver.threads < 1) m.solver.threads = 1;

@@ -5,6 +5,12 @@
 #include <fstream>
 #include <numbers>
 
+#include <gmock/gmock.h>
+
+#include "core/model/compile.h"
+#include "core/simulation.h"
+#include "core/solver/forces.h"
+#include "core/spec/presets.h"
 #include "tests/spec/spec_test_util.h"
 
 namespace metachron::spec {
@@ -267,6 +273,37 @@ TEST(SpecTranslate, NativeGeometries) {
     }
     apply_override(s, "geometry.carpet.orientation=UPRIGHT_CLAMPED");
     EXPECT_EQ(to_scene(s).constraints.clamped.size(), 1u);  // the slab's bottom face
+  }
+}
+
+// Bad setups that used to pass validation and fail later as "element inverted": a robot whose
+// nodes start below the floor is refused when the model is built, with the field named; a run
+// with an explicit step far above the stability limit fails with that limit in its message.
+TEST(TranslateErrors, NodesStartingBelowTheFloorNameTheField) {
+  JobSpec s = make_preset("crawl-anti-6d");
+  apply_override(s, "geometry.carpet.mesh_size_m=0.0008");
+  apply_override(s, "geometry.carpet.cilia_count=3");
+  apply_override(s, "contact.wall.height_m=0.004");
+  try {
+    compile(to_scene(s));
+    FAIL() << "compiled a robot that starts inside the floor";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("contact.wall.height_m"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("below the floor"));
+  }
+}
+
+TEST(TranslateErrors, AnUnstableExplicitStepSaysTheStableOne) {
+  JobSpec s = make_preset("single-cilium-90");
+  apply_override(s, "solver.time_step_s=1e-3");
+  apply_override(s, "solver.duration_s=0.01");
+  const Model m = compile(to_scene(s));
+  try {
+    run(m, {});
+    FAIL() << "a step 250x the stable one ran";
+  } catch (const SimulationError& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("estimated stable step"));
+    EXPECT_THAT(e.what(), ::testing::HasSubstr("solver.time_step_s"));
   }
 }
 
