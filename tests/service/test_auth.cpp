@@ -122,6 +122,12 @@ TEST(ServiceAuth, TlsAndMutualTls) {
   no_cert.pem_root_certs = with_cert.pem_root_certs;
   EXPECT_EQ(try_get(grpc::SslCredentials(no_cert)).error_code(), grpc::StatusCode::UNAVAILABLE);  // mTLS refuses
   EXPECT_EQ(try_get(grpc::InsecureChannelCredentials()).error_code(), grpc::StatusCode::UNAVAILABLE);
+  // The CLI without --tls at this daemon: the error says that it may serve TLS.
+  const std::string err = tmp / "cli.err";
+  const std::string cmd = std::string(METACHRON_CLI_PATH) + " list --server " + daemon.address() + " 2>'" + err +
+                          "' >/dev/null";
+  EXPECT_NE(std::system(cmd.c_str()), 0);
+  EXPECT_NE(slurp(err).find("add --tls"), std::string::npos) << slurp(err);
 }
 
 }  // namespace

@@ -55,7 +55,8 @@ Remote::Remote(const RemoteArgs& a) {
   if (address_.empty()) address_ = "127.0.0.1:50051";
   token_ = token_from(a);
   std::shared_ptr<grpc::ChannelCredentials> creds;
-  if (a.tls || a.tls_cert) {
+  tls_ = a.tls || a.tls_cert;
+  if (tls_) {
     grpc::SslCredentialsOptions ssl;
     if (a.tls_ca) ssl.pem_root_certs = read_file(*a.tls_ca, "--tls-ca");
     if (a.tls_cert.has_value() != a.tls_key.has_value()) throw UsageError("--tls-cert and --tls-key go together");
@@ -87,8 +88,12 @@ void Remote::check(const grpc::Status& s, const std::string& what) const {
     if (c == '\n') c = ' ';  // one line, whatever the daemon sent
   switch (s.error_code()) {
     case grpc::StatusCode::UNAVAILABLE:
+      // A plaintext client at a TLS daemon sees the connection close right away, as does a TLS
+      // client at a plaintext one (a handshake failure): say so beside "is it running?".
       throw RpcError(what + ": cannot reach metachrond at " + address_ + " (" + msg +
-                         "); is it running? (--server ADDR or METACHRON_SERVER)",
+                         "); is it running? (--server ADDR or METACHRON_SERVER)" +
+                         (tls_ ? "; does it serve TLS? (without --tls for a plaintext daemon)"
+                               : "; if it serves TLS, add --tls (and --tls-ca FILE for its certificate)"),
                      s.error_code());
     case grpc::StatusCode::DEADLINE_EXCEEDED:
       throw RpcError(what + ": metachrond at " + address_ + " did not answer in time", s.error_code());

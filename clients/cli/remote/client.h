@@ -38,6 +38,7 @@ class Remote {
 
  private:
   std::string address_, token_;
+  bool tls_ = false;  // the channel uses TLS
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::Simulator::Stub> stub_;
 };
