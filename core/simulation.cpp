@@ -143,6 +143,7 @@ RunResult run_steps(const Model& m, const RunHooks& hooks, const Checkpoint* res
       emit(k);
       maybe_checkpoint(k == frames);
     }
+    if (!cancelled) report(frames, 0, 1.0, true);  // the end, as the explicit loop reports it
   }
   while (m.solver.method != SolverMethod::kImplicit && s.step < total) {
     integrator->step(s);

@@ -61,6 +61,10 @@ Args parse_args(int argc, const char* const* argv) {
       if (text.empty() || *end != '\0' || !(s >= 0) || s > 1e4)
         throw UsageError("--checkpoint-every: '" + text + "' must be simulated seconds in [0, 1e4] (0 = none)");
       a.checkpoint_every = s;
+    } else if (arg == "--progress") {
+      a.progress = value();
+      if (a.progress != "auto" && a.progress != "bar" && a.progress != "log" && a.progress != "none")
+        throw UsageError("--progress: '" + a.progress + "' must be auto, bar, log or none");
     } else if (arg == "--plot") {
       a.plot = true;
     } else if (arg == "--quiet" || arg == "-q") {

@@ -40,6 +40,7 @@ struct Args {
   std::optional<std::string> resume;         // run --resume DIR: go on from DIR/checkpoint.bin
   std::optional<double> checkpoint_every;    // run --checkpoint-every S (simulated s; 0 = none)
   bool plot = false;                         // run --plot: draw the figures at the end
+  std::string progress = "auto";             // run --progress auto|bar|log|none
   RemoteArgs remote;                     // --server, --watch, --json, ... (daemon commands)
 };
 

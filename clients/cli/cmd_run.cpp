@@ -55,7 +55,7 @@ int execute(const Args& args, const Job& job, const Model& model, const std::str
   }
   if (!resume) spec::save_spec_file(job.spec, out_dir + "/spec.json");  // what ran, overrides included
 
-  ProgressBar bar(!args.quiet);
+  ProgressBar bar(args.quiet ? ProgressMode::kNone : parse_progress_mode(args.progress));
   RunHooks hooks;
   hooks.on_frame = [&](const Frame& f) {
     writer->write_frame(f);

@@ -5,11 +5,37 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 
 namespace metachron::cli {
 
-ProgressBar::ProgressBar(bool enabled) : enabled_(enabled && isatty(STDERR_FILENO) == 1) {}
+ProgressMode parse_progress_mode(const std::string& text) {
+  if (text == "auto") return ProgressMode::kAuto;
+  if (text == "bar") return ProgressMode::kBar;
+  if (text == "log") return ProgressMode::kLog;
+  if (text == "none") return ProgressMode::kNone;
+  throw std::invalid_argument("--progress: '" + text + "' must be auto, bar, log or none");
+}
+
+ProgressBar::ProgressBar(ProgressMode mode) : mode_(mode) {
+  if (mode_ == ProgressMode::kAuto) mode_ = isatty(STDERR_FILENO) == 1 ? ProgressMode::kBar : ProgressMode::kNone;
+}
+
+namespace {
+// The simulated time's fraction (the implicit solver has no step count to go by).
+double done_fraction(const Progress& p) {
+  if (p.duration > 0) return std::clamp(p.time / p.duration, 0.0, 1.0);
+  return p.total_steps > 0 ? std::clamp(double(p.step) / double(p.total_steps), 0.0, 1.0) : 0.0;
+}
+
+void log_line(const Progress& p, double frac) {
+  std::fprintf(stderr, "progress %5.1f %%  t %.4g/%.4g s  steps %lld  frames %lld  wall %s  ETA %s\n", 100 * frac,
+               p.time * 1e-3, p.duration * 1e-3, static_cast<long long>(p.step), static_cast<long long>(p.frames),
+               format_duration(p.wall_seconds).c_str(), format_duration(p.eta_seconds).c_str());
+  std::fflush(stderr);
+}
+}  // namespace
 
 ProgressBar::~ProgressBar() { finish(); }
 
@@ -25,9 +51,18 @@ std::string format_duration(double seconds) {
 }
 
 void ProgressBar::update(const Progress& p) {
-  if (!enabled_) return;
+  if (mode_ == ProgressMode::kNone) return;
+  const double frac = done_fraction(p);
+  if (mode_ == ProgressMode::kLog) {
+    last_ = p;
+    const auto now = std::chrono::steady_clock::now();
+    if (logged_ && now < next_log_) return;
+    log_line(p, frac);
+    logged_ = true;
+    next_log_ = now + std::chrono::seconds(10);
+    return;
+  }
   constexpr int kWidth = 24;
-  const double frac = p.total_steps > 0 ? std::clamp(double(p.step) / double(p.total_steps), 0.0, 1.0) : 0.0;
   const int filled = static_cast<int>(frac * kWidth);
   std::string bar(filled, '#');
   bar.append(kWidth - filled, '-');
@@ -41,6 +76,10 @@ void ProgressBar::update(const Progress& p) {
 }
 
 void ProgressBar::finish() {
+  if (mode_ == ProgressMode::kLog && logged_) {
+    log_line(last_, done_fraction(last_));  // where it ended
+    logged_ = false;
+  }
   if (drawn_) std::fputc('\n', stderr);
   drawn_ = false;
 }

@@ -1,20 +1,34 @@
 #pragma once
-// One-line progress bar on stderr, redrawn in place (only when stderr is a terminal):
+// Progress on stderr: a one-line bar redrawn in place (on a terminal),
 //   [##########----------]  50.0 %  t 0.0250/0.0500 s  8.1e+04 steps/s  ETA 0:00:03
+// or, off a terminal (--progress=log: logs, CI, nohup), a line at the start, every 10 s of wall
+// time and at the end:
+//   progress  50.0 %  t 0.025/0.05 s  steps 81234  wall 0:04  ETA 0:04
+#include <chrono>
+#include <string>
+
 #include "core/simulation.h"
 
 namespace metachron::cli {
 
+enum class ProgressMode { kAuto, kBar, kLog, kNone };  // kAuto: the bar on a terminal, else none
+
+// "auto", "bar", "log", "none"; throws std::invalid_argument otherwise.
+ProgressMode parse_progress_mode(const std::string& text);
+
 class ProgressBar {
  public:
-  explicit ProgressBar(bool enabled);
+  explicit ProgressBar(ProgressMode mode);
   ~ProgressBar();  // ends the line if one was drawn
   void update(const Progress& p);
   void finish();
 
  private:
-  bool enabled_;
+  ProgressMode mode_;
   bool drawn_ = false;
+  bool logged_ = false;
+  Progress last_{};
+  std::chrono::steady_clock::time_point next_log_{};
 };
 
 // "1:02:03" / "0:12"

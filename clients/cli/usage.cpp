@@ -7,7 +7,7 @@ namespace {
 
 constexpr const char* kRun =
     "metachron run SPEC.json|--preset NAME [--reference-dir DIR] --out DIR [--set path=value ...]\n"
-    "              [--threads N] [--quiet] [--checkpoint-every S] [--plot]\n"
+    "              [--threads N] [--quiet] [--checkpoint-every S] [--plot] [--progress MODE]\n"
     "metachron run --resume DIR [--threads N] [--quiet]\n"
     "  Runs the job in this process and writes DIR/tips.csv, friction.csv, centroid.csv,\n"
     "  summary.json and spec.json (the spec as run, overrides applied). A progress bar is\n"
@@ -18,7 +18,9 @@ constexpr const char* kRun =
     "  Every 1/20 of the simulated duration (--checkpoint-every S simulated seconds; 0 = none)\n"
     "  it writes DIR/checkpoint.bin; after a stop or a crash, --resume DIR goes on from the\n"
     "  last one and ends with the same files as a run never stopped.\n"
-    "  --plot draws the figures into DIR/plots at the end (metachron plot DIR).\n";
+    "  --plot draws the figures into DIR/plots at the end (metachron plot DIR).\n"
+    "  --progress auto|bar|log|none: the bar (auto: on a terminal only) or, for logs, a line at\n"
+    "  the start, every 10 s and at the end.\n";
 constexpr const char* kValidate =
     "metachron validate SPEC.json [--set path=value ...]\n"
     "  Checks the spec, including what needs the mesh (list lengths, node selections, the\n"

@@ -182,6 +182,21 @@ TEST(ServiceCli, ResultsResumesAKilledDownload) {
   EXPECT_NE(clash.err.find("holds the results of"), std::string::npos) << clash.err;
 }
 
+// --progress=log, off a terminal: a line at the start and one at the end (100 %); --progress
+// with an unknown mode is a usage error.
+TEST(ServiceCli, ProgressLogWorksOffATerminal) {
+  TempDir tmp;
+  spec::save_spec_file(tiny_spec(0.01, 0.001), tmp / "spec.json");
+  Cli run = cli(tmp, "run " + quote(tmp / "spec.json") + " --out " + quote(tmp / "out") + " --progress=log");
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_EQ(run.err.find("\033["), std::string::npos) << "terminal codes in a log";
+  EXPECT_NE(run.err.find("progress "), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("progress 100.0 %"), std::string::npos) << run.err;
+  Cli bad = cli(tmp, "run " + quote(tmp / "spec.json") + " --out " + quote(tmp / "out") + " --progress=fancy");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("auto, bar, log or none"), std::string::npos) << bad.err;
+}
+
 TEST(ServiceCli, ErrorsAreOneLineWithExitCodes) {
   TempDir tmp;
   Daemon daemon(tmp / "data");
