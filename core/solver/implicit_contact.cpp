@@ -11,15 +11,6 @@
 
 namespace metachron {
 
-namespace {
-struct Clock {
-  explicit Clock(double& sink) : sink_(sink), t0_(std::chrono::steady_clock::now()) {}
-  ~Clock() { sink_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
-  double& sink_;
-  std::chrono::steady_clock::time_point t0_;
-};
-}  // namespace
-
 // The explicit law's contact test and Coulomb cap (contact.md §2.2 step 3) at (xi, vi).
 void ImplicitEuler::Impl::add_to_set(int i, const double* xi, const double* vi) {
   wall_set[i] = 1;
@@ -336,7 +327,7 @@ void ImplicitEuler::Impl::sweep_solve(std::vector<double>& xs, const std::vector
 // densely; larger groups use the sweeps. The caller re-evaluates R afterwards.
 void ImplicitEuler::Impl::eliminate_contact(std::vector<double>& xs, const std::vector<double>& Rs, double ltol) {
   build_groups();
-  const Clock tick(stats.local_seconds);
+  const PhaseClock tick(stats.local_seconds);
   set_nodes.clear();
   dense_groups.clear();
   for (std::size_t gi = 0; gi + 1 < group_start.size(); ++gi) {

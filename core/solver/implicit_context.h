@@ -5,6 +5,7 @@
 // commit) and the Newton iterations, implicit_contact.cpp the contact stages (the floor's
 // contact set and its local elimination, node-node contact in the tangent). docs/solvers.md
 // describes the method.
+#include <chrono>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -17,6 +18,14 @@
 #include "core/solver/tangent_matrix.h"
 
 namespace metachron {
+
+// Adds the scope's wall time to a counter (the phase timings of ImplicitEuler::Stats).
+struct PhaseClock {
+  explicit PhaseClock(double& sink) : sink_(sink), t0_(std::chrono::steady_clock::now()) {}
+  ~PhaseClock() { sink_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  double& sink_;
+  std::chrono::steady_clock::time_point t0_;
+};
 
 // Damped Newton with backtracking on ||g||_2 for the small dense systems of the contact
 // elimination (one node's 3 equations, a tip face's 3k): from p (p.y with its residual p.g),

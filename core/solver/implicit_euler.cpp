@@ -19,14 +19,6 @@
 namespace metachron {
 
 namespace {
-// Adds the scope's wall time to a counter.
-struct Clock {
-  explicit Clock(double& sink) : sink_(sink), t0_(std::chrono::steady_clock::now()) {}
-  ~Clock() { sink_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
-  double& sink_;
-  std::chrono::steady_clock::time_point t0_;
-};
-
 double inf_norm_free(const std::vector<double>& r, const TangentMatrix& tm) {
   double m = 0;
   for (size_t q = 0; q < r.size(); ++q)
@@ -128,7 +120,7 @@ void ImplicitEuler::Impl::begin_step(const State& s, double step) {
 
 // R(x) = M (x - x_n - h v_n)/h^2 - F(x, (x - x_n)/h, t1); F includes drag, contact, locks.
 double ImplicitEuler::Impl::evaluate(const std::vector<double>& xs, std::vector<double>& Fs, std::vector<double>& Rs) {
-  const Clock tick(stats.eval_seconds);
+  const PhaseClock tick(stats.eval_seconds);
   ++stats.evaluations;
   const int n3 = 3 * m.node_count;
   for (int q = 0; q < n3; ++q) v[q] = (xs[q] - x_n[q]) * inv_h;
@@ -178,10 +170,10 @@ void ImplicitEuler::Impl::predict() {
 }
 
 bool ImplicitEuler::Impl::factorize() {
-  const Clock tick(stats.factor_seconds);
+  const PhaseClock tick(stats.factor_seconds);
   contact_blocks();
   {
-    const Clock tick2(stats.assemble_seconds);
+    const PhaseClock tick2(stats.assemble_seconds);
     tm.assemble(m, x.data(), mass_coeff, tangent_blocks.data(), m.solver.threads);
   }
   const bool ok = factor.factorize(tm.matrix());
@@ -222,17 +214,17 @@ void ImplicitEuler::Impl::newton_direction(bool fresh) {
   Eigen::Map<const Eigen::VectorXd> Rv(R.data(), n3);
   Eigen::Map<Eigen::VectorXd> dxv(dx.data(), n3);
   {
-    const Clock tick(stats.solve_seconds);
+    const PhaseClock tick(stats.solve_seconds);
     factor.solve(Rv, rhs);
     dxv = -rhs;
   }
   if (cfg.krylov_iterations <= 0 || (fresh && pair_blocks.empty())) return;
   if (!fresh) {
-    const Clock tick(stats.assemble_seconds);
+    const PhaseClock tick(stats.assemble_seconds);
     contact_blocks();
     tm.assemble(m, x.data(), mass_coeff, tangent_blocks.data(), m.solver.threads);
   }
-  const Clock tick(stats.solve_seconds);
+  const PhaseClock tick(stats.solve_seconds);
   rhs = -Rv;
   auto apply = [&](const auto& vin, Eigen::VectorXd& out) {
     out.resize(n3);
