@@ -14,6 +14,15 @@ set(METACHRON_REFERENCE_DIR "${CMAKE_SOURCE_DIR}/../shared/reference" CACHE PATH
     "Reference data (LAMMPS decks and trajectories); tests read it, never copy it")
 
 add_compile_options(-Wall -Wextra)
+# GCC notes that a 32-byte SIMD value passed by value changes the ABI without AVX; the core's
+# SIMD helpers (core/util/simd.h) are always inlined and never cross an ABI boundary.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-psabi)
+endif()
+# No fused multiply-add contraction: the hot loops are compiled twice (baseline and AVX2 with
+# FMA, picked at load time) and must give the same bits on every CPU, so that a job resumed or
+# rerun on another host matches. GCC contracts by default even in ISO C++ mode.
+add_compile_options(-ffp-contract=off)
 if(METACHRON_NATIVE)
   add_compile_options(-march=native)
 endif()

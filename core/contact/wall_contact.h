@@ -33,7 +33,9 @@ inline void wall_force(const WallContact& w, double z, const double* v, double m
   const double dz = z - w.height;
   const double r = std::abs(dz);
   const double delta = w.radius - r;
-  if (!contact::in_contact(w.law, delta, w.radius, touching != 0) || r == 0) {
+  // A node that does not touch touches again only on overlap (contact::in_contact); this test
+  // first spares the call for the many nodes far from the floor.
+  if ((!touching && delta < 0) || !contact::in_contact(w.law, delta, w.radius, touching != 0) || r == 0) {
     h = {};
     touching = 0;
     f3[0] = f3[1] = f3[2] = 0;

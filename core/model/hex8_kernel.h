@@ -2,12 +2,11 @@
 // Internal: the exact hex8 volume and its gradient (hex8.h explains the formula) as one template
 // over the number type, so that the scalar path (T = double) and the element pass's batches of
 // four elements in SIMD lanes (T = Lanes4) run the very same operations in the same order and
-// give the same bits. The build's floating-point contraction is off (ISO C++ mode), so a wider
-// instruction set changes nothing but the speed.
+// give the same bits. The build turns floating-point contraction off (CMakeLists.txt:
+// -ffp-contract=off), so a wider instruction set changes nothing but the speed.
 // The helpers take and return vectors by value; they are inlined into their one caller per
-// translation unit, so GCC's note that a vector return changes the ABI without AVX is moot.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"
+// translation unit, so GCC's note that a vector return changes the ABI without AVX is moot
+// (CMakeLists.txt: -Wno-psabi).
 
 namespace metachron::hex8::kernel {
 
@@ -89,4 +88,3 @@ template <class T>
 
 }  // namespace metachron::hex8::kernel
 
-#pragma GCC diagnostic pop

@@ -90,7 +90,7 @@ LatticeSprings::LatticeSprings(int n, const std::vector<SpringPair>& pairs) {
 void LatticeSprings::add_forces(const double* x, double* f, int threads) const {
   const int n = node_count();
 #pragma omp parallel for num_threads(threads) schedule(static) if (threads > 1)
-  for (int a = 0; a < n; ++a) accumulate(a, x, f[3 * a], f[3 * a + 1], f[3 * a + 2]);
+  for (int a = 0; a < n; ++a) store_xyz(f + 3 * a, load_xyz(f + 3 * a) + accumulate(a, x));
 }
 
 double LatticeSprings::energy(const double* x) const {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/mesh/hex_mesh.h"
+#include "core/util/simd.h"
 
 namespace metachron {
 
@@ -39,31 +40,21 @@ class LatticeSprings {
 
   // f += spring forces at positions x (3N interleaved). Rows split over `threads`.
   void add_forces(const double* x, double* f, int threads) const;
-  // Spring force on one node added to (fx, fy, fz): the row kernel of the fused force pass.
-  void accumulate(int a, const double* x, double& fx, double& fy, double& fz) const {
-    // Two interleaved partial sums: each one's chain of dependent additions is half as long,
-    // which is what bounds this loop (~26 neighbours per node).
-    const double xa = x[3 * a], ya = x[3 * a + 1], za = x[3 * a + 2];
-    double sx[2] = {0, 0}, sy[2] = {0, 0}, sz[2] = {0, 0};
+  // Spring force on one node, the row kernel of the fused force pass: sum_b w (x_b - x_a) over
+  // its ~26 neighbours, a node's three components in one SIMD value (core/util/simd.h), in two
+  // interleaved partial sums: each one's chain of dependent additions is half as long, which is
+  // what bounds this loop.
+  [[gnu::always_inline]] Xyz accumulate(int a, const double* x) const {
+    const Xyz xa = load_xyz(x + 3 * a);
+    Xyz s0 = {0, 0, 0, 0}, s1 = {0, 0, 0, 0};
     const int end = row_start_[a + 1];
     int q = row_start_[a];
-    for (; q + 1 < end; q += 2)
-      for (int k = 0; k < 2; ++k) {
-        const double* xb = x + 3 * col_[q + k];
-        const double w = w_[q + k];
-        sx[k] += w * (xb[0] - xa);
-        sy[k] += w * (xb[1] - ya);
-        sz[k] += w * (xb[2] - za);
-      }
-    if (q < end) {
-      const double* xb = x + 3 * col_[q];
-      sx[0] += w_[q] * (xb[0] - xa);
-      sy[0] += w_[q] * (xb[1] - ya);
-      sz[0] += w_[q] * (xb[2] - za);
+    for (; q + 1 < end; q += 2) {
+      s0 += w_[q] * (load_xyz(x + 3 * col_[q]) - xa);
+      s1 += w_[q + 1] * (load_xyz(x + 3 * col_[q + 1]) - xa);
     }
-    fx += sx[0] + sx[1];
-    fy += sy[0] + sy[1];
-    fz += sz[0] + sz[1];
+    if (q < end) s0 += w_[q] * (load_xyz(x + 3 * col_[q]) - xa);
+    return s0 + s1;
   }
   // Elastic energy sum K |x_i - x_j|^2.
   double energy(const double* x) const;

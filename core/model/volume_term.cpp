@@ -4,6 +4,7 @@
 
 #include "core/model/hex8.h"
 #include "core/model/hex8_kernel.h"
+#include "core/util/simd.h"
 
 // Lanes4 values cross inlined helpers only (hex8_kernel.h); GCC reports their ABI note at the end
 // of the file, after the header has restored the warning.
@@ -39,11 +40,6 @@ bool VolumeTerm::element_force(int e, const double* x, double* g) const {
 
 // Four elements at a time in SIMD lanes (hex8_kernel.h: the same operations as element_force,
 // so the same bits); compiled also for x86-64-v3 (AVX2) and picked at run time where it exists.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define METACHRON_AVX2_CLONE __attribute__((target_clones("arch=x86-64-v3", "default")))
-#else
-#define METACHRON_AVX2_CLONE
-#endif
 METACHRON_AVX2_CLONE
 void VolumeTerm::element_forces(const double* x, double* scratch, int& inverted) const {
   using hex8::kernel::Lanes4;
@@ -95,7 +91,7 @@ int VolumeTerm::add_forces(const double* x, double* f, double* scratch, int thre
   {
     element_forces(x, scratch, inverted);
 #pragma omp for schedule(static)
-    for (int i = 0; i < n; ++i) gather(i, scratch, f[3 * i], f[3 * i + 1], f[3 * i + 2]);
+    for (int i = 0; i < n; ++i) store_xyz(f + 3 * i, load_xyz(f + 3 * i) + gather(i, scratch));
   }
   return inverted;
 }

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/mesh/hex_mesh.h"
+#include "core/util/simd.h"
 
 namespace metachron {
 
@@ -39,26 +40,18 @@ class VolumeTerm {
   void element_forces(const double* x, double* scratch, int& inverted) const;
   // One element's 24 nodal forces into g; false if it is inverted (J <= 0; g is then zero).
   bool element_force(int e, const double* x, double* g) const;
-  void gather(int i, const double* scratch, double& fx, double& fy, double& fz) const {
-    double sx[2] = {0, 0}, sy[2] = {0, 0}, sz[2] = {0, 0};  // two chains, as LatticeSprings::accumulate
+  // Node i's share of the element forces, one SIMD value per node (core/util/simd.h), in two
+  // interleaved partial sums as LatticeSprings::accumulate.
+  [[gnu::always_inline]] Xyz gather(int i, const double* scratch) const {
+    Xyz s0 = {0, 0, 0, 0}, s1 = {0, 0, 0, 0};
     const int end = incidence_start_[i + 1];
     int q = incidence_start_[i];
-    for (; q + 1 < end; q += 2)
-      for (int k = 0; k < 2; ++k) {
-        const double* g = scratch + 3 * incidence_[q + k];
-        sx[k] += g[0];
-        sy[k] += g[1];
-        sz[k] += g[2];
-      }
-    if (q < end) {
-      const double* g = scratch + 3 * incidence_[q];
-      sx[0] += g[0];
-      sy[0] += g[1];
-      sz[0] += g[2];
+    for (; q + 1 < end; q += 2) {
+      s0 += load_xyz(scratch + 3 * incidence_[q]);
+      s1 += load_xyz(scratch + 3 * incidence_[q + 1]);
     }
-    fx += sx[0] + sx[1];
-    fy += sy[0] + sy[1];
-    fz += sz[0] + sz[1];
+    if (q < end) s0 += load_xyz(scratch + 3 * incidence_[q]);
+    return s0 + s1;
   }
   double volume(const double* x, int element) const;
 

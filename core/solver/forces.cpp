@@ -4,9 +4,9 @@
 #include <cmath>
 #include <string>
 
-namespace metachron {
+#include "core/util/simd.h"
 
-ForceWorkspace::ForceWorkspace(const Model& m) : element_scratch(24 * m.volume.element_count()) {}
+namespace metachron {
 
 namespace {
 inline std::uint64_t splitmix64(std::uint64_t z) {
@@ -14,6 +14,21 @@ inline std::uint64_t splitmix64(std::uint64_t z) {
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
+}
+
+// A draw hashes the step's key with a hash of the component; the latter is the same every step.
+inline std::uint64_t component_hash(std::uint64_t component) { return splitmix64(component + 0xBB67AE8584CAA73Bull); }
+inline double uniform_hashed(std::uint64_t key, std::uint64_t component_hash) {
+  return static_cast<double>(splitmix64(key ^ component_hash) >> 11) * 0x1.0p-53;
+}
+
+std::vector<std::uint64_t> noise_hash_table(const Model& m) {
+  std::vector<std::uint64_t> h;
+  if (m.solver.drag_time > 0 && m.solver.temperature > 0) {
+    h.resize(3 * static_cast<size_t>(m.node_count));
+    for (size_t c = 0; c < h.size(); ++c) h[c] = component_hash(c);
+  }
+  return h;
 }
 
 void check_inverted(int e) {
@@ -32,9 +47,11 @@ std::uint64_t noise_substep_key(std::uint64_t seed, std::int64_t substep) {
 }
 
 double noise_uniform_keyed(std::uint64_t key, std::uint64_t component) {
-  const std::uint64_t h = key ^ splitmix64(component + 0xBB67AE8584CAA73Bull);
-  return static_cast<double>(splitmix64(h) >> 11) * 0x1.0p-53;
+  return uniform_hashed(key, component_hash(component));
 }
+
+ForceWorkspace::ForceWorkspace(const Model& m)
+    : element_scratch(24 * m.volume.element_count()), noise_hash(noise_hash_table(m)) {}
 
 double noise_uniform(std::uint64_t seed, std::int64_t step, std::uint64_t component) {
   return noise_uniform_keyed(noise_step_key(seed, step), component);
@@ -64,60 +81,55 @@ void prepare_contact(const Model& m, const ForceInputs& in, int pairs_stale) {
 
 namespace {
 // What every node's force of one evaluation shares.
+Xyz field_lanes(Vec3 b) { return Xyz{b.x, b.y, b.z, 0.0}; }
+
 struct NodeForceTerms {
   const Model& m;
   const ForceInputs& in;
   const double* scratch;  // volume-term element forces
-  Vec3 B;
+  Xyz B;  // the field, {Bx, By, Bz, 0}
   bool drag, noisy, wall;
   const double* pair_f;
+  const std::uint64_t* noise_hash;  // ForceWorkspace::noise_hash
 };
 
-NodeForceTerms node_force_terms(const Model& m, const ForceInputs& in, const double* scratch, double time) {
+NodeForceTerms node_force_terms(const Model& m, const ForceWorkspace& ws, const ForceInputs& in, double time) {
   const bool drag = m.solver.drag_time > 0;
+  const double* scratch = ws.element_scratch.data();
   return {m,
           in,
           scratch,
-          field_vector(m.field, time),
+          field_lanes(field_vector(m.field, time)),
           drag,
           drag && m.solver.temperature > 0,
           m.wall.enabled && in.contact != nullptr,
-          m.self.enabled && in.contact ? in.contact->self.force.data() : nullptr};
+          m.self.enabled && in.contact ? in.contact->self.force.data() : nullptr,
+          ws.noise_hash.data()};
 }
 
-// Node i's total force with step dt (noise amplitude, floor history) and noise stream `key`.
-inline void node_force(const NodeForceTerms& t, int i, double dt, std::uint64_t key, double out[3]) {
+// Node i's total force with step dt (noise amplitude, floor history) and noise stream `key`,
+// one SIMD value per node (core/util/simd.h: the same operations per component as a scalar
+// form, so the same bits).
+[[gnu::always_inline]] inline Xyz node_force(const NodeForceTerms& t, int i, double dt, std::uint64_t key) {
   const Model& m = t.m;
   const ForceInputs& in = t.in;
   // Fixed sum order per node: gravity, springs, volume term, magnetic, drag/noise.
-  const double* g = m.gravity_force.data();
-  double fx = g[3 * i], fy = g[3 * i + 1], fz = g[3 * i + 2];
-  m.springs.accumulate(i, in.x, fx, fy, fz);
-  m.volume.gather(i, t.scratch, fx, fy, fz);
-  const double q = m.magnetic.weight()[i];
-  fx += q * t.B.x;
-  fy += q * t.B.y;
-  fz += q * t.B.z;
+  Xyz f = load_xyz(m.gravity_force.data() + 3 * i);
+  f += m.springs.accumulate(i, in.x);
+  f += m.volume.gather(i, t.scratch);
+  f += m.magnetic.weight()[i] * t.B;
   if (t.drag) {
     // fix langevin: F = -(m/tau) v + sqrt(24 kT m / (tau dt)) (U - 1/2) per component.
     const double mi = m.mass[i], tau = m.solver.drag_time, c = mi / tau;
-    const double* v = in.v + 3 * i;
-    fx -= c * v[0];
-    fy -= c * v[1];
-    fz -= c * v[2];
+    f -= c * load_xyz(in.v + 3 * i);
     if (t.noisy) {
       const double amp = std::sqrt(24.0 * m.solver.temperature * mi / (tau * dt));
-      const std::uint64_t k = 3ull * static_cast<std::uint64_t>(i);
-      fx += amp * (noise_uniform_keyed(key, k) - 0.5);
-      fy += amp * (noise_uniform_keyed(key, k + 1) - 0.5);
-      fz += amp * (noise_uniform_keyed(key, k + 2) - 0.5);
+      const std::uint64_t* h = t.noise_hash + 3 * i;
+      const Xyz u = {uniform_hashed(key, h[0]), uniform_hashed(key, h[1]), uniform_hashed(key, h[2]), 0.5};
+      f += amp * (u - 0.5);
     }
   }
-  if (t.pair_f) {
-    fx += t.pair_f[3 * i];
-    fy += t.pair_f[3 * i + 1];
-    fz += t.pair_f[3 * i + 2];
-  }
+  if (t.pair_f) f += load_xyz(t.pair_f + 3 * i);
   if (t.wall) {  // fix wall/gran, post_force after addforce and langevin
     WallContactState& w = in.contact->wall;
     double* fw = w.force.data() + 3 * i;
@@ -128,28 +140,25 @@ inline void node_force(const NodeForceTerms& t, int i, double dt, std::uint64_t 
     } else {
       wall_force(m.wall, in.x[3 * i + 2], in.v + 3 * i, m.mass[i], dt, in.setup, w.history[i], fw, w.touching[i]);
     }
-    fx += fw[0];
-    fy += fw[1];
-    fz += fw[2];
+    f += load_xyz(fw);
   }
   // setforce-style constraints act last, on the total (model.md §8.1: fix order).
   if (const std::uint8_t mask = m.lock_mask[i]) {
-    if (mask & 1) fx = 0;
-    if (mask & 2) fy = 0;
-    if (mask & 4) fz = 0;
+    if (mask & 1) f[0] = 0;
+    if (mask & 2) f[1] = 0;
+    if (mask & 4) f[2] = 0;
   }
-  out[0] = fx;
-  out[1] = fy;
-  out[2] = fz;
+  return f;
 }
 }  // namespace
 
+METACHRON_AVX2_CLONE
 void force_pass(const Model& m, ForceWorkspace& ws, const ForceInputs& in, double* f, double* kick_v, double kick,
                 int& inverted) {
   double* scratch = ws.element_scratch.data();
   m.volume.element_forces(in.x, scratch, inverted);  // ends with a barrier
   const int n = m.node_count;
-  const NodeForceTerms terms = node_force_terms(m, in, scratch, in.time);
+  const NodeForceTerms terms = node_force_terms(m, ws, in, in.time);
   const bool noisy = terms.noisy;
   const std::uint64_t key = noisy ? noise_step_key(m.solver.seed, in.step) : 0;
   const std::uint64_t fine_key = noisy && in.fine ? noise_substep_key(m.solver.seed, in.fine_step) : 0;
@@ -159,12 +168,11 @@ void force_pass(const Model& m, ForceWorkspace& ws, const ForceInputs& in, doubl
   for (int k = 0; k < n; ++k) {
     const int i = order ? order[k] : k;
     const bool fine = in.fine && in.fine[i];
-    node_force(terms, i, fine ? in.fine_dt : in.dt, fine ? fine_key : key, f + 3 * i);
+    const Xyz fi = node_force(terms, i, fine ? in.fine_dt : in.dt, fine ? fine_key : key);
+    store_xyz(f + 3 * i, fi);
     if (kick_v) {
       const double h = (fine ? fine_kick : kick) * m.inv_mass[i];
-      kick_v[3 * i] += h * f[3 * i];
-      kick_v[3 * i + 1] += h * f[3 * i + 1];
-      kick_v[3 * i + 2] += h * f[3 * i + 2];
+      store_xyz(kick_v + 3 * i, load_xyz(kick_v + 3 * i) + h * fi);
     }
   }
 }
@@ -175,9 +183,9 @@ int fine_node_forces(const Model& m, ForceWorkspace& ws, const ForceInputs& in, 
   int inverted = -1;
   for (int e : elements)
     if (!m.volume.element_force(e, in.x, scratch + 24 * e)) inverted = e;
-  const NodeForceTerms terms = node_force_terms(m, in, scratch, in.time);
+  const NodeForceTerms terms = node_force_terms(m, ws, in, in.time);
   const std::uint64_t key = terms.noisy ? noise_substep_key(m.solver.seed, in.fine_step) : 0;
-  for (int i : nodes) node_force(terms, i, in.fine_dt, key, f + 3 * i);
+  for (int i : nodes) store_xyz(f + 3 * i, node_force(terms, i, in.fine_dt, key));
   return inverted;
 }
 

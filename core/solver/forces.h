@@ -19,6 +19,9 @@ class SimulationError : public std::runtime_error {
 struct ForceWorkspace {
   explicit ForceWorkspace(const Model& model);
   std::vector<double> element_scratch;  // 24 per element
+  // For each of the 3N noise components c, the half of a draw's hashing that depends on c alone
+  // (noise_uniform_keyed), on models with a thermostat's noise; empty otherwise.
+  std::vector<std::uint64_t> noise_hash;
 };
 
 // Optional per-term output, each 3N (for parity checks against LAMMPS force breakdowns;
