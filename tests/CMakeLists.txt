@@ -1,11 +1,15 @@
 include(GoogleTest)
+# Threads that wait sleep instead of spinning: with another process on the machine, OpenMP's
+# spinning barriers make a two-thread run up to ~100x slower (docs/solvers.md), and tests must
+# not depend on what else runs. Results do not depend on it.
+set(METACHRON_TEST_ENV "OMP_WAIT_POLICY=passive")
 # Core tests: unit tests and reference parity (they read METACHRON_REFERENCE_DIR).
 file(GLOB CORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
 add_executable(core_tests ${CORE_TEST_SOURCES})
 target_link_libraries(core_tests PRIVATE metachron_core GTest::gtest_main)
 target_compile_definitions(core_tests PRIVATE
   METACHRON_REFERENCE_DIR="${METACHRON_REFERENCE_DIR}")
-gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT "${METACHRON_TEST_ENV}")
 
 # Spec tests: JSON, --set overrides, validation, translation to the Scene (metachron_spec).
 file(GLOB SPEC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/spec/*.cpp)
@@ -14,7 +18,7 @@ target_link_libraries(spec_tests PRIVATE metachron_spec GTest::gtest_main)
 target_compile_definitions(spec_tests PRIVATE
   METACHRON_REFERENCE_DIR="${METACHRON_REFERENCE_DIR}"
   METACHRON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(spec_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+gtest_discover_tests(spec_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT "${METACHRON_TEST_ENV}")
 
 # Service tests (tests/service/): metachrond started as a child process on 127.0.0.1 with a
 # port it picks itself, a private data directory per test; each test is bounded in time.
@@ -49,7 +53,7 @@ if(METACHRON_BUILD_SERVER)
     METACHRON_CLI_PATH="$<TARGET_FILE:metachron>"
     METACHRON_REFERENCE_DIR="${METACHRON_REFERENCE_DIR}")
   add_dependencies(service_tests metachrond metachron)
-  gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+  gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 ENVIRONMENT "${METACHRON_TEST_ENV}")
 
   # Python client (tests/python/): two daemons, a sweep of three jobs; Debian's /usr/bin/python3
   # with python3-grpcio and python3-protobuf.
@@ -64,9 +68,15 @@ endif()
 add_test(NAME PythonPlotOfARealRun COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_plot.py)
 set_tests_properties(PythonPlotOfARealRun PROPERTIES TIMEOUT 300 ENVIRONMENT "METACHRON=$<TARGET_FILE:metachron>")
 
+# scripts/fetch-reference.sh on a local copy of the upstream layout (tests/scripts/).
+add_test(NAME FetchReferenceMapsAndChecksTheDecks
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_fetch_reference.sh
+    ${PROJECT_SOURCE_DIR}/scripts/fetch-reference.sh ${METACHRON_REFERENCE_DIR})
+set_tests_properties(FetchReferenceMapsAndChecksTheDecks PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
+
 # The paper's qualitative results (tip path shapes, wave direction) on reduced sizes, each test
 # under a minute on one core; the full-size runs are bench/paper_checks (docs/validation.md).
 file(GLOB PHYSICS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp)
 add_executable(physics_tests ${PHYSICS_TEST_SOURCES})
 target_link_libraries(physics_tests PRIVATE metachron_spec GTest::gtest_main)
-gtest_discover_tests(physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS physics)
+gtest_discover_tests(physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS physics ENVIRONMENT "${METACHRON_TEST_ENV}")

@@ -1,5 +1,5 @@
 #pragma once
-// Helpers for tests that read ../shared/reference (never copied into the repository).
+// Helpers for tests that read the reference data (tests/common/reference_dir.h: where it is).
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -10,15 +10,15 @@
 
 #include "core/mesh/lammps_data.h"
 #include "core/scene/scene.h"
+#include "tests/common/reference_dir.h"
 
 namespace metachron::testing {
 
-inline std::string ref(const std::string& rel) { return std::string(METACHRON_REFERENCE_DIR) + "/" + rel; }
+inline std::string ref(const std::string& rel) { return reference_path(rel); }
 
-// Reference data is required: CI has shared/ beside the checkout. A missing file is a failure,
-// never a skip.
-#define REQUIRE_REFERENCE(path) \
-  ASSERT_TRUE(std::filesystem::exists(path)) << "reference data missing: " << (path)
+// Skipped with one line without the file, failed under METACHRON_REQUIRE_REFERENCE=1 (CI):
+// tests/common/reference_dir.h.
+#define REQUIRE_REFERENCE(path) REQUIRE_REFERENCE_PATH(path)
 
 // LAMMPS dump frame: 9 header lines, then `id type x y z ix iy iz vx vy vz fx fy fz` sorted by id.
 struct DumpFrame {

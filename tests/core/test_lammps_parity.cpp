@@ -118,6 +118,7 @@ TEST(LammpsParity, SingleCiliumForceBreakdown) {
 }
 
 TEST(LammpsParity, CrawlingSidesAreTheDecksGroup) {
+  REQUIRE_REFERENCE(ref(kCrawl) + "sides_ids.txt");
   // sides_ids.txt is a one-column LAMMPS dump (9 header lines, then `id`).
   std::ifstream in(ref(kCrawl) + "sides_ids.txt");
   std::string line;

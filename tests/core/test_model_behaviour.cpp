@@ -79,6 +79,7 @@ TEST(ModelBehaviour, FieldStartRampAndTilt) {
 }
 
 TEST(ModelBehaviour, ClampedNodesStayAndForcesCanBeLocked) {
+  REQUIRE_REFERENCE(ref("single_cilium/cilium.lam"));
   DeckOptions o = single(0);
   o.rate_deg_s = 30;
   Scene s = deck_scene(o);
@@ -138,6 +139,7 @@ TEST(ModelBehaviour, NoiseIsUniformAndSeeded) {
 }
 
 TEST(ModelBehaviour, LangevinDragDissipatesAndNoiseHeats) {
+  REQUIRE_REFERENCE(ref("single_cilium/cilium.lam"));
   // A free model with drag only loses kinetic energy; with noise it settles at a finite level.
   DeckOptions o = single(0);
   o.clamp_zmax = -INFINITY;
@@ -161,6 +163,7 @@ TEST(ModelBehaviour, LangevinDragDissipatesAndNoiseHeats) {
 }
 
 TEST(ModelBehaviour, InvertedElementIsAClearError) {
+  REQUIRE_REFERENCE(ref("single_cilium/cilium.lam"));
   DeckOptions o = single(0);
   Scene s = deck_scene(o);
   s.solver.time_step = 0.02;  // far beyond the stability limit
@@ -177,6 +180,7 @@ TEST(ModelBehaviour, InvertedElementIsAClearError) {
 }
 
 TEST(ModelBehaviour, RunEmitsFramesAndCancels) {
+  REQUIRE_REFERENCE(ref("single_cilium/cilium.lam"));
   DeckOptions o = single(0);
   o.rate_deg_s = 30;
   Scene s = deck_scene(o);

@@ -223,6 +223,7 @@ TEST(ReferenceModel, T14_ResidualAtReference) {
 TEST(ReferenceModel, T15_OmegaMax) {
   struct C { Mesh mesh; double omega; };
   for (const C& c : {C{kSingle, 597.0}, C{kCarpet, 341.4}, C{kRobot, 470.2}}) {
+    REQUIRE_REFERENCE(ref(c.mesh.lam));
     DeckOptions o;
     o.lam = ref(c.mesh.lam);
     o.magnetic_zmax = c.mesh.magnetic_zmax;

@@ -9,6 +9,7 @@
 #include <iterator>
 #include <sys/wait.h>
 
+#include "tests/common/reference_dir.h"
 #include "tests/service/harness.h"
 
 namespace metachron::test {
@@ -143,8 +144,8 @@ TEST(ServiceBadInput, MalformedSpecsAreRejectedWithTheFieldPath) {
 }
 
 TEST(ServiceBadInput, DataFilesOnlyFromTheAllowedDirectory) {
-  const std::filesystem::path ref = std::filesystem::path(METACHRON_REFERENCE_DIR) / "single_cilium";
-  if (!std::filesystem::exists(ref / "cilium.lam")) GTEST_SKIP() << "no reference data at " << ref;
+  const std::filesystem::path ref = std::filesystem::path(::metachron::testing::reference_dir()) / "single_cilium";
+  REQUIRE_REFERENCE_PATH((ref / "cilium.lam").string());
   TempDir tmp;
   Daemon daemon(tmp / "data", {"--allowed-data-dir", ref.string()});
   auto stub = daemon.stub();

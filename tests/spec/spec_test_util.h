@@ -10,12 +10,11 @@
 #include "core/spec/spec_io.h"
 #include "core/spec/translate.h"
 #include "core/spec/validate.h"
+#include "tests/common/reference_dir.h"
 
 namespace metachron::spec::testing {
 
-inline std::string reference(const std::string& rel) {
-  return std::string(METACHRON_REFERENCE_DIR) + "/" + rel;
-}
+inline std::string reference(const std::string& rel) { return ::metachron::testing::reference_path(rel); }
 inline std::string example(const std::string& name) {
   return std::string(METACHRON_SOURCE_DIR) + "/examples/" + name;
 }
@@ -65,8 +64,10 @@ inline ::testing::AssertionResult has_error(const std::vector<FieldError>& error
 
 }  // namespace metachron::spec::testing
 
-#define REQUIRE_REFERENCE()                                                              \
-  do {                                                                                   \
-    if (!::metachron::spec::testing::have_reference())                                   \
-      GTEST_SKIP() << "reference data not found under " METACHRON_REFERENCE_DIR;         \
+// Skipped with one line without the decks, failed under METACHRON_REQUIRE_REFERENCE=1 (CI):
+// tests/common/reference_dir.h.
+#define REQUIRE_REFERENCE()                                                               \
+  do {                                                                                    \
+    REQUIRE_REFERENCE_PATH(::metachron::spec::testing::reference("crawling/robot_20x1.lam")); \
+    REQUIRE_REFERENCE_PATH(::metachron::spec::testing::reference("single_cilium/cilium.lam")); \
   } while (0)

@@ -104,7 +104,7 @@ TEST(Presets, EveryPresetCarriesItsDecksLoads) {
     const Expected x = expected(name);
     for (const bool imported : {false, true}) {
       SCOPED_TRACE(name + (imported ? " (imported)" : " (native)"));
-      const JobSpec s = make_preset(name, {imported ? std::string(METACHRON_REFERENCE_DIR) : ""});
+      const JobSpec s = make_preset(name, {imported ? ::metachron::testing::reference_dir() : ""});
       EXPECT_EQ(s.preset(), name);
       EXPECT_TRUE(validate(s).empty()) << describe(validate(s));
       const auto& f = s.field();
@@ -140,7 +140,7 @@ TEST(Presets, EveryPresetCarriesItsDecksLoads) {
 // Constraints, placement and contact of the decks (model.md §8.1, §8.2), imported form.
 TEST(Presets, ImportedConstraintsPlacementAndContact) {
   REQUIRE_REFERENCE();
-  const std::string dir = METACHRON_REFERENCE_DIR;
+  const std::string dir = ::metachron::testing::reference_dir();
   {
     const JobSpec s = make_preset("single-cilium-90", {dir});
     EXPECT_EQ(s.geometry().lammps_data().path(), dir + "/single_cilium/cilium.lam");
@@ -223,7 +223,7 @@ TEST(Presets, NativeFormMatchesTheImportedOne) {
   REQUIRE_REFERENCE();
   for (const std::string name : {"single-cilium-0", "wave-symplectic", "rolling", "crawl-sym-10d"}) {
     SCOPED_TRACE(name);
-    JobSpec a = make_preset(name), b = make_preset(name, {METACHRON_REFERENCE_DIR});
+    JobSpec a = make_preset(name), b = make_preset(name, {::metachron::testing::reference_dir()});
     for (auto* s : {&a, &b}) {
       s->clear_name();
       s->mutable_geometry()->clear_source();
@@ -233,7 +233,7 @@ TEST(Presets, NativeFormMatchesTheImportedOne) {
     }
     EXPECT_EQ(to_json(a), to_json(b));
     const Model na = compile(to_scene(make_preset(name)));
-    const Model nb = compile(to_scene(make_preset(name, {METACHRON_REFERENCE_DIR})));
+    const Model nb = compile(to_scene(make_preset(name, {::metachron::testing::reference_dir()})));
     ASSERT_EQ(na.cilia.size(), nb.cilia.size());
     auto centre = [](const Model& m, const std::vector<int>& nodes) {
       Vec3 c;

@@ -44,13 +44,13 @@ TEST(PresetFields, BadValuesNameTheFieldAndRange) {
 
 TEST(PresetFields, MassSourceNeedsFileCoefficients) {
   REQUIRE_REFERENCE();
-  JobSpec s = make_preset("rolling", {METACHRON_REFERENCE_DIR});
+  JobSpec s = make_preset("rolling", {::metachron::testing::reference_dir()});
   EXPECT_TRUE(validate(s).empty()) << describe(validate(s));
   apply_override(s, "geometry.lammps_data.use_file_coefficients=false");
   EXPECT_TRUE(has_error(validate(s), "geometry.lammps_data.mass_source",
                         "DENSITY_QUANTISED needs use_file_coefficients = true"));
   // Unquantised lumped masses: the exact lumped total of the 8x1 mesh at density 2000.
-  s = make_preset("rolling", {METACHRON_REFERENCE_DIR});
+  s = make_preset("rolling", {::metachron::testing::reference_dir()});
   apply_override(s, "geometry.lammps_data.mass_source=DENSITY_LUMPED");
   const Scene scene = to_scene(s);
   double total = 0;

@@ -45,7 +45,7 @@ TEST(PresetsReference, MagneticAndGravityLoadsEqualTheDeckFiles) {
   REQUIRE_REFERENCE();
   for (const auto& c : kCases) {
     SCOPED_TRACE(c.preset);
-    const JobSpec spec = make_preset(c.preset, {METACHRON_REFERENCE_DIR});
+    const JobSpec spec = make_preset(c.preset, {::metachron::testing::reference_dir()});
     const Model m = compile(to_scene(spec));
     // The files are forces for a field along +x; the model's force is weight * B.
     const double b = spec.field().magnitude_t();
@@ -80,7 +80,7 @@ TEST(PresetsReference, QuantisedMassesReproduceTheDecks) {
   for (const Case& c : {Case{"single-cilium-0", 2390}, Case{"wave-antiplectic", 4000},
                         Case{"crawl-anti-6d", 3000}}) {
     SCOPED_TRACE(c.preset);
-    JobSpec s = make_preset(c.preset, {METACHRON_REFERENCE_DIR});
+    JobSpec s = make_preset(c.preset, {::metachron::testing::reference_dir()});
     const Model file = compile(to_scene(s));
     s.mutable_geometry()->mutable_lammps_data()->set_mass_source(v1::LammpsData::DENSITY_QUANTISED);
     s.mutable_materials()->mutable_cilia()->set_density_kg_m3(c.rho);
@@ -91,7 +91,7 @@ TEST(PresetsReference, QuantisedMassesReproduceTheDecks) {
     EXPECT_LT(worst, 5e-9);  // the files print masses with 8 decimals
   }
   // Rolling: 9 mass types (model.md §5 table), total 130.006.
-  const Model roll = compile(to_scene(make_preset("rolling", {METACHRON_REFERENCE_DIR})));
+  const Model roll = compile(to_scene(make_preset("rolling", {::metachron::testing::reference_dir()})));
   std::map<double, int> types;
   double total = 0;
   for (double m : roll.mass) {

@@ -365,7 +365,7 @@ TEST(SpecValidate, ClassicHookeHistoryLaw) {
 
 TEST(SpecValidate, NamesWithControlCharactersAreRefused) {
   JobSpec s = make_preset("single-cilium-90");
-  for (const std::string bad : {std::string("a\nb"), std::string("a\0b", 3), std::string("tab\there"),
+  for (const std::string& bad : {std::string("a\nb"), std::string("a\0b", 3), std::string("tab\there"),
                                 std::string("del\x7f")}) {
     s.set_name(bad);
     EXPECT_TRUE(has_error(validate(s), "name", "control character")) << bad.size();

@@ -139,8 +139,7 @@ TEST(SpecTranslate, ExamplesResolveTheirDataFileNextToTheCheckout) {
   // beside the checkout; only meaningful where it lives there.
   const std::string spec_path = example("single_cilium_reference.json");
   const JobSpec s = load_spec_file(spec_path);
-  if (!std::filesystem::exists(std::filesystem::path(spec_base_dir(spec_path)) / s.geometry().lammps_data().path()))
-    GTEST_SKIP() << "reference data is not beside the checkout";
+  REQUIRE_REFERENCE_PATH((std::filesystem::path(spec_base_dir(spec_path)) / s.geometry().lammps_data().path()).string());
   EXPECT_EQ(to_scene(s, {spec_base_dir(spec_path), ""}).mesh.node_count(), 567);
 }
 
