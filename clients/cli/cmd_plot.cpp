@@ -25,7 +25,7 @@ std::string interpreter() {
 }  // namespace
 
 int cmd_plot(const Args& args) {
-  if (args.positional.size() != 1) throw UsageError("plot: expects one RUN_DIR (a folder written by `metachron run`)");
+  if (args.positional.size() != 1) throw UsageError("plot: expects one RUN_DIR (a folder written by `metachron run`, or a folder of them)");
   if (!args.sets.empty() || args.threads || args.preset || args.resume || args.plot)
     throw UsageError("plot: takes RUN_DIR and --out DIR only");
   return draw_plots(args.positional[0], args.out);

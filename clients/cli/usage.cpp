@@ -41,8 +41,11 @@ constexpr const char* kPlot =
     "  Draws the paper's figures from a run folder (metachron run --out, metachron results):\n"
     "  tip paths over the last field cycle, tip and centroid x against time, the friction and\n"
     "  contact map per cilium, as PNG and SVG in DIR (default RUN_DIR/plots), with plots.json\n"
-    "  holding the plotted data. Runs /usr/bin/python3 -m metachron.plot (python3-matplotlib;\n"
-    "  METACHRON_PYTHON picks another interpreter).\n";
+    "  holding the plotted data. Given a study folder of run folders instead (a sweep,\n"
+    "  paper_checks crawl --out), it draws the crawl per field cycle against the wave vector,\n"
+    "  one point per preset and period with the seeds' sd as error bars (study_crawl).\n"
+    "  Runs /usr/bin/python3 -m metachron.plot (python3-matplotlib; METACHRON_PYTHON picks\n"
+    "  another interpreter).\n";
 constexpr const char* kCommon =
     "Options:\n"
     "  --set path=value  override a spec field by its protobuf path, e.g.\n"

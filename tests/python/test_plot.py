@@ -100,9 +100,82 @@ class PlotOfARealRun(unittest.TestCase):
         self.assertGreater(max(max(r) for r in m["contact_nodes"]), 0)  # it did land
 
     def test_a_folder_that_is_not_a_run_is_refused(self):
-        bad = subprocess.run([CLI, "plot", self.root], capture_output=True, text=True)
+        empty = os.path.join(self.root, "empty")
+        os.makedirs(empty)
+        bad = subprocess.run([CLI, "plot", empty], capture_output=True, text=True)
         self.assertEqual(bad.returncode, 2)
         self.assertIn("no tips.csv", bad.stderr)
+
+
+class PlotOfAStudy(unittest.TestCase):
+    """A study folder (as `paper_checks crawl --out` writes it): four real runs of the reduced
+    crawler, two of them the same preset with two seeds, and one stopped run, which is left out."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.root = tempfile.mkdtemp(prefix="metachron-study-")
+        cls.study = os.path.join(cls.root, "study")
+        sets = ["field.rotation_rate_deg_per_s=300", "field.start_time_s=%g" % START_S,
+                "solver.duration_s=%g" % (START_S + PERIOD_S + 0.01), "solver.temperature=0",
+                "solver.method=IMPLICIT", "solver.time_step_s=0", "output.frame_interval_s=0.01",
+                "geometry.carpet.mesh_size_m=0.0008", "geometry.carpet.cilia_count=3",
+                "contact.self.enabled=false"]
+        for preset, seed in (("crawl-anti-6d", 1), ("crawl-anti-6d", 2), ("crawl-sym-6d", 1), ("crawl-anti-0d", 1)):
+            cmd = [CLI, "run", "--preset", preset, "--out", os.path.join(cls.study, f"{preset}-seed{seed}"), "--quiet",
+                   "--set", f"solver.seed={seed}"]
+            for s in sets:
+                cmd += ["--set", s]
+            subprocess.run(cmd, check=True)
+        # A run stopped before its end writes a summary that says so (complete: false).
+        stopped = os.path.join(cls.study, "crawl-sym-6d-seed2")
+        shutil.copytree(os.path.join(cls.study, "crawl-sym-6d-seed1"), stopped)
+        with open(os.path.join(stopped, "summary.json")) as f:
+            summary = json.load(f)
+        summary["complete"] = False
+        with open(os.path.join(stopped, "summary.json"), "w") as f:
+            json.dump(summary, f)
+        cls.out = os.path.join(cls.root, "plots")
+        printed = subprocess.run([CLI, "plot", cls.study, "--out", cls.out], check=True, capture_output=True,
+                                 text=True).stdout.split()
+        cls.printed = printed
+        with open(os.path.join(cls.out, "plots.json")) as f:
+            cls.data = json.load(f)["study_crawl"]
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.root, ignore_errors=True)
+
+    def test_the_figure_is_a_valid_png_and_svg(self):
+        png, svg = os.path.join(self.out, "study_crawl.png"), os.path.join(self.out, "study_crawl.svg")
+        self.assertIn(png, self.printed)
+        with open(png, "rb") as f:
+            self.assertEqual(f.read(8), b"\x89PNG\r\n\x1a\n")
+        self.assertTrue(ET.parse(svg).getroot().tag.endswith("svg"))
+
+    def test_points_are_the_runs_summaries(self):
+        def summary(run):
+            with open(os.path.join(self.study, run, "summary.json")) as f:
+                return json.load(f)["displacement_per_cycle_mm"]
+
+        points = {p["preset"]: p for p in self.data["points"]}
+        self.assertEqual(sorted(points), ["crawl-anti-0d", "crawl-anti-6d", "crawl-sym-6d"])
+        a6 = points["crawl-anti-6d"]
+        self.assertEqual(a6["n"], 2)
+        self.assertEqual(sorted(a6["seeds"]), ["1", "2"])
+        v = [summary("crawl-anti-6d-seed1"), summary("crawl-anti-6d-seed2")]
+        self.assertAlmostEqual(a6["mean_mm"], sum(v) / 2, places=12)
+        self.assertIsNotNone(a6["sd_mm"])
+        self.assertIsNone(points["crawl-sym-6d"]["sd_mm"])  # one complete run: no scatter
+        self.assertEqual(points["crawl-sym-6d"]["mean_mm"], summary("crawl-sym-6d-seed1"))
+        self.assertEqual(points["crawl-anti-0d"]["wave_vector_rad_per_m"], 0)
+        self.assertLess(a6["wave_vector_rad_per_m"], 0)  # antiplectic: k < 0
+        self.assertGreater(points["crawl-sym-6d"]["wave_vector_rad_per_m"], 0)
+        for p in points.values():
+            self.assertAlmostEqual(p["period_s"], PERIOD_S, places=6)
+
+    def test_a_stopped_run_is_left_out_and_listed(self):
+        self.assertEqual(self.data["left_out"], [{"run": "crawl-sym-6d-seed2", "why": "not complete"}])
+        self.assertNotIn("crawl-sym-6d-seed2", [r["run"] for r in self.data["runs"]])
 
 
 if __name__ == "__main__":

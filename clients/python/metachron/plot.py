@@ -13,7 +13,14 @@ friction.csv, summary.json, spec.json). Writes, as PNG and SVG, into DIR (defaul
                (Fig. 6b), and the floor contact nodes per cilium over time;
 
 and plots.json: the data each figure draws, as plotted (for checks and for replotting elsewhere).
-A run without a floor (no friction rows) gets no friction figure. Uses Debian's
+A run without a floor (no friction rows) gets no friction figure.
+
+    python3 -m metachron.plot STUDY_DIR [--out DIR]
+
+STUDY_DIR is a folder of run folders (a sweep, `paper_checks crawl --out DIR`): one figure,
+study_crawl, of the crawl per field cycle (summary.json's displacement_per_cycle_mm) against the
+magnetization's wave vector, one point per preset and field period with the seeds' standard
+deviation as error bars (Fig. 5b); runs that are not complete are left out and listed. Uses Debian's
 python3-matplotlib (Agg backend) and python3-numpy; nothing else.
 """
 import argparse
@@ -199,6 +206,101 @@ def plot_friction(run, plt, np, out_dir, written, data):
                         "color_limit_mn": lim}
 
 
+def _wave_vector(spec):
+    """The magnetization's wave vector (rad/m): 0 for a uniform one, None for a per-cilium list."""
+    mag = spec.get("magnetization", {})
+    if "wave" in mag:
+        return float(mag["wave"].get("wave_vector_rad_per_m", 0) or 0)
+    if "uniform_angle_deg" in mag:
+        return 0.0
+    return None
+
+
+def study_runs(study_dir):
+    """The run folders of a study (one level down, with a summary.json): (runs, left_out)."""
+    runs, left_out = [], []
+    for name in sorted(os.listdir(study_dir)):
+        d = os.path.join(study_dir, name)
+        if not os.path.isfile(os.path.join(d, "summary.json")):
+            continue
+        with open(os.path.join(d, "summary.json")) as f:
+            summary = json.load(f)
+        spec = {}
+        if os.path.isfile(os.path.join(d, "spec.json")):
+            with open(os.path.join(d, "spec.json")) as f:
+                spec = json.load(f)
+        why = None
+        k = _wave_vector(spec)
+        per_cycle = summary.get("displacement_per_cycle_mm")
+        if not summary.get("complete"):
+            why = "not complete"
+        elif per_cycle is None:
+            why = "no whole field cycle"
+        elif k is None:
+            why = "no wave vector (per-cilium angles)"
+        if why:
+            left_out.append({"run": name, "why": why})
+            continue
+        rate = float(spec.get("field", {}).get("rotation_rate_deg_per_s", 0) or 0)
+        runs.append({"run": name, "preset": spec.get("preset") or name, "wave_vector_rad_per_m": k,
+                     "period_s": round(360.0 / abs(rate), 4) if rate else None,
+                     "seed": str(spec.get("solver", {}).get("seed", "")), "crawl_mm_per_cycle": float(per_cycle)})
+    return runs, left_out
+
+
+def plot_study(study_dir, out_dir=None):
+    """Crawl per cycle against the wave vector over a study's runs; returns the files written."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    runs, left_out = study_runs(study_dir)
+    if not runs:
+        raise ValueError(f"{study_dir}: no complete run folders with a whole field cycle"
+                         + (f" (left out: {left_out})" if left_out else ""))
+    groups = {}
+    for r in runs:
+        groups.setdefault((r["period_s"], r["wave_vector_rad_per_m"], r["preset"]), []).append(r)
+    points = []
+    for (period, k, preset), rs in sorted(groups.items(), key=lambda g: (g[0][0] or 0, g[0][1], g[0][2])):
+        v = [r["crawl_mm_per_cycle"] for r in rs]
+        n = len(v)
+        mean = sum(v) / n
+        sd = math.sqrt(sum((x - mean) ** 2 for x in v) / (n - 1)) if n > 1 else None
+        points.append({"preset": preset, "period_s": period, "wave_vector_rad_per_m": k, "n": n,
+                       "seeds": [r["seed"] for r in rs], "mean_mm": mean, "sd_mm": sd,
+                       "runs": [r["run"] for r in rs]})
+    fig, ax = plt.subplots(figsize=(8, 5))
+    ax.scatter([r["wave_vector_rad_per_m"] for r in runs], [r["crawl_mm_per_cycle"] for r in runs], s=8,
+               color="0.55", zorder=1, label="single runs")
+    for period in sorted({p["period_s"] for p in points}, key=lambda x: x or 0):
+        ps = [p for p in points if p["period_s"] == period]
+        ax.errorbar([p["wave_vector_rad_per_m"] for p in ps], [p["mean_mm"] for p in ps],
+                    yerr=[p["sd_mm"] or 0 for p in ps], fmt="o", capsize=4,
+                    label=f"period {period:g} s" if period else "no field rotation")
+        for p in ps:
+            ax.annotate(f"{p['preset']} (n={p['n']})", (p["wave_vector_rad_per_m"], p["mean_mm"]),
+                        textcoords="offset points", xytext=(4, 4), fontsize=7)
+    ax.axhline(0, color="0.6", lw=0.8)
+    ax.set_xlabel("magnetization wave vector k (rad/m; phase step k d per cilium)")
+    ax.set_ylabel("crawl per field cycle (mm)")
+    ax.set_title("Crawl per cycle against the wave vector (error bars: sd over seeds)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    out_dir = out_dir or os.path.join(study_dir, "plots")
+    os.makedirs(out_dir, exist_ok=True)
+    written = []
+    _save(fig, out_dir, "study_crawl", written)
+    plt.close(fig)
+    path = os.path.join(out_dir, "plots.json")
+    with open(path, "w") as f:
+        json.dump({"study_dir": os.path.abspath(study_dir),
+                   "study_crawl": {"points": points, "runs": runs, "left_out": left_out}}, f)
+    written.append(path)
+    return written
+
+
 def plot_run(run_dir, out_dir=None):
     """Draws every figure of a run folder; returns the files written."""
     import matplotlib
@@ -223,7 +325,7 @@ def plot_run(run_dir, out_dir=None):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="metachron plot", description=__doc__.split("\n\n")[0])
-    ap.add_argument("run_dir", help="a run folder (metachron run --out DIR)")
+    ap.add_argument("run_dir", help="a run folder (metachron run --out DIR) or a study folder of run folders")
     ap.add_argument("--out", help="folder for the figures (default RUN_DIR/plots)")
     args = ap.parse_args(argv)
     try:
@@ -232,7 +334,14 @@ def main(argv=None):
         print("metachron plot: needs Debian's python3-matplotlib (scripts/setup.sh installs it)", file=sys.stderr)
         return 1
     try:
-        written = plot_run(args.run_dir, args.out)
+        is_run = os.path.isfile(os.path.join(args.run_dir, "tips.csv"))
+        if not is_run and os.path.isdir(args.run_dir) and study_runs(args.run_dir) != ([], []):
+            written = plot_study(args.run_dir, args.out)
+        elif not is_run and os.path.isdir(args.run_dir):
+            raise FileNotFoundError(f"{args.run_dir}: no tips.csv and no run folders in it: neither a run folder "
+                                    "(metachron run --out DIR) nor a study of them (paper_checks crawl --out DIR)")
+        else:
+            written = plot_run(args.run_dir, args.out)
     except (FileNotFoundError, ValueError, KeyError) as e:
         print(f"metachron plot: {e}", file=sys.stderr)
         return 2
