@@ -11,6 +11,7 @@ PACKAGES=(
   libsqlite3-dev
   python3 python3-grpcio python3-protobuf python3-numpy python3-matplotlib
   openssl  # the service tests make throwaway TLS certificates
+  python3-vtk9  # the VTK test reads metachron's .vtu files with VTK's own reader
 )
 
 missing=()

@@ -68,6 +68,12 @@ endif()
 add_test(NAME PythonPlotOfARealRun COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_plot.py)
 set_tests_properties(PythonPlotOfARealRun PROPERTIES TIMEOUT 300 ENVIRONMENT "METACHRON=$<TARGET_FILE:metachron>")
 
+# The first job's .vtu files read back with VTK's own reader (tests/python/test_vtk.py): Debian's
+# python3-vtk9.
+add_test(NAME PythonVtkOfTheFirstJob COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_vtk.py)
+set_tests_properties(PythonVtkOfTheFirstJob PROPERTIES TIMEOUT 300
+  ENVIRONMENT "METACHRON=$<TARGET_FILE:metachron>;EXAMPLE=${PROJECT_SOURCE_DIR}/examples/first_cycle.json")
+
 # scripts/fetch-reference.sh on a local copy of the upstream layout (tests/scripts/).
 add_test(NAME FetchReferenceMapsAndChecksTheDecks
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_fetch_reference.sh

@@ -1,5 +1,7 @@
 #include "core/observe/vtk.h"
 
+#include <bit>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -28,56 +30,83 @@ std::vector<int> node_parts(const Model& m) {
 }
 
 void write_text(const std::string& path, const std::string& text) {
-  std::ofstream f(path);
+  std::ofstream f(path, std::ios::binary);
   f << text;
   if (!f) throw std::runtime_error(path + ": write failed");
 }
 
 }  // namespace
 
-std::string vtu_text(const Model& m, const std::vector<double>& x, double time_s) {
-  if (x.size() != 3 * static_cast<size_t>(m.node_count))
-    throw std::invalid_argument("vtu_text: positions do not match the model's node count");
-  const std::vector<int> part = node_parts(m);
-  const int ne = m.mesh.element_count();
-  std::ostringstream o;
-  o << "<?xml version=\"1.0\"?>\n"
-    << "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
-    << "<UnstructuredGrid>\n"
-    << "<FieldData><DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" "
-       "format=\"ascii\">"
-    << g(time_s) << "</DataArray></FieldData>\n"
-    << "<Piece NumberOfPoints=\"" << m.node_count << "\" NumberOfCells=\"" << ne << "\">\n";
-  o << "<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (int i = 0; i < m.node_count; ++i)
-    o << g(x[3 * i] * kMPerMm) << ' ' << g(x[3 * i + 1] * kMPerMm) << ' ' << g(x[3 * i + 2] * kMPerMm) << '\n';
-  o << "</DataArray></Points>\n<PointData Vectors=\"displacement_m\" Scalars=\"part\">\n"
-    << "<DataArray type=\"Float64\" Name=\"displacement_m\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (int i = 0; i < m.node_count; ++i) {
-    const Vec3& r = m.reference[i];
-    o << g((x[3 * i] - r.x) * kMPerMm) << ' ' << g((x[3 * i + 1] - r.y) * kMPerMm) << ' '
-      << g((x[3 * i + 2] - r.z) * kMPerMm) << '\n';
+namespace {
+
+// The arrays of one .vtu in VTK's raw appended form: the XML names each array with its offset
+// into the <AppendedData> block, where it follows as a UInt64 byte count and its bytes.
+class AppendedArrays {
+ public:
+  template <class T>
+  std::string array(const char* type, const char* name, int components, const std::vector<T>& v) {
+    std::ostringstream o;
+    o << "<DataArray type=\"" << type << "\"";
+    if (*name) o << " Name=\"" << name << "\"";
+    if (components > 1) o << " NumberOfComponents=\"" << components << "\"";
+    o << " format=\"appended\" offset=\"" << data_.size() << "\"/>\n";
+    const std::uint64_t bytes = v.size() * sizeof(T);
+    data_.append(reinterpret_cast<const char*>(&bytes), sizeof bytes);
+    data_.append(reinterpret_cast<const char*>(v.data()), bytes);
+    return o.str();
   }
-  o << "</DataArray>\n<DataArray type=\"Int32\" Name=\"part\" format=\"ascii\">\n";
-  for (int i = 0; i < m.node_count; ++i) o << part[i] << (i % 20 == 19 ? '\n' : ' ');
-  o << "\n</DataArray>\n</PointData>\n<CellData Scalars=\"part\">\n"
-    << "<DataArray type=\"Int32\" Name=\"part\" format=\"ascii\">\n";
+  const std::string& data() const { return data_; }
+
+ private:
+  std::string data_;
+};
+
+}  // namespace
+
+std::string vtu_file(const Model& m, const std::vector<double>& x, double time_s) {
+  if (x.size() != 3 * static_cast<size_t>(m.node_count))
+    throw std::invalid_argument("vtu_file: positions do not match the model's node count");
+  const int n = m.node_count, ne = m.mesh.element_count();
+  std::vector<double> points(3 * n), displacement(3 * n);
+  // The displacement is taken from the positions in metres, so that a file written from
+  // positions that came over the wire in metres (metachron results) has the same bytes.
+  for (int i = 0; i < n; ++i)
+    for (int d = 0; d < 3; ++d) {
+      points[3 * i + d] = x[3 * i + d] * kMPerMm;
+      displacement[3 * i + d] = points[3 * i + d] - m.reference[i][d] * kMPerMm;
+    }
+  const std::vector<int> node_part = node_parts(m);
+  std::vector<std::int32_t> cell_part(ne), connectivity(8 * static_cast<size_t>(ne)), offsets(ne);
+  std::vector<std::uint8_t> types(ne, kVtkHexahedron);
   for (int e = 0; e < ne; ++e) {
     const int p = m.mesh.element_part.empty() ? kSubstratePart : m.mesh.element_part[e];
-    o << (p >= 0 ? p + 1 : 0) << (e % 20 == 19 ? '\n' : ' ');
+    cell_part[e] = p >= 0 ? p + 1 : 0;
+    // Hex local order (4 nodes on one face, the 4 across, right-handed) is VTK's hexahedron order.
+    for (int a = 0; a < 8; ++a) connectivity[8 * static_cast<size_t>(e) + a] = m.mesh.elements[e][a];
+    offsets[e] = 8 * (e + 1);
   }
-  o << "\n</DataArray>\n</CellData>\n<Cells>\n"
-    << "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  // Hex local order (4 nodes on one face, the 4 across, right-handed) is VTK's hexahedron order.
-  for (const Hex& h : m.mesh.elements) {
-    for (int a = 0; a < 8; ++a) o << h[a] << (a == 7 ? '\n' : ' ');
-  }
-  o << "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (int e = 0; e < ne; ++e) o << 8LL * (e + 1) << (e % 20 == 19 ? '\n' : ' ');
-  o << "\n</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-  for (int e = 0; e < ne; ++e) o << kVtkHexahedron << (e % 40 == 39 ? '\n' : ' ');
-  o << "\n</DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
-  return o.str();
+  AppendedArrays arrays;
+  std::ostringstream o;
+  o << "<?xml version=\"1.0\"?>\n"
+    << "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\""
+    << (std::endian::native == std::endian::little ? "LittleEndian" : "BigEndian") << "\" header_type=\"UInt64\">\n"
+    << "<UnstructuredGrid>\n"
+    << "<FieldData><DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">"
+    << g(time_s) << "</DataArray></FieldData>\n"
+    << "<Piece NumberOfPoints=\"" << n << "\" NumberOfCells=\"" << ne << "\">\n"
+    << "<Points>\n" << arrays.array("Float64", "", 3, points) << "</Points>\n"
+    << "<PointData Vectors=\"displacement_m\" Scalars=\"part\">\n"
+    << arrays.array("Float64", "displacement_m", 3, displacement)
+    << arrays.array("Int32", "part", 1, std::vector<std::int32_t>(node_part.begin(), node_part.end()))
+    << "</PointData>\n<CellData Scalars=\"part\">\n"
+    << arrays.array("Int32", "part", 1, cell_part) << "</CellData>\n<Cells>\n"
+    << arrays.array("Int32", "connectivity", 1, connectivity) << arrays.array("Int32", "offsets", 1, offsets)
+    << arrays.array("UInt8", "types", 1, types) << "</Cells>\n</Piece>\n</UnstructuredGrid>\n"
+    << "<AppendedData encoding=\"raw\">\n_";
+  std::string out = o.str();
+  out += arrays.data();
+  out += "\n</AppendedData>\n</VTKFile>\n";
+  return out;
 }
 
 VtkWriter::VtkWriter(const std::string& dir, const Model& model) : dir_(dir), model_(model) {
@@ -104,7 +133,7 @@ bool VtkWriter::write_frame(const Frame& f) {
   char name[48];
   std::snprintf(name, sizeof name, "frame_%06lld.vtu", static_cast<long long>(f.index));
   const double t = f.time * 1e-3;
-  write_text(dir_ + "/" + name, vtu_text(model_, f.positions, t));
+  write_text(dir_ + "/" + name, vtu_file(model_, f.positions, t));
   entries_.push_back({t, name});
   write_collection();
   return true;

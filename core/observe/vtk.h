@@ -1,6 +1,7 @@
 #pragma once
-// Full-state frames as VTK for ParaView: one UnstructuredGrid file (.vtu, ASCII XML) per frame
-// that carries node positions, and a collection (.pvd) that lists them with their times, so
+// Full-state frames as VTK for ParaView: one UnstructuredGrid file (.vtu: XML header, arrays as
+// raw binary appended data, UInt64 sizes, the machine's byte order) per frame that carries node
+// positions, and a collection (.pvd) that lists them with their times, so
 // ParaView opens the whole run as one time series. SI units like every result file (m, s).
 //   frame_000012.vtu: points (current positions, m); point data displacement_m (from the
 //     reference pose, placement included) and part (cilium number 1.., 0 = substrate/body);
@@ -37,7 +38,7 @@ class VtkWriter {
   std::vector<Entry> entries_;
 };
 
-// The .vtu text of one state (positions 3N, mm); exposed for tests.
-std::string vtu_text(const Model& model, const std::vector<double>& positions, double time_s);
+// The .vtu file of one state (positions 3N, mm), as bytes; exposed for tests.
+std::string vtu_file(const Model& model, const std::vector<double>& positions, double time_s);
 
 }  // namespace metachron

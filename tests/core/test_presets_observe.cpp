@@ -2,7 +2,10 @@
 // statistics and field-on cycles in the summary, and the VTK writer.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -102,6 +105,22 @@ TEST(PresetsObserve, SummaryDetectsRollingAndCountsCyclesFromTheFieldStart) {
   EXPECT_NE(json.find("\"mean_friction_n\": [0.0005, 0]"), std::string::npos) << json;
 }
 
+// Array of a raw-appended .vtu whose DataArray tag follows `anchor`, read back as T.
+template <class T>
+std::vector<T> appended_array(const std::string& vtu, const std::string& anchor) {
+  const size_t at = vtu.find(anchor);
+  if (at == std::string::npos) throw std::runtime_error("no " + anchor);
+  const size_t off_at = vtu.find("offset=\"", at) + 8;
+  const size_t offset = std::stoull(vtu.substr(off_at, vtu.find('"', off_at) - off_at));
+  const std::string marker = "<AppendedData encoding=\"raw\">\n_";
+  const size_t base = vtu.find(marker) + marker.size() + offset;
+  std::uint64_t bytes = 0;
+  std::memcpy(&bytes, vtu.data() + base, sizeof bytes);
+  std::vector<T> v(bytes / sizeof(T));
+  std::memcpy(v.data(), vtu.data() + base + sizeof bytes, bytes);
+  return v;
+}
+
 TEST(PresetsObserve, VtkFilesForFullStateFrames) {
   const Model m = small_robot();
   const std::string dir = ::testing::TempDir() + "/metachron_vtk_test";
@@ -122,15 +141,32 @@ TEST(PresetsObserve, VtkFilesForFullStateFrames) {
   EXPECT_NE(text.str().find("timestep=\"0.02\" part=\"0\" file=\"frame_000002.vtu\""), std::string::npos)
       << text.str();
   ASSERT_TRUE(std::filesystem::exists(dir + "/frame_000001.vtu"));
-  const std::string vtu = vtu_text(m, s.x, 0.02);
+  std::ifstream file(dir + "/frame_000002.vtu", std::ios::binary);
+  const std::string vtu((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(vtu, vtu_file(m, s.x, 0.02));
   EXPECT_NE(vtu.find("NumberOfPoints=\"" + std::to_string(m.node_count) + "\" NumberOfCells=\"" +
                      std::to_string(m.mesh.element_count()) + "\""),
             std::string::npos);
-  // First point: the reference position in metres (placement included), zero displacement.
-  std::ostringstream first;
-  first << m.reference[0].x * 1e-3;
-  EXPECT_NE(vtu.find("format=\"ascii\">\n" + first.str() + " "), std::string::npos);
-  EXPECT_THROW(vtu_text(m, std::vector<double>(3), 0), std::invalid_argument);
+  // The binary arrays read back as VTK's raw appended format defines them: positions in metres
+  // (placement included) exactly, zero displacement, hexahedra with the mesh's connectivity.
+  const auto points = appended_array<double>(vtu, "<Points>\n<DataArray");
+  ASSERT_EQ(points.size(), 3u * m.node_count);
+  for (int i = 0; i < m.node_count; ++i)
+    for (int d = 0; d < 3; ++d) ASSERT_EQ(points[3 * i + d], s.x[3 * i + d] * 1e-3) << i;
+  for (double u : appended_array<double>(vtu, "Name=\"displacement_m\"")) ASSERT_EQ(u, 0.0);
+  const auto conn = appended_array<std::int32_t>(vtu, "Name=\"connectivity\"");
+  ASSERT_EQ(conn.size(), 8u * m.mesh.element_count());
+  for (int e = 0; e < m.mesh.element_count(); ++e)
+    for (int a = 0; a < 8; ++a) ASSERT_EQ(conn[8 * e + a], m.mesh.elements[e][a]);
+  const auto offsets = appended_array<std::int32_t>(vtu, "Name=\"offsets\"");
+  EXPECT_EQ(offsets.back(), 8 * m.mesh.element_count());
+  const auto types = appended_array<std::uint8_t>(vtu, "Name=\"types\"");
+  EXPECT_EQ(std::count(types.begin(), types.end(), 12), m.mesh.element_count());
+  const auto parts = appended_array<std::int32_t>(vtu, "Name=\"part\"");  // the point data's
+  ASSERT_EQ(parts.size(), static_cast<size_t>(m.node_count));
+  EXPECT_EQ(*std::max_element(parts.begin(), parts.end()), static_cast<int>(m.cilia.size()));
+  EXPECT_EQ(parts[m.cilia[0].tip_nodes[0]], 1);
+  EXPECT_THROW(vtu_file(m, std::vector<double>(3), 0), std::invalid_argument);
   std::filesystem::remove_all(dir);
 }
 
