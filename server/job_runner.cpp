@@ -29,17 +29,19 @@ struct JobFailure {
   std::string message;
 };
 
-void set_progress(v1::JobProgress* p, const Progress& core, std::int64_t frames) {
+void set_progress(v1::JobProgress* p, const Progress& core, std::int64_t frames, double compile_s) {
   p->set_simulated_time_s(core.time * 1e-3);
   p->set_duration_s(core.duration * 1e-3);
   p->set_steps(core.step);
   p->set_total_steps(core.total_steps);
   p->set_frames(frames);
-  p->set_wall_time_s(core.wall_seconds);
+  p->set_wall_time_s(compile_s + core.wall_seconds);
   p->set_eta_s(core.eta_seconds);
   // By simulated time: the implicit solver's steps are adaptive (no total_steps).
   p->set_fraction(core.duration > 0 ? std::clamp(core.time / core.duration, 0.0, 1.0) : 0.0);
 }
+
+struct CancelledWhileCompiling {};
 
 // The spec a checkpoint must be of, and the checkpoint to resume from, if any.
 std::optional<Checkpoint> usable_checkpoint(const std::string& path, const std::string& fingerprint,
@@ -110,7 +112,17 @@ void JobManager::run_job(Live& live) {
   spdlog::info("{}: started (attempt {}, {} thread{}{})", describe(start), start.attempts(), start.threads(),
                start.threads() == 1 ? "" : "s",
                stored > 0 ? ", resuming after " + std::to_string(stored) + " stored frames" : "");
+  // The job's phase (and, once compiled, how long that took), as GetJob shows it.
+  auto set_phase = [&](v1::JobProgress::Phase phase, double compile_s) {
+    std::lock_guard lock(live.mu);
+    auto* p = live.job.mutable_progress();
+    p->set_phase(phase);
+    p->set_compile_time_s(compile_s);
+    p->set_wall_time_s(compile_s);
+    live.cv.notify_all();
+  };
   std::optional<JobFailure> failure;
+  bool cancelled_compiling = false;
   RunResult result;
   try {
     v1::JobSpec spec;
@@ -120,7 +132,11 @@ void JobManager::run_job(Live& live) {
     spec::TranslateOptions topt;
     topt.base_dir = opt_.admission.allowed_data_dir;
     topt.allowed_root = opt_.admission.allowed_data_dir;
+    set_phase(v1::JobProgress::COMPILING, 0);
+    const auto compile_start = Clock::now();
     const Model model = compile(spec::to_scene(spec, topt));
+    const double compile_s = std::chrono::duration<double>(Clock::now() - compile_start).count();
+    set_phase(v1::JobProgress::SIMULATING, compile_s);
     if (model.solver.method == SolverMethod::kExplicit) {  // fixed steps: the exact counts
       const std::int64_t per_frame = steps_per_frame(model), total = total_steps(model);
       std::lock_guard lock(live.mu);
@@ -128,6 +144,9 @@ void JobManager::run_job(Live& live) {
       p->set_total_steps(total);
       p->set_total_frames(total / per_frame + 1 + (total % per_frame ? 1 : 0));
     }
+    // Compilation is one call that cannot stop halfway: a cancel that came meanwhile ends the
+    // job here, before its first step.
+    if (live.cancel.load()) throw CancelledWhileCompiling{};
 
     RunHooks hooks;
     // Re-emit the last stored frame too: it must come out bit for bit as stored, or the rerun
@@ -175,10 +194,12 @@ void JobManager::run_job(Live& live) {
     };
     hooks.on_progress = [&](const Progress& p) {
       std::lock_guard lock(live.mu);
-      set_progress(live.job.mutable_progress(), p, live.log->count());
+      set_progress(live.job.mutable_progress(), p, live.log->count(), compile_s);
     };
     hooks.cancelled = [&] { return live.cancel.load() || stopping_.load(); };
     result = run(model, hooks, resume ? &*resume : nullptr);
+  } catch (const CancelledWhileCompiling&) {
+    cancelled_compiling = true;
   } catch (const JobFailure& f) {
     failure = f;
   } catch (const SimulationError& e) {
@@ -209,7 +230,12 @@ void JobManager::run_job(Live& live) {
     std::lock_guard lock(live.mu);
     wire::to_proto(result.summary, live.job.mutable_summary());
   }
-  if (result.status == RunStatus::kCompleted) {
+  if (cancelled_compiling) {
+    v1::JobError err;
+    err.set_reason(v1::JobError::CANCELLED_BY_USER);
+    err.set_message("cancelled while its model compiled, before the first step");
+    finish(live, v1::CANCELLED, &err);
+  } else if (result.status == RunStatus::kCompleted) {
     finish(live, v1::SUCCEEDED, nullptr);
   } else if (live.cancel) {
     v1::JobError err;
@@ -230,6 +256,7 @@ void JobManager::finish(Live& live, v1::JobState state, const v1::JobError* erro
     auto* p = job.mutable_progress();
     p->set_frames(live.log->count());
     p->set_eta_s(0);
+    p->clear_phase();  // not running any more
     if (state == v1::SUCCEEDED) {
       p->set_fraction(1);
       if (p->total_steps() > 0) p->set_steps(p->total_steps());

@@ -130,7 +130,9 @@ int resume_run(const Args& args) {
   if (spec::fingerprint(job.spec) != c.fingerprint)
     throw BadInput(dir + "/checkpoint.bin: taken for another spec than " + dir + "/spec.json; cannot resume");
   if (args.threads) job.spec.mutable_solver()->set_threads(static_cast<unsigned>(*args.threads));
+  CompileNotice notice(args.quiet ? ProgressMode::kNone : parse_progress_mode(args.progress));
   const Model model = compile_model(build_scene(job));
+  notice.done(model.node_count, model.mesh.element_count(), model.time_step);
   if (!args.quiet)
     std::cout << "resuming " << dir << " at t = " << c.state.time * 1e-3 << " s (frame " << c.frame_index << ")\n";
   return execute(args, job, model, dir, &c);
@@ -143,7 +145,9 @@ int cmd_run(const Args& args) {
   const std::string out_dir = require_out(args, "run");
   const Job job = load_job(args, "run");
   const Scene scene = build_scene(job);
+  CompileNotice notice(args.quiet ? ProgressMode::kNone : parse_progress_mode(args.progress));
   const Model model = compile_model(scene);
+  notice.done(model.node_count, model.mesh.element_count(), model.time_step);
   if (model.stable_time_step > 0 && model.time_step > model.stable_time_step)
     spdlog::warn("warning: solver.time_step_s: {:g} s is above the estimated stability limit {:g} s; "
                  "the run may diverge (0 = automatic)",

@@ -22,6 +22,23 @@ ProgressBar::ProgressBar(ProgressMode mode) : mode_(mode) {
   if (mode_ == ProgressMode::kAuto) mode_ = isatty(STDERR_FILENO) == 1 ? ProgressMode::kBar : ProgressMode::kNone;
 }
 
+CompileNotice::CompileNotice(ProgressMode mode)
+    : shown_(mode == ProgressMode::kBar || mode == ProgressMode::kLog ||
+             (mode == ProgressMode::kAuto && isatty(STDERR_FILENO) == 1)),
+      start_(std::chrono::steady_clock::now()) {
+  if (!shown_) return;
+  std::fprintf(stderr, "compiling the model (mesh, lattice springs, contact lists, stable time step) ...\n");
+  std::fflush(stderr);
+}
+
+void CompileNotice::done(int nodes, int elements, double time_step_ms) {
+  if (!shown_) return;
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  std::fprintf(stderr, "compiled in %.3g s: %d nodes, %d elements, time step %.4g us\n", s, nodes, elements,
+               time_step_ms * 1e3);
+  std::fflush(stderr);
+}
+
 namespace {
 // The simulated time's fraction (the implicit solver has no step count to go by).
 double done_fraction(const Progress& p) {

@@ -31,6 +31,21 @@ class ProgressBar {
   std::chrono::steady_clock::time_point next_log_{};
 };
 
+// The compile phase before a run (meshing, lattice springs, contact lists, the stable step:
+// seconds for a large mesh) as one line when it starts and one when it ends, where progress is
+// shown (the bar's mode on a terminal, every mode but none):
+//   compiling the model ...
+//   compiled in 1.84 s: 7603 nodes, 4448 elements, time step 1.888 us
+class CompileNotice {
+ public:
+  explicit CompileNotice(ProgressMode mode);
+  void done(int nodes, int elements, double time_step_ms);
+
+ private:
+  bool shown_;
+  std::chrono::steady_clock::time_point start_;
+};
+
 // "1:02:03" / "0:12"
 std::string format_duration(double seconds);
 

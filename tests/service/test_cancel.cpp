@@ -47,6 +47,41 @@ TEST(ServiceCancel, RunningJobEndsCancelledWithinOneFrameAndKeepsItsFrames) {
   EXPECT_EQ(cancel(*stub, job.name(), &again).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
 }
 
+// A job whose model takes seconds to build (a finely meshed cilium: ~45k nodes) says so in its
+// progress, and a cancel during that phase ends it before its first step instead of after the
+// run; a job that ran reports its compile time within its wall time.
+TEST(ServiceCancel, ACancelWhileTheModelCompilesEndsTheJobBeforeItsFirstStep) {
+  TempDir tmp;
+  Daemon daemon(tmp / "data");
+  auto stub = daemon.stub();
+  v1::JobSpec spec = tiny_spec(0.05, 0.001);
+  spec.mutable_geometry()->mutable_single_cilium()->set_mesh_size_m(0.00004);
+  const v1::Job job = submit(*stub, spec);
+  v1::Job seen;
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  do {
+    seen = get_job(*stub, job.name());
+    if (seen.state() == v1::RUNNING && seen.progress().phase() == v1::JobProgress::COMPILING) break;
+    std::this_thread::sleep_for(5ms);
+  } while (std::chrono::steady_clock::now() < deadline);
+  ASSERT_EQ(seen.progress().phase(), v1::JobProgress::COMPILING) << "never seen compiling";
+  v1::Job at_cancel;
+  ASSERT_TRUE(cancel(*stub, job.name(), &at_cancel).ok());
+  const v1::Job done = wait_ended(*stub, job.name(), 60s);
+  EXPECT_EQ(done.state(), v1::CANCELLED);
+  EXPECT_EQ(done.error().reason(), v1::JobError::CANCELLED_BY_USER);
+  EXPECT_NE(done.error().message().find("compiled"), std::string::npos) << done.error().message();
+  EXPECT_EQ(done.progress().frames(), 0);
+  EXPECT_GT(done.progress().compile_time_s(), 0);
+  EXPECT_EQ(done.progress().phase(), v1::JobProgress::PHASE_UNSPECIFIED);
+
+  const v1::Job small = submit(*stub, tiny_spec(0.01, 0.001));
+  const v1::Job ran = wait_ended(*stub, small.name(), 60s);
+  ASSERT_EQ(ran.state(), v1::SUCCEEDED);
+  EXPECT_GT(ran.progress().compile_time_s(), 0);
+  EXPECT_GE(ran.progress().wall_time_s(), ran.progress().compile_time_s());
+}
+
 TEST(ServiceCancel, QueuedJobEndsAtOnceAndLiveStreamsEnd) {
   TempDir tmp;
   Daemon daemon(tmp / "data");  // one worker: the second job waits

@@ -192,6 +192,10 @@ TEST(ServiceCli, ProgressLogWorksOffATerminal) {
   EXPECT_EQ(run.err.find("\033["), std::string::npos) << "terminal codes in a log";
   EXPECT_NE(run.err.find("progress "), std::string::npos) << run.err;
   EXPECT_NE(run.err.find("progress 100.0 %"), std::string::npos) << run.err;
+  // The compile phase before the run: one line when it starts, one with its time and sizes.
+  EXPECT_LT(run.err.find("compiling the model"), run.err.find("compiled in ")) << run.err;
+  EXPECT_LT(run.err.find("compiled in "), run.err.find("progress ")) << run.err;
+  EXPECT_NE(run.err.find(" nodes, "), std::string::npos) << run.err;
   Cli bad = cli(tmp, "run " + quote(tmp / "spec.json") + " --out " + quote(tmp / "out") + " --progress=fancy");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("auto, bar, log or none"), std::string::npos) << bad.err;

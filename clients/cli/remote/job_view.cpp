@@ -28,7 +28,14 @@ std::string when(const google::protobuf::Timestamp& t) {
   return s;
 }
 
-std::string percent(const v1::Job& j) { return fmt("%5.1f %%", 100 * std::clamp(j.progress().fraction(), 0.0, 1.0)); }
+bool compiling(const v1::Job& j) {
+  return j.state() == v1::RUNNING && j.progress().phase() == v1::JobProgress::COMPILING;
+}
+
+std::string percent(const v1::Job& j) {
+  if (compiling(j)) return "compile";
+  return fmt("%5.1f %%", 100 * std::clamp(j.progress().fraction(), 0.0, 1.0));
+}
 
 }  // namespace
 
@@ -41,6 +48,11 @@ std::string job_block(const v1::Job& j) {
        " s  frames " + std::to_string(p.frames()) + "/" + std::to_string(p.total_frames());
   if (p.total_steps() > 0) o += "  steps " + std::to_string(p.steps()) + "/" + std::to_string(p.total_steps());
   o += "\n";
+  if (compiling(j))
+    o += "  phase      compiling the model (mesh, lattice springs, contact lists, stable time step)\n";
+  else if (p.compile_time_s() > 0)
+    o += "  phase      " + std::string(j.state() == v1::RUNNING ? "simulating; " : "") + "model compiled in " +
+         fmt("%.3g", p.compile_time_s()) + " s\n";
   if (j.state() == v1::RUNNING)
     o += "  wall       " + format_duration(p.wall_time_s()) + ", ETA " + format_duration(p.eta_s()) + "\n";
   o += "  runs       " + std::to_string(j.attempts()) + " attempt" + (j.attempts() == 1 ? "" : "s") + ", " +
@@ -86,7 +98,10 @@ std::string progress_line(const v1::Job& j) {
   std::string o = j.name() + " " + state_name(j) + " [" + bar + "] " + percent(j) + "  t " +
                   fmt("%.4g", p.simulated_time_s()) + "/" + fmt("%.4g", p.duration_s()) + " s  frames " +
                   std::to_string(p.frames()) + "/" + std::to_string(p.total_frames());
-  if (j.state() == v1::RUNNING) o += "  ETA " + format_duration(p.eta_s());
+  if (compiling(j))
+    o += "  compiling the model";
+  else if (j.state() == v1::RUNNING)
+    o += "  ETA " + format_duration(p.eta_s());
   return o;
 }
 
