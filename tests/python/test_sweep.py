@@ -1,5 +1,6 @@
-"""Python client against two real daemons: a sweep of three short jobs returns three summaries;
-frames() yields every frame once, also across a dropped connection.
+"""Python client against real daemons: a sweep of three short jobs over two returns three
+summaries; frames() yields every frame once, also across a dropped connection; the token file
+authenticates; set_path takes the CLI's paths and raises typed errors.
 
 Run by ctest with /usr/bin/python3 (Debian's python3-grpcio, python3-protobuf); PYTHONPATH is
 the build's python/ directory and $METACHROND the daemon binary."""
@@ -32,12 +33,12 @@ def tiny_spec(seed, duration_s=0.02):
 class Daemon:
     """metachrond on 127.0.0.1 with a port of its own choosing (--port-file)."""
 
-    def __init__(self, root, name):
+    def __init__(self, root, name, extra=()):
         self.data = os.path.join(root, name)
         port_file = self.data + ".port"
         self.log = open(self.data + ".log", "wb")
         self.proc = subprocess.Popen([os.environ["METACHROND"], "--listen", "127.0.0.1:0", "--port-file", port_file,
-                                      "--data-dir", self.data], stdout=subprocess.DEVNULL, stderr=self.log)
+                                      "--data-dir", self.data, *extra], stdout=subprocess.DEVNULL, stderr=self.log)
         deadline = time.monotonic() + 30
         while not os.path.exists(port_file):
             if self.proc.poll() is not None or time.monotonic() > deadline:
@@ -54,6 +55,84 @@ class Daemon:
             self.proc.kill()
             self.proc.wait()
         self.log.close()
+
+
+class TokenFileTest(unittest.TestCase):
+    """$METACHRON_TOKEN_FILE, as the CLI reads it, against a daemon that requires the token."""
+
+    def setUp(self):
+        self.root = tempfile.mkdtemp(prefix="metachron-py-token-")
+        self.token_file = os.path.join(self.root, "token")
+        with open(self.token_file, "w", encoding="ascii") as f:
+            f.write("s3cret-token-for-the-test\n")
+        self.daemon = Daemon(self.root, "t", ["--token-file", self.token_file])
+        self.env = {k: os.environ.get(k) for k in ("METACHRON_TOKEN_FILE", "METACHRON_TOKEN")}
+        for k in self.env:
+            os.environ.pop(k, None)
+
+    def tearDown(self):
+        for k, v in self.env.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+        self.daemon.stop()
+        shutil.rmtree(self.root, ignore_errors=True)
+
+    def test_the_token_file_authenticates(self):
+        with metachron.Client(self.daemon.address) as c:
+            with self.assertRaises(grpc.RpcError) as e:
+                list(c.list())
+            self.assertEqual(e.exception.code(), grpc.StatusCode.UNAUTHENTICATED)
+        os.environ["METACHRON_TOKEN_FILE"] = self.token_file
+        with metachron.Client(self.daemon.address) as c:
+            self.assertEqual(list(c.list()), [])
+            name = c.submit(tiny_spec(4))
+            self.assertEqual(metachron.summary(c.wait(name, timeout=60, check=True))["frames"], 21)
+
+    def test_a_missing_or_empty_token_file_is_a_clear_error(self):
+        os.environ["METACHRON_TOKEN_FILE"] = os.path.join(self.root, "absent")
+        with self.assertRaisesRegex(ValueError, "METACHRON_TOKEN_FILE: cannot read"):
+            metachron.Client(self.daemon.address)
+        empty = os.path.join(self.root, "empty")
+        open(empty, "w").close()
+        os.environ["METACHRON_TOKEN_FILE"] = empty
+        with self.assertRaisesRegex(ValueError, "is empty"):
+            metachron.Client(self.daemon.address)
+
+
+class SpecPathTest(unittest.TestCase):
+    """metachron.set_path: the CLI's --set paths, indices included, and typed errors."""
+
+    def test_indices_set_and_append_items(self):
+        s = metachron.load_spec(tiny_spec(1))
+        metachron.set_path(s, "magnetization.per_cilium_deg", [90, 60, 30])
+        metachron.set_path(s, "magnetization.per_cilium_deg[1]", 45)
+        metachron.set_path(s, "magnetization.per_cilium_deg[3]", 0)  # the length: appends
+        self.assertEqual(list(s.magnetization.per_cilium_deg), [90, 45, 30, 0])
+        metachron.set_path(s, "constraints.clamped[0].max_m.z", 0.001)  # creates item 0
+        metachron.set_path(s, "constraints.clamped[0].min_m.z", -1)
+        self.assertEqual(len(s.constraints.clamped), 1)
+        self.assertEqual(s.constraints.clamped[0].max_m.z, 0.001)
+        with self.assertRaisesRegex(metachron.SpecError, r"constraints.clamped: index 5 is past the end"):
+            metachron.set_path(s, "constraints.clamped[5].max_m.z", 0)
+        with self.assertRaisesRegex(metachron.SpecError, r"is a list of messages; address an item"):
+            metachron.set_path(s, "constraints.clamped.max_m.z", 0)
+        with self.assertRaisesRegex(metachron.SpecError, r"field.magnitude_t: is not a list"):
+            metachron.set_path(s, "field.magnitude_t[0]", 1)
+
+    def test_unknown_names_are_typed_errors(self):
+        s = metachron.load_spec(tiny_spec(1))
+        metachron.set_path(s, "solver.method", "IMPLICIT")
+        with self.assertRaises(metachron.UnknownEnumValue) as e:
+            metachron.set_path(s, "solver.method", "RK4")
+        self.assertEqual(e.exception.path, "solver.method")
+        self.assertIn("IMPLICIT", e.exception.allowed)
+        self.assertIsInstance(e.exception, ValueError)
+        with self.assertRaisesRegex(metachron.SpecError, r"field.magnitud_t: unknown field"):
+            metachron.set_path(s, "field.magnitud_t", 1)
+        with self.assertRaisesRegex(metachron.SpecError, r"field.magnitude_t: 'strong' does not fit"):
+            metachron.set_path(s, "field.magnitude_t", "strong")
 
 
 class SweepTest(unittest.TestCase):

@@ -18,7 +18,8 @@ python3-matplotlib and python3-numpy instead.
 # metachron.spec) work without the grpc packages and the generated stubs.
 _LAZY = {
     "Client": "metachron.client", "JobFailed": "metachron.client", "summary": "metachron.client",
-    "load_spec": "metachron.spec", "set_path": "metachron.spec",
+    "load_spec": "metachron.spec", "set_path": "metachron.spec", "SpecError": "metachron.spec",
+    "UnknownEnumValue": "metachron.spec",
     "SweepResult": "metachron.sweep", "sweep": "metachron.sweep",
 }
 

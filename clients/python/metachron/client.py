@@ -24,6 +24,22 @@ class JobFailed(RuntimeError):
         super().__init__(f"{job.name} {state}: {job.error.message}" if job.error.message else f"{job.name} {state}")
 
 
+def default_token():
+    """The bearer token the CLI would use: the first line of $METACHRON_TOKEN_FILE, else
+    $METACHRON_TOKEN, else none."""
+    path = os.environ.get("METACHRON_TOKEN_FILE")
+    if path:
+        try:
+            with open(path, encoding="utf-8") as f:
+                token = f.read().strip()
+        except OSError as e:
+            raise ValueError(f"METACHRON_TOKEN_FILE: cannot read '{path}': {e.strerror}") from None
+        if not token:
+            raise ValueError(f"METACHRON_TOKEN_FILE: '{path}' is empty")
+        return token
+    return os.environ.get("METACHRON_TOKEN", "")
+
+
 def summary(job):
     """summary.json of an ended job as a dict (None when it has none, e.g. FAILED)."""
     return json.loads(job.summary.summary_json) if job.summary.summary_json else None
@@ -33,10 +49,11 @@ class Client:
     def __init__(self, address=None, token=None, root_certificates=None, certificate_chain=None,
                  private_key=None, timeout=60.0):
         """address: "host:port" (default $METACHRON_SERVER or 127.0.0.1:50051); token: bearer
-        token (default $METACHRON_TOKEN); root_certificates (PEM bytes) turns on TLS, with
+        token (default: the file $METACHRON_TOKEN_FILE names, as the CLI's --token-file, else
+        $METACHRON_TOKEN itself); root_certificates (PEM bytes) turns on TLS, with
         certificate_chain/private_key for mTLS."""
         self.address = address or os.environ.get("METACHRON_SERVER") or "127.0.0.1:50051"
-        token = token if token is not None else os.environ.get("METACHRON_TOKEN", "")
+        token = token if token is not None else default_token()
         self._metadata = (("authorization", f"Bearer {token}"),) if token else ()
         self._timeout = timeout
         options = [("grpc.max_receive_message_length", 128 << 20), ("grpc.max_send_message_length", 128 << 20)]

@@ -1,6 +1,7 @@
 """Job specs: the protobuf JSON form of metachron.v1.JobSpec, and `--set`-style overrides."""
 import json
 import os
+import re
 
 from google.protobuf import json_format
 from google.protobuf.descriptor import FieldDescriptor
@@ -20,32 +21,134 @@ def load_spec(spec):
     return json_format.ParseDict(spec, jobspec_pb2.JobSpec())
 
 
+class SpecError(ValueError):
+    """A spec path or value that does not fit the schema; `path` names the field."""
+
+    def __init__(self, path, message):
+        super().__init__(f"{path}: {message}")
+        self.path = path
+
+
+class UnknownEnumValue(SpecError):
+    """An enum field given a name it does not have; `allowed` lists the names it has."""
+
+    def __init__(self, path, value, allowed):
+        super().__init__(path, f"'{value}' is not one of {', '.join(allowed)}")
+        self.value = value
+        self.allowed = list(allowed)
+
+
+_STEP = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+)\])?$")
+
+
+def _steps(path):
+    out = []
+    for part in path.split("."):
+        m = _STEP.match(part)
+        if not m:
+            raise SpecError(path, f"'{part}' is not a field name or name[index]")
+        out.append((m.group(1), int(m.group(2)) if m.group(2) is not None else None))
+    return out
+
+
+def _scalar(fd, value, path):
+    if fd.enum_type is not None:
+        if isinstance(value, str):
+            ev = fd.enum_type.values_by_name.get(value)
+            if ev is None:
+                raise UnknownEnumValue(path, value, [v.name for v in fd.enum_type.values])
+            return ev.number
+        if value not in fd.enum_type.values_by_number:
+            raise UnknownEnumValue(path, value, [v.name for v in fd.enum_type.values])
+        return value
+    return value
+
+
+def _item(container, index, size, path, appended):
+    """container[index], index == size appends (like the CLI's --set)."""
+    if index > size:
+        raise SpecError(path, f"index {index} is past the end (the list has {size} items; index {size} appends)")
+    return appended() if index == size else container[index]
+
+
 def set_path(spec, path, value):
     """Sets a field by its protobuf path, like the CLI's --set: set_path(s, "field.magnitude_t", 0.04).
 
-    Enums take their name ("IMPLICIT"); magnetization.per_cilium_deg and other repeated fields
-    take a list. Nested messages are created on demand.
+    Enums take their name ("IMPLICIT"; an unknown one raises UnknownEnumValue with the allowed
+    names); magnetization.per_cilium_deg and other repeated fields take a list, or one item by
+    index ("magnetization.per_cilium_deg[3]", "constraints.clamped[0].max_m.z"; the index equal
+    to the length appends). Nested messages are created on demand. Raises SpecError (a
+    ValueError) naming the path for anything that does not fit the schema.
     """
-    *parents, leaf = path.split(".")
+    steps = _steps(path)
     msg = spec
-    for name in parents:
+    here = ""
+    for k, (name, index) in enumerate(steps):
+        last = k + 1 == len(steps)
         fd = msg.DESCRIPTOR.fields_by_name.get(name)
-        if fd is None or fd.message_type is None:
-            raise ValueError(f"{path}: no message field '{name}'")
-        msg = getattr(msg, name)
-    fd = msg.DESCRIPTOR.fields_by_name.get(leaf)
-    if fd is None:
-        raise ValueError(f"{path}: no field '{leaf}' in {msg.DESCRIPTOR.full_name}")
-    if fd.message_type is not None and fd.message_type.full_name == "google.protobuf.ListValue":
-        getattr(msg, leaf).Clear()
-        getattr(msg, leaf).extend(list(value))
-    elif fd.label == FieldDescriptor.LABEL_REPEATED:
-        del getattr(msg, leaf)[:]
-        getattr(msg, leaf).extend(value)
-    elif fd.enum_type is not None and isinstance(value, str):
-        setattr(msg, leaf, fd.enum_type.values_by_name[value].number)
-    elif fd.message_type is not None:
-        json_format.ParseDict(value, getattr(msg, leaf))
-    else:
-        setattr(msg, leaf, value)
+        here = f"{here}.{name}" if here else name
+        if fd is None:
+            known = ", ".join(f.name for f in msg.DESCRIPTOR.fields)
+            raise SpecError(here, f"unknown field (fields of {msg.DESCRIPTOR.full_name}: {known})")
+        is_list_value = fd.message_type is not None and fd.message_type.full_name == "google.protobuf.ListValue"
+        repeated = fd.label == FieldDescriptor.LABEL_REPEATED
+        if is_list_value and last:
+            lv = getattr(msg, name)
+            if index is not None:
+                n = len(lv.values)
+                if index > n:
+                    raise SpecError(here, f"index {index} is past the end (the list has {n} items)")
+                if index == n:
+                    lv.append(float(value))
+                else:
+                    lv[index] = float(value)
+            else:
+                lv.Clear()
+                lv.extend([float(v) for v in value])
+            return spec
+        if index is not None and not repeated:
+            raise SpecError(here, f"is not a list; drop the [{index}]")
+        if not last:
+            if fd.message_type is None:
+                raise SpecError(here, "is a value, not a message; nothing is below it")
+            if repeated:
+                if index is None:
+                    raise SpecError(here, f"is a list of messages; address an item as {here}[N]")
+                items = getattr(msg, name)
+                msg = _item(items, index, len(items), here, items.add)
+                here += f"[{index}]"
+            else:
+                msg = getattr(msg, name)
+            continue
+        if repeated and fd.message_type is None:
+            items = getattr(msg, name)
+            if index is not None:
+                v = _scalar(fd, value, here)
+                if index > len(items):
+                    raise SpecError(here, f"index {index} is past the end (the list has {len(items)} items)")
+                if index == len(items):
+                    items.append(v)
+                else:
+                    items[index] = v
+            else:
+                new = [_scalar(fd, v, here) for v in value]
+                del items[:]
+                items.extend(new)
+        elif repeated:
+            items = getattr(msg, name)
+            if index is not None:
+                json_format.ParseDict(value, _item(items, index, len(items), here, items.add))
+            else:
+                del items[:]
+                for v in value:
+                    json_format.ParseDict(v, items.add())
+        elif fd.message_type is not None:
+            json_format.ParseDict(value, getattr(msg, name))
+        else:
+            try:
+                setattr(msg, name, _scalar(fd, value, here))
+            except (TypeError, ValueError) as e:
+                if isinstance(e, SpecError):
+                    raise
+                raise SpecError(here, f"{value!r} does not fit this field ({e})") from None
     return spec
