@@ -1,7 +1,9 @@
 #include "server/admission.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "core/spec/translate.h"
 #include "core/spec/validate.h"
@@ -13,9 +15,12 @@ namespace {
 
 using spec::FieldError;
 
-std::string mib(std::size_t bytes) {
+std::string mib(std::size_t bytes) {  // "3.5 MiB", "264 GiB"
   char b[32];
-  std::snprintf(b, sizeof b, "%.3g MiB", double(bytes) / double(1 << 20));
+  if (double(bytes) >= double(1ull << 30))
+    std::snprintf(b, sizeof b, "%.3g GiB", double(bytes) / double(1ull << 30));
+  else
+    std::snprintf(b, sizeof b, "%.3g MiB", double(bytes) / double(1 << 20));
   return b;
 }
 
@@ -49,6 +54,14 @@ std::int64_t expected_frames(double duration_s, double interval_s) {
   return whole + 1 + (n - double(whole) > 1e-9 ? 1 : 0);
 }
 
+std::int64_t estimated_job_bytes(std::int64_t frames, std::int64_t full_state_every, std::int64_t cilia,
+                                 std::int64_t nodes) {
+  const double per_frame = 160.0 + 100.0 * double(cilia + 1);
+  const double full = full_state_every > 0 ? std::ceil(double(frames) / double(full_state_every)) : 0;
+  const double bytes = double(frames) * per_frame + full * 27.0 * double(nodes);
+  return bytes < 9e18 ? static_cast<std::int64_t>(bytes) : INT64_MAX;
+}
+
 std::string check_request_id(const std::string& id) {
   if (id.size() > 128) return "at most 128 characters, got " + std::to_string(id.size());
   for (unsigned char c : id)
@@ -79,6 +92,14 @@ Admitted admit(const v1::JobSpec& spec, const AdmissionOptions& o) {
     too_big.push_back({"output.frame_interval_s", "gives " + std::to_string(frames) +
                                                       " frames; this daemon stores at most " +
                                                       std::to_string(lim.max_frames) + " per job (--max-frames)"});
+  const auto& sol = spec.solver();
+  if (lim.max_steps > 0 && sol.method() != v1::Solver::IMPLICIT && sol.time_step_s() > 0) {  // fixed explicit steps
+    const double steps = std::ceil(sol.duration_s() / sol.time_step_s() - 1e-9);
+    if (steps > double(lim.max_steps))
+      too_big.push_back({"solver.time_step_s", "gives " + num(steps) + " steps; this daemon runs at most " +
+                                                   std::to_string(lim.max_steps) +
+                                                   " per job (--max-steps; 0 = the automatic step)"});
+  }
   if (!too_big.empty())
     throw ApiError(ErrorCode::kResourceExhausted, join("job exceeds this daemon's limits", too_big));
 
@@ -111,6 +132,25 @@ Admitted admit(const v1::JobSpec& spec, const AdmissionOptions& o) {
     too_big.push_back({"output.full_state_every",
                        "full-state frames of " + std::to_string(a.nodes) + " nodes would be about " + mib(full_bytes) +
                            ", above this daemon's " + mib(lim.max_frame_bytes) + " frame limit; use 0"});
+  int parts = 0;
+  for (int p : scene.mesh.element_part) parts = std::max(parts, p + 1);
+  a.bytes_estimate = estimated_job_bytes(frames, spec.output().full_state_every(), parts, a.nodes);
+  const std::string storage_field =
+      spec.output().full_state_every() > 0 ? "output.full_state_every" : "output.frame_interval_s";
+  if (lim.max_job_bytes > 0 && a.bytes_estimate > lim.max_job_bytes)
+    too_big.push_back({storage_field, std::to_string(frames) + " frames" +
+                                          (spec.output().full_state_every() > 0 ? " with full states" : "") +
+                                          " would store about " + mib(std::size_t(a.bytes_estimate)) +
+                                          "; this daemon stores at most " + mib(std::size_t(lim.max_job_bytes)) +
+                                          " per job (--max-job-bytes)"});
+  if (!o.data_dir.empty()) {
+    std::error_code ec;
+    const auto space = std::filesystem::space(o.data_dir, ec);
+    if (!ec && a.bytes_estimate > 0 && std::uintmax_t(a.bytes_estimate) > space.available)
+      too_big.push_back({storage_field, "the job would store about " + mib(std::size_t(a.bytes_estimate)) +
+                                            "; the data directory has " + mib(std::size_t(space.available)) +
+                                            " free"});
+  }
   if (!too_big.empty())
     throw ApiError(ErrorCode::kResourceExhausted, join("job exceeds this daemon's limits", too_big));
 

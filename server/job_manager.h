@@ -80,6 +80,10 @@ class JobManager {
   std::shared_ptr<Live> next_job();
   void run_job(Live& live);
   void finish(Live& live, v1::JobState state, const v1::JobError* error);
+  // An ended job's frames found damaged: logged once, recorded in the job (Job.data_loss), and
+  // the ApiError (kDataLoss) to end the stream with.
+  [[noreturn]] void frames_damaged(const std::string& id, std::int64_t first, std::int64_t last,
+                                   std::int64_t recorded, const std::string& why) const;
 
   Store& store_;
   ManagerOptions opt_;

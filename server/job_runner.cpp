@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <optional>
 
@@ -42,6 +43,12 @@ void set_progress(v1::JobProgress* p, const Progress& core, std::int64_t frames,
 }
 
 struct CancelledWhileCompiling {};
+
+std::string fmt_g(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
 
 // The spec a checkpoint must be of, and the checkpoint to resume from, if any.
 std::optional<Checkpoint> usable_checkpoint(const std::string& path, const std::string& fingerprint,
@@ -122,7 +129,7 @@ void JobManager::run_job(Live& live) {
     live.cv.notify_all();
   };
   std::optional<JobFailure> failure;
-  bool cancelled_compiling = false;
+  bool cancelled_compiling = false, wall_exceeded = false;
   RunResult result;
   try {
     v1::JobSpec spec;
@@ -139,6 +146,12 @@ void JobManager::run_job(Live& live) {
     set_phase(v1::JobProgress::SIMULATING, compile_s);
     if (model.solver.method == SolverMethod::kExplicit) {  // fixed steps: the exact counts
       const std::int64_t per_frame = steps_per_frame(model), total = total_steps(model);
+      const std::int64_t max_steps = opt_.admission.limits.max_steps;
+      if (max_steps > 0 && total > max_steps)
+        throw JobFailure{v1::JobError::LIMIT_EXCEEDED,
+                         "the automatic time step (" + fmt_g(model.time_step * 1e-3) + " s) gives " +
+                             std::to_string(total) + " steps; this daemon runs at most " + std::to_string(max_steps) +
+                             " per job (--max-steps)"};
       std::lock_guard lock(live.mu);
       auto* p = live.job.mutable_progress();
       p->set_total_steps(total);
@@ -196,7 +209,12 @@ void JobManager::run_job(Live& live) {
       std::lock_guard lock(live.mu);
       set_progress(live.job.mutable_progress(), p, live.log->count(), compile_s);
     };
-    hooks.cancelled = [&] { return live.cancel.load() || stopping_.load(); };
+    const double max_wall = opt_.admission.limits.max_job_wall_s;
+    hooks.cancelled = [&] {
+      if (max_wall > 0 && std::chrono::duration<double>(Clock::now() - compile_start).count() > max_wall)
+        wall_exceeded = true;
+      return wall_exceeded || live.cancel.load() || stopping_.load();
+    };
     result = run(model, hooks, resume ? &*resume : nullptr);
   } catch (const CancelledWhileCompiling&) {
     cancelled_compiling = true;
@@ -229,6 +247,14 @@ void JobManager::run_job(Live& live) {
   {
     std::lock_guard lock(live.mu);
     wire::to_proto(result.summary, live.job.mutable_summary());
+  }
+  if (wall_exceeded && result.status != RunStatus::kCompleted) {
+    v1::JobError err;
+    err.set_reason(v1::JobError::LIMIT_EXCEEDED);
+    err.set_message("ran past this daemon's wall-time limit of " + fmt_g(opt_.admission.limits.max_job_wall_s) +
+                    " s (--max-job-wall-s); the frames produced are kept");
+    finish(live, v1::FAILED, &err);
+    return;
   }
   if (cancelled_compiling) {
     v1::JobError err;

@@ -1,6 +1,9 @@
 // Job manager: frame streams. Stored frames are read back from the job's frame file (any
 // index, in order); a live job is then followed on its condition variable until it ends.
+#include <algorithm>
 #include <chrono>
+
+#include <spdlog/spdlog.h>
 
 #include "server/errors.h"
 #include "server/job_live.h"
@@ -15,15 +18,22 @@ void JobManager::stream(const std::string& name, std::int64_t from_frame, bool o
     throw ApiError(ErrorCode::kInvalidArgument, "from_frame: must be >= 0, got " + std::to_string(from_frame));
   std::shared_ptr<Live> live = find_live(id);
   std::shared_ptr<FrameLog> log;
+  std::int64_t recorded = -1;  // an ended job's frame count as recorded when it ended
   if (live) {
     log = live->log;
   } else {
-    (void)get(id, false);  // NOT_FOUND when there is none
+    recorded = get(id, false).progress().frames();  // NOT_FOUND when there is none
     try {
       log = std::make_shared<FrameLog>(store_.frames_path(id), FrameLog::Mode::kRead);
     } catch (const std::exception& e) {
-      throw ApiError(ErrorCode::kDataLoss, std::string("the job's frames cannot be read: ") + e.what());
+      frames_damaged(id, 0, recorded - 1, recorded, std::string("the frame file cannot be read: ") + e.what());
     }
+    // Fewer whole records than the job recorded: a length field or the file's tail is damaged,
+    // and every frame from the first unreadable record on is lost.
+    if (log->count() < recorded && from_frame < recorded)
+      if (from_frame >= log->count())
+        frames_damaged(id, log->count(), recorded - 1, recorded,
+                       "the frame file ends or breaks at record " + std::to_string(log->count()));
   }
   // Whether the job has ended, read *before* counting the frames: a job marks itself ended
   // only after its last frame is in the file, so "ended, then n frames" means all n.
@@ -38,9 +48,11 @@ void JobManager::stream(const std::string& name, std::int64_t from_frame, bool o
   for (;;) {
     const bool done = ended();
     const std::int64_t n = log->count();
-    if (first_pass && done && next > n)
+    const std::int64_t total = std::max(n, recorded);
+    if (first_pass && done && next > total)
       throw ApiError(ErrorCode::kOutOfRange, "from_frame: " + std::to_string(next) + " is past the job's end (" +
-                                                 std::to_string(n) + " frames, 0.." + std::to_string(n - 1) + ")");
+                                                 std::to_string(total) + " frames, 0.." + std::to_string(total - 1) +
+                                                 ")");
     first_pass = false;
     for (; next < n; ++next) {
       if (stopping_ && !done) break;
@@ -48,14 +60,21 @@ void JobManager::stream(const std::string& name, std::int64_t from_frame, bool o
       try {
         bytes = log->read(next);
       } catch (const std::exception& e) {
+        if (!live) frames_damaged(id, next, next, recorded, e.what());
         throw ApiError(ErrorCode::kDataLoss, e.what());
       }
-      if (!frame.ParseFromString(bytes))
+      if (!frame.ParseFromString(bytes)) {
+        if (!live) frames_damaged(id, next, next, recorded, "stored frame " + std::to_string(next) + " cannot be parsed");
         throw ApiError(ErrorCode::kDataLoss, "stored frame " + std::to_string(next) + " cannot be parsed");
+      }
       if (omit_positions) frame.clear_positions_m();
       if (gone() || !write(frame)) return;
     }
-    if (done && next >= n) return;
+    if (done && next >= n) {
+      if (recorded > n)
+        frames_damaged(id, n, recorded - 1, recorded, "the frame file ends or breaks at record " + std::to_string(n));
+      return;
+    }
     if (stopping_)
       throw ApiError(ErrorCode::kUnavailable, "the daemon is shutting down; reconnect with from_frame " +
                                                   std::to_string(next) + " when it is back");
@@ -65,6 +84,25 @@ void JobManager::stream(const std::string& name, std::int64_t from_frame, bool o
     lock.unlock();
     if (gone()) return;
   }
+}
+
+void JobManager::frames_damaged(const std::string& id, std::int64_t first, std::int64_t last, std::int64_t recorded,
+                                const std::string& why) const {
+  const std::string which = first == last ? "frame " + std::to_string(first) + " of " + std::to_string(recorded) + " is"
+                                          : "frames " + std::to_string(first) + ".." + std::to_string(last) + " of " +
+                                                std::to_string(recorded) + " are";
+  const std::string what = which + " lost: " + why;
+  try {
+    v1::Job job = get(id, false);
+    if (job.data_loss().find(what) == std::string::npos) {  // each finding once
+      spdlog::error("{}: stored frames damaged: {}", describe(job), what);
+      job.set_data_loss(job.data_loss().empty() ? what : job.data_loss() + "; " + what);
+      store_.update(id, job);
+    }
+  } catch (const std::exception& e) {  // the index itself is unwritable: the stream still says so
+    spdlog::error("jobs/{}: stored frames damaged ({}); not recorded: {}", id, what, e.what());
+  }
+  throw ApiError(ErrorCode::kDataLoss, "the job's stored " + what);
 }
 
 }  // namespace metachron::server

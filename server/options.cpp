@@ -57,6 +57,14 @@ Usage: metachrond [options]
   --max-queued N             most jobs waiting for a worker (default 64)
   --max-content-bytes N      largest geometry.lammps_data.content (default 16 MiB)
   --max-frame-bytes N        largest frame message, full-state frames included (default 4 MiB)
+  --max-job-bytes N          most bytes of stored frames per job, estimated at submission
+                             (default 20 GiB; also refused: a job larger than the data
+                             directory's free space); 0 = no limit
+  --max-steps N              most explicit steps per job (default 200000000: the decks' own
+                             0.3-us step over 60 s); checked at submission for a fixed step,
+                             once compiled for the automatic one; 0 = no limit
+  --max-job-wall-s S         wall time of one attempt (default 86400); past it the job FAILS
+                             with LIMIT_EXCEEDED and keeps its frames; 0 = no limit
   --allowed-data-dir DIR     geometry.lammps_data.path may name files under DIR (default: none,
                              only inline content is accepted)
   --sync-interval-s S        fdatasync a running job's frames at most every S s (default 1)
@@ -119,6 +127,12 @@ DaemonOptions parse_options(int argc, const char* const* argv) {
       lim.max_content_bytes = std::size_t(parse_int(arg, value(), 0, 64ll << 20));
     } else if (arg == "--max-frame-bytes") {
       lim.max_frame_bytes = std::size_t(parse_int(arg, value(), 1 << 16, 64ll << 20));
+    } else if (arg == "--max-job-bytes") {
+      lim.max_job_bytes = parse_int(arg, value(), 0, 1ll << 50);
+    } else if (arg == "--max-steps") {
+      lim.max_steps = parse_int(arg, value(), 0, 1ll << 50);
+    } else if (arg == "--max-job-wall-s") {
+      lim.max_job_wall_s = parse_double(arg, value(), 0, 1e8);
     } else if (arg == "--allowed-data-dir") {
       o.manager.admission.allowed_data_dir = path();
     } else if (arg == "--sync-interval-s") {
@@ -137,6 +151,7 @@ DaemonOptions parse_options(int argc, const char* const* argv) {
       throw OptionError("unknown option '" + arg + "'");
     }
   }
+  o.manager.admission.data_dir = o.data_dir;  // a job must fit in its free space
   if (o.tls_cert.empty() != o.tls_key.empty()) throw OptionError("--tls-cert and --tls-key go together");
   if (!o.tls_client_ca.empty() && o.tls_cert.empty())
     throw OptionError("--tls-client-ca needs --tls-cert and --tls-key");

@@ -32,6 +32,9 @@ void validate_magnetization(const v1::JobSpec& spec, Checker& c) {
       // Item types and finiteness: validate_numbers; the length needs the mesh (translation).
       if (m.per_cilium_deg().values_size() == 0)
         c.add("magnetization.per_cilium_deg", "empty list: give one angle (deg) per cilium");
+      if (m.per_cilium_deg().values_size() > 100000)
+        c.add("magnetization.per_cilium_deg",
+              std::to_string(m.per_cilium_deg().values_size()) + " angles; at most 100000 (one per cilium)");
       break;
     case P::kUniformAngleDeg:
       break;
@@ -53,8 +56,19 @@ void validate_node_box(const v1::NodeBox& box, const std::string& path, Checker&
   check_bounds(box.min_m(), box.max_m(), path + ".min_m", path + ".max_m", c);
 }
 
+// Each box is a pass over every node when the model is built: a list this long is a mistake,
+// and a longer one would hold a worker for minutes (docs/service.md, "Limits").
+constexpr int kMaxConstraintBoxes = 1000;
+
 void validate_constraints(const v1::JobSpec& spec, Checker& c) {
   const auto& k = spec.constraints();
+  if (k.clamped_size() > kMaxConstraintBoxes)
+    c.add("constraints.clamped", std::to_string(k.clamped_size()) + " boxes; at most " +
+                                     std::to_string(kMaxConstraintBoxes));
+  if (k.locks_size() > kMaxConstraintBoxes)
+    c.add("constraints.locks",
+          std::to_string(k.locks_size()) + " locks; at most " + std::to_string(kMaxConstraintBoxes));
+  if (k.clamped_size() > kMaxConstraintBoxes || k.locks_size() > kMaxConstraintBoxes) return;
   for (int i = 0; i < k.clamped_size(); ++i)
     validate_node_box(k.clamped(i), "constraints.clamped[" + std::to_string(i) + "]", c);
   for (int i = 0; i < k.locks_size(); ++i) {

@@ -143,6 +143,54 @@ TEST(ServiceBadInput, MalformedSpecsAreRejectedWithTheFieldPath) {
   EXPECT_NO_THROW(submit(*stub, tiny_spec(0.005, 0.001)));
 }
 
+// Budgets (issue: a ~264-GB job and a 1e-12-s step were accepted): the stored frames' estimated
+// size against --max-job-bytes, fixed explicit steps against --max-steps, an automatic step that
+// gives too many steps once compiled, and an attempt's wall time; constraint lists are capped.
+TEST(ServiceBadInput, JobsBeyondTheStorageStepAndWallBudgetsAreRefused) {
+  TempDir tmp;
+  Daemon daemon(tmp / "data", {"--max-job-bytes", "1000000", "--max-steps", "400000", "--max-job-wall-s", "1"});
+  auto stub = daemon.stub();
+  // 187 nodes, full state every frame: 1001 frames of ~5 kB are ~5 MB > 1 MB.
+  v1::JobSpec big = tiny_spec(1.0, 0.001);
+  big.mutable_output()->set_full_state_every(1);
+  grpc::Status s = try_submit(*stub, big);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << s.error_message();
+  EXPECT_NE(s.error_message().find("output.full_state_every"), std::string::npos) << s.error_message();
+  EXPECT_NE(s.error_message().find("--max-job-bytes"), std::string::npos) << s.error_message();
+
+  v1::JobSpec tiny_step = tiny_spec(0.0005, 0.0001);
+  tiny_step.mutable_solver()->set_time_step_s(1e-12);
+  s = try_submit(*stub, tiny_step);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << s.error_message();
+  EXPECT_NE(s.error_message().find("solver.time_step_s"), std::string::npos) << s.error_message();
+  EXPECT_NE(s.error_message().find("--max-steps"), std::string::npos) << s.error_message();
+
+  v1::JobSpec boxes = tiny_spec(0.01, 0.001);
+  for (int i = 0; i < 1001; ++i) boxes.mutable_constraints()->add_clamped()->mutable_max_m()->set_z(1e-3);
+  s = try_submit(*stub, boxes);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
+  EXPECT_NE(s.error_message().find("constraints.clamped: 1001 boxes; at most 1000"), std::string::npos)
+      << s.error_message();
+
+  // The automatic step (a few us for this cilium) over 2 s: more than 4e5 steps, found once compiled.
+  const v1::Job automatic = submit(*stub, tiny_spec(2.0, 0.01));
+  v1::Job done = wait_ended(*stub, automatic.name());
+  EXPECT_EQ(done.state(), v1::FAILED);
+  EXPECT_EQ(done.error().reason(), v1::JobError::LIMIT_EXCEEDED);
+  EXPECT_NE(done.error().message().find("--max-steps"), std::string::npos) << done.error().message();
+
+  // Within the step budget, but longer than the 1-s wall limit: FAILED, its frames kept.
+  v1::JobSpec slow = tiny_spec(0.15, 0.001);
+  slow.mutable_solver()->set_time_step_s(5e-7);  // 3e5 steps at ~25k steps per wall second
+  const v1::Job walled = submit(*stub, slow);
+  done = wait_ended(*stub, walled.name());
+  EXPECT_EQ(done.state(), v1::FAILED);
+  EXPECT_EQ(done.error().reason(), v1::JobError::LIMIT_EXCEEDED);
+  EXPECT_NE(done.error().message().find("--max-job-wall-s"), std::string::npos) << done.error().message();
+  EXPECT_GT(done.progress().frames(), 0);
+  EXPECT_EQ(static_cast<std::int64_t>(stream_all(*stub, walled.name()).size()), done.progress().frames());
+}
+
 TEST(ServiceBadInput, DataFilesOnlyFromTheAllowedDirectory) {
   const std::filesystem::path ref = std::filesystem::path(::metachron::testing::reference_dir()) / "single_cilium";
   REQUIRE_REFERENCE_PATH((ref / "cilium.lam").string());

@@ -2,6 +2,8 @@
 // duplicates nothing; many clients on several running jobs all get every frame.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include "tests/service/harness.h"
@@ -25,6 +27,66 @@ std::vector<v1::Frame> read_then_drop(v1::Simulator::Stub& stub, const std::stri
   }
   (void)reader->Finish();
   return got;
+}
+
+// Byte offset of record k's header in a frame file (8-byte magic, then [u32 size][u32 crc][payload]).
+std::int64_t record_offset(const std::filesystem::path& file, std::int64_t k) {
+  std::ifstream in(file, std::ios::binary);
+  std::int64_t off = 8;
+  for (std::int64_t i = 0; i < k; ++i) {
+    in.seekg(off);
+    unsigned char b[4];
+    in.read(reinterpret_cast<char*>(b), 4);
+    off += 8 + (b[0] | b[1] << 8 | b[2] << 16 | std::int64_t(b[3]) << 24);
+  }
+  return off;
+}
+
+void overwrite(const std::filesystem::path& file, std::int64_t offset, const std::string& bytes) {
+  std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekp(offset);
+  f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+// A finished job's frame file damaged on disk (the reproduction: 4 bytes overwritten):
+// never a short successful result. A damaged payload: the stream delivers the frames before it
+// and ends DATA_LOSS at it (the frames after it are intact and stream from there); a damaged
+// length field: every frame from it on is lost, and a stream from past it is DATA_LOSS too, not
+// OUT_OF_RANGE. Either is logged and recorded in the job (Job.data_loss).
+TEST(ServiceStream, ADamagedFrameFileIsDataLossNotAShortResult) {
+  TempDir tmp;
+  Daemon daemon(tmp / "data");
+  auto stub = daemon.stub();
+  const v1::Job job = submit(*stub, tiny_spec(0.1, 0.001));
+  ASSERT_EQ(wait_ended(*stub, job.name()).state(), v1::SUCCEEDED);
+  ASSERT_EQ(get_job(*stub, job.name()).progress().frames(), 101);
+  const std::filesystem::path file = tmp / ("data/frames/" + job.name().substr(5) + ".frames");
+  ASSERT_TRUE(std::filesystem::exists(file)) << file;
+
+  overwrite(file, record_offset(file, 12) + 8 + 20, "\xde\xad\xbe\xef");  // inside frame 12's payload
+  grpc::Status status;
+  auto frames = stream_all(*stub, job.name(), 0, &status);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DATA_LOSS) << status.error_message();
+  EXPECT_EQ(frames.size(), 12u);
+  EXPECT_NE(status.error_message().find("frame 12 of 101 is lost"), std::string::npos) << status.error_message();
+  frames = stream_all(*stub, job.name(), 13, &status);
+  EXPECT_TRUE(status.ok()) << status.error_message();
+  EXPECT_EQ(frames.size(), 101u - 13u);
+
+  overwrite(file, record_offset(file, 27), "\xff\xff\xff\xff");  // frame 27's length
+  frames = stream_all(*stub, job.name(), 13, &status);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DATA_LOSS) << status.error_message();
+  EXPECT_EQ(frames.size(), 27u - 13u);
+  EXPECT_NE(status.error_message().find("frames 27..100 of 101 are lost"), std::string::npos) << status.error_message();
+  stream_all(*stub, job.name(), 50, &status);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::DATA_LOSS) << status.error_message();
+  stream_all(*stub, job.name(), 102, &status);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::OUT_OF_RANGE) << status.error_message();
+
+  const v1::Job after = get_job(*stub, job.name());
+  EXPECT_EQ(after.state(), v1::SUCCEEDED);  // it ran to its end; its stored frames are what broke
+  EXPECT_NE(after.data_loss().find("frame 12 of 101 is lost"), std::string::npos) << after.data_loss();
+  EXPECT_NE(after.data_loss().find("frames 27..100 of 101 are lost"), std::string::npos) << after.data_loss();
 }
 
 TEST(ServiceStream, ResumeAfterDisconnectLosesAndDuplicatesNothing) {

@@ -63,6 +63,7 @@ std::string job_block(const v1::Job& j) {
   if (j.has_error())
     o += "  " + std::string(j.state() == v1::FAILED ? "error      " : "note       ") +
          v1::JobError::Reason_Name(j.error().reason()) + ": " + j.error().message() + "\n";
+  if (!j.data_loss().empty()) o += "  DATA LOSS  " + j.data_loss() + "\n";
   if (j.has_summary()) {
     const auto& s = j.summary();
     o += "  summary    " + std::to_string(s.frames()) + " frames, " + fmt("%.4g", s.field_cycles()) +
