@@ -183,6 +183,9 @@ v1::Job JobManager::cancel(const std::string& name) {
   }
   std::shared_ptr<Live> live = it->second;
   std::lock_guard job_lock(live->mu);
+  if (is_terminal(live->job.state()))  // ended, but kept in memory: the index could not record it
+    throw ApiError(ErrorCode::kFailedPrecondition,
+                   "job " + live->job.name() + " has already ended (" + v1::JobState_Name(live->job.state()) + ")");
   if (live->job.state() == v1::QUEUED) {
     // Never started: ends here. The worker that pops it later skips it.
     live->job.set_state(v1::CANCELLED);
@@ -190,8 +193,7 @@ v1::Job JobManager::cancel(const std::string& name) {
     live->job.mutable_error()->set_reason(v1::JobError::CANCELLED_BY_USER);
     live->job.mutable_error()->set_message("cancelled before it started");
     --queued_;
-    store_.update(id, live->job);
-    live_.erase(it);
+    if (record(id, live->job)) live_.erase(it);  // else kept in memory, as finish() does
     live->cv.notify_all();
     spdlog::info("{}: cancelled while queued", describe(live->job));
     return live->job;
@@ -237,7 +239,7 @@ void JobManager::recover() {
       live->job.set_state(v1::FAILED);
       live->job.mutable_error()->set_reason(v1::JobError::INTERNAL);
       live->job.mutable_error()->set_message(std::string("cannot reopen its frames after a restart: ") + e.what());
-      store_.update(id, live->job);
+      record(id, live->job);
       spdlog::error("{}: {}", describe(job), live->job.error().message());
       continue;
     }
@@ -245,7 +247,7 @@ void JobManager::recover() {
     live->job.set_state(v1::QUEUED);
     live->job.mutable_progress()->set_frames(live->log->count());
     live->job.mutable_progress()->set_eta_s(0);
-    store_.update(id, live->job);
+    record(id, live->job);
     if (live->log->dropped_bytes() > 0)
       spdlog::warn("{}: dropped a torn frame record ({} bytes) at the end of its frame file", describe(job),
                    live->log->dropped_bytes());

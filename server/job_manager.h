@@ -80,6 +80,10 @@ class JobManager {
   std::shared_ptr<Live> next_job();
   void run_job(Live& live);
   void finish(Live& live, v1::JobState state, const v1::JobError* error);
+  // Writes the job's row in the index. A failure (a full disk) is logged, never thrown from the
+  // workers: the job goes on in memory, its row catches up at its next write, and a restart
+  // resumes it from what the index last recorded. Returns whether it was written.
+  bool record(const std::string& id, const v1::Job& job) const;
   // An ended job's frames found damaged: logged once, recorded in the job (Job.data_loss), and
   // the ApiError (kDataLoss) to end the stream with.
   [[noreturn]] void frames_damaged(const std::string& id, std::int64_t first, std::int64_t last,

@@ -95,7 +95,7 @@ std::shared_ptr<JobManager::Live> JobManager::next_job() {
     live->job.set_attempts(live->job.attempts() + 1);
     *live->job.mutable_start_time() = now_timestamp();
     live->job.clear_end_time();
-    store_.update(id, live->job);
+    record(id, live->job);
     return live;
   }
 }
@@ -273,8 +273,21 @@ void JobManager::run_job(Live& live) {
   }
 }
 
+bool JobManager::record(const std::string& id, const v1::Job& job) const {
+  try {
+    store_.update(id, job);
+    return true;
+  } catch (const std::exception& e) {
+    spdlog::error("{}: the index cannot record its state {} ({}); it goes on, and a restart resumes it from "
+                  "what the index last recorded",
+                  describe(job), v1::JobState_Name(job.state()), e.what());
+    return false;
+  }
+}
+
 void JobManager::finish(Live& live, v1::JobState state, const v1::JobError* error) {
   v1::Job done;
+  bool recorded = false;
   {
     std::lock_guard lock(live.mu);
     v1::Job& job = live.job;
@@ -296,11 +309,13 @@ void JobManager::finish(Live& live, v1::JobState state, const v1::JobError* erro
       job.clear_summary();
     else
       *job.mutable_end_time() = now_timestamp();
-    store_.update(live.id, job);
+    recorded = record(live.id, job);
     live.cv.notify_all();
     done = job;
   }
-  if (is_terminal(state)) {
+  // Unrecorded (a full disk), an ended job stays in memory, where GetJob finds its real state;
+  // the index still says it runs, so a restart resumes it (from its checkpoint, kept for that).
+  if (is_terminal(state) && recorded) {
     std::error_code ec;
     std::filesystem::remove(store_.checkpoint_path(live.id), ec);  // only unfinished jobs resume
     std::lock_guard lock(mu_);

@@ -39,7 +39,8 @@ TempDir::~TempDir() {
   fs::remove_all(path_, ec);
 }
 
-Daemon::Daemon(std::string data_dir, std::vector<std::string> extra) : data_dir_(std::move(data_dir)) {
+Daemon::Daemon(std::string data_dir, std::vector<std::string> extra, long file_size_limit)
+    : data_dir_(std::move(data_dir)) {
   fs::create_directories(data_dir_);
   const std::string port_file = data_dir_ + ".port";
   log_path_ = data_dir_ + ".log";
@@ -47,6 +48,10 @@ Daemon::Daemon(std::string data_dir, std::vector<std::string> extra) : data_dir_
   std::vector<std::string> args = {METACHROND_PATH, "--listen", "127.0.0.1:0", "--port-file", port_file,
                                    "--data-dir",    data_dir_,  "--log-level", "debug"};
   args.insert(args.end(), extra.begin(), extra.end());
+  if (file_size_limit > 0)  // bash's ulimit -f counts KiB; the ignored SIGXFSZ survives the exec
+    args.insert(args.begin(), {"/bin/bash", "-c",
+                               "ulimit -f " + std::to_string((file_size_limit + 1023) / 1024) +
+                                   " && trap '' XFSZ && exec \"$0\" \"$@\""});
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

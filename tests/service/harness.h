@@ -31,7 +31,9 @@ class TempDir {
 class Daemon {
  public:
   // Starts metachrond on data_dir with extra options; waits (at most 30 s) until it serves.
-  explicit Daemon(std::string data_dir, std::vector<std::string> extra = {});
+  // file_size_limit > 0: every file the daemon writes may grow to at most that many bytes
+  // (RLIMIT_FSIZE, SIGXFSZ ignored: a write past it fails with EFBIG), a disk that fills up.
+  explicit Daemon(std::string data_dir, std::vector<std::string> extra = {}, long file_size_limit = 0);
   ~Daemon();  // SIGTERM, then SIGKILL if it is still there after 15 s
   Daemon(const Daemon&) = delete;
   Daemon& operator=(const Daemon&) = delete;
