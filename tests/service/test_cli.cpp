@@ -196,6 +196,14 @@ TEST(ServiceCli, ProgressLogWorksOffATerminal) {
   EXPECT_LT(run.err.find("compiling the model"), run.err.find("compiled in ")) << run.err;
   EXPECT_LT(run.err.find("compiled in "), run.err.find("progress ")) << run.err;
   EXPECT_NE(run.err.find(" nodes, "), std::string::npos) << run.err;
+  // results follows a job with progress lines too.
+  Daemon daemon(tmp / "data");
+  const std::string job = submit(*daemon.stub(), tiny_spec(0.01, 0.001)).name();
+  Cli got = cli(tmp, "results " + job + " --out " + quote(tmp / "got") + " --server " + daemon.address() +
+                         " --progress log");
+  ASSERT_EQ(got.code, 0) << got.err;
+  EXPECT_NE(got.err.find("results " + job + ": frame "), std::string::npos) << got.err;
+  EXPECT_NE(got.err.find("results " + job + ": 11 frames downloaded"), std::string::npos) << got.err;
   Cli bad = cli(tmp, "run " + quote(tmp / "spec.json") + " --out " + quote(tmp / "out") + " --progress=fancy");
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("auto, bar, log or none"), std::string::npos) << bad.err;

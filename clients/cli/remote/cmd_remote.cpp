@@ -28,11 +28,12 @@ constexpr const char* kDelete =
     "metachron delete JOB\n"
     "  Removes an ended job and its frames.\n";
 constexpr const char* kResults =
-    "metachron results JOB --out DIR\n"
+    "metachron results JOB --out DIR [--progress auto|bar|log|none]\n"
     "  Downloads the frames (following a running job to its end) and writes the same files as\n"
     "  `run`: tips.csv, friction.csv, centroid.csv, summary.json, spec.json (and vtk/ for\n"
     "  full-state frames). Interrupted, it resumes where it stopped (DIR/.frames keeps what\n"
-    "  arrived).\n";
+    "  arrived). Progress: the frame count redrawn on a terminal, or with --progress log a line\n"
+    "  every 10 s and one at the end.\n";
 constexpr const char* kDaemonOptions =
     "Daemon options:\n"
     "  --server ADDR     metachrond address (default $METACHRON_SERVER or 127.0.0.1:50051)\n"

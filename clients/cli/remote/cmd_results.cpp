@@ -9,6 +9,7 @@
 // cache once the stream is complete; DIR/.job records which job DIR holds.
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -59,7 +60,25 @@ bool retryable(grpc::StatusCode c) {
 }
 
 // Streams frames cache.count(), ... into the cache until the job's stream ends.
-void download(Remote& remote, const std::string& name, FrameLog& cache, std::int64_t total, bool show) {
+// How `results` shows its progress while it follows a job: a line redrawn in place (a
+// terminal), or for logs (--progress log) a line every 10 s of wall time and one at the end.
+struct DownloadProgress {
+  bool bar = false, log = false;
+  std::chrono::steady_clock::time_point next_log = std::chrono::steady_clock::now();
+  void frame(const std::string& name, std::int64_t n, std::int64_t total) {
+    if (bar) std::cerr << "\r\033[K" << name << ": frame " << n << "/" << total << std::flush;
+    if (log && std::chrono::steady_clock::now() >= next_log) {
+      std::cerr << "results " << name << ": frame " << n << "/" << total << "\n" << std::flush;
+      next_log = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    }
+  }
+  void end(const std::string& name, std::int64_t n) {
+    if (bar) std::cerr << "\n";
+    if (log) std::cerr << "results " << name << ": " << n << " frames downloaded\n";
+  }
+};
+
+void download(Remote& remote, const std::string& name, FrameLog& cache, std::int64_t total, DownloadProgress& show) {
   int failures = 0;
   for (;;) {
     const std::int64_t from = cache.count();
@@ -77,7 +96,7 @@ void download(Remote& remote, const std::string& name, FrameLog& cache, std::int
                                  ", expected " + std::to_string(cache.count()));
       }
       cache.append(frame.SerializeAsString());
-      if (show) std::cerr << "\r\033[K" << name << ": frame " << cache.count() << "/" << total << std::flush;
+      show.frame(name, cache.count(), total);
     }
     const grpc::Status s = reader->Finish();
     if (s.ok()) return;
@@ -99,9 +118,13 @@ int cmd_results(const Args& args) {
   v1::Job job = get_full(remote, name);
   claim_dir(dir, name);
   FrameLog cache(dir + "/.frames", FrameLog::Mode::kAppend);
-  const bool show = !args.quiet && isatty(STDERR_FILENO) == 1;
+  DownloadProgress show;
+  if (!args.quiet) {
+    show.bar = args.progress == "bar" || (args.progress == "auto" && isatty(STDERR_FILENO) == 1);
+    show.log = args.progress == "log";
+  }
   download(remote, name, cache, job.progress().total_frames(), show);
-  if (show) std::cerr << "\n";
+  show.end(name, cache.count());
   cache.sync();
   job = get_full(remote, name);  // the final state and summary
 
