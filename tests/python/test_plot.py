@@ -99,6 +99,23 @@ class PlotOfARealRun(unittest.TestCase):
             self.assertEqual(m["contact_nodes"][row], [int(r["contact_nodes"]) for r in rows])
         self.assertGreater(max(max(r) for r in m["contact_nodes"]), 0)  # it did land
 
+    def test_a_run_in_progress_is_drawn_and_said_to_be_partial(self):
+        self.assertTrue(self.data["complete"])
+        going = os.path.join(self.root, "going")
+        shutil.copytree(self.run_dir, going)
+        os.remove(os.path.join(going, "summary.json"))  # as while it runs: no summary yet
+        for name in ("tips.csv", "friction.csv"):  # and a last line half written
+            with open(os.path.join(going, name), "a") as f:
+                f.write("999,9.99,1,0.00")
+        out = os.path.join(self.root, "going-plots")
+        subprocess.run([CLI, "plot", going, "--out", out], check=True, capture_output=True)
+        with open(os.path.join(out, "plots.json")) as f:
+            data = json.load(f)
+        self.assertFalse(data["complete"])
+        self.assertEqual(data["tip_x"]["centroid"], self.data["tip_x"]["centroid"])
+        svg = open(os.path.join(out, "tip_x.svg"), encoding="utf-8").read()
+        self.assertIn("run not complete", svg)
+
     def test_a_folder_that_is_not_a_run_is_refused(self):
         empty = os.path.join(self.root, "empty")
         os.makedirs(empty)

@@ -3,7 +3,8 @@
     python3 -m metachron.plot RUN_DIR [--out DIR]        (or: metachron plot RUN_DIR)
 
 RUN_DIR is what `metachron run --out` or `metachron results --out` wrote (tips.csv, centroid.csv,
-friction.csv, summary.json, spec.json). Writes, as PNG and SVG, into DIR (default RUN_DIR/plots):
+friction.csv, summary.json, spec.json); a run still going (no summary.json yet, or one with
+"complete": false) is drawn from its frames so far, the titles and plots.json saying so. Writes, as PNG and SVG, into DIR (default RUN_DIR/plots):
 
   tip_paths    every cilium's tip in the x-z plane over the last whole field cycle (Fig. 2, 7a),
                coloured by the field's angle, with the field direction drawn at eight instants;
@@ -33,7 +34,11 @@ import sys
 
 def _read_csv(path):
     with open(path, newline="") as f:
-        return list(csv.DictReader(f))
+        rows = list(csv.DictReader(f))
+    # A run that is still writing may have left its last line half written: not a frame yet.
+    if rows and (None in rows[-1].values() or any(v == "" for v in rows[-1].values())):
+        rows.pop()
+    return rows
 
 
 class RunData:
@@ -41,12 +46,17 @@ class RunData:
 
     def __init__(self, run_dir):
         self.dir = run_dir
-        for name in ("tips.csv", "centroid.csv", "summary.json"):
+        for name in ("tips.csv", "centroid.csv"):
             if not os.path.isfile(os.path.join(run_dir, name)):
                 raise FileNotFoundError(
                     f"{run_dir}: no {name} (a run folder from `metachron run --out DIR` or `metachron results`)")
-        with open(os.path.join(run_dir, "summary.json")) as f:
-            self.summary = json.load(f)
+        # A run still going (or stopped) has no summary.json yet, or one that says it is not
+        # complete: its frames so far are drawn, and the figures say so.
+        self.summary = {}
+        if os.path.isfile(os.path.join(run_dir, "summary.json")):
+            with open(os.path.join(run_dir, "summary.json")) as f:
+                self.summary = json.load(f)
+        self.complete = bool(self.summary.get("complete"))
         spec_path = os.path.join(run_dir, "spec.json")
         self.spec = {}
         if os.path.isfile(spec_path):
@@ -94,6 +104,10 @@ class RunData:
         if len(b) >= 2:
             return b[-2], b[-1], True
         return self.times[0], self.times[-1], False
+
+
+def _partial(run):
+    return "" if run.complete else f" [run not complete: frames to {run.times[-1]:.4g} s]"
 
 
 def _wrap(deg):
@@ -148,7 +162,7 @@ def plot_tip_paths(run, plt, out_dir, written, data):
     ax.set_ylabel("tip z (mm)")
     ax.set_aspect("equal", adjustable="datalim")
     what = "last field cycle" if whole else "whole run (under one field cycle)"
-    ax.set_title(f"Tip paths, {what}: {t0:.3g}-{t1:.3g} s")
+    ax.set_title(f"Tip paths, {what}: {t0:.3g}-{t1:.3g} s" + _partial(run))
     fig.tight_layout()
     _save(fig, out_dir, "tip_paths", written)
     plt.close(fig)
@@ -170,7 +184,7 @@ def plot_tip_x(run, plt, out_dir, written, data):
             a.axvline(b, color="0.7", lw=0.7, ls="--")
     a2.set_ylabel("centroid x (mm)")
     a2.set_xlabel("time (s)")
-    a1.set_title("Tip x per cilium; centroid x (dashed: field cycle starts)")
+    a1.set_title("Tip x per cilium; centroid x (dashed: field cycle starts)" + _partial(run))
     fig.tight_layout()
     _save(fig, out_dir, "tip_x", written)
     plt.close(fig)
@@ -181,9 +195,10 @@ def plot_friction(run, plt, np, out_dir, written, data):
     cilia = sorted(c for c in run.friction if c > 0)
     if not cilia or not any(any(run.friction[c]["contact"]) for c in run.friction):
         return
-    t = run.friction[cilia[0]]["t"]
-    fx = np.array([run.friction[c]["fx"] for c in cilia])
-    contact = np.array([run.friction[c]["contact"] for c in cilia])
+    n = min(len(run.friction[c]["t"]) for c in cilia)  # a run still writing: its whole frames only
+    t = run.friction[cilia[0]]["t"][:n]
+    fx = np.array([run.friction[c]["fx"][:n] for c in cilia])
+    contact = np.array([run.friction[c]["contact"][:n] for c in cilia])
     lim = float(np.max(np.abs(fx))) or 1.0
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
     extent = [t[0], t[-1], cilia[0] - 0.5, cilia[-1] + 0.5]
@@ -191,7 +206,7 @@ def plot_friction(run, plt, np, out_dir, written, data):
                    interpolation="nearest")
     fig.colorbar(im, ax=a1, label="floor force x (mN)")
     a1.set_ylabel("cilium")
-    a1.set_title("Floor force x per cilium (friction; substrate row left out)")
+    a1.set_title("Floor force x per cilium (friction; substrate row left out)" + _partial(run))
     im2 = a2.imshow(contact, aspect="auto", origin="lower", cmap="viridis", extent=extent, interpolation="nearest")
     fig.colorbar(im2, ax=a2, label="floor contact nodes")
     a2.set_ylabel("cilium")
@@ -312,7 +327,7 @@ def plot_run(run_dir, out_dir=None):
     run = RunData(run_dir)
     out_dir = out_dir or os.path.join(run_dir, "plots")
     os.makedirs(out_dir, exist_ok=True)
-    written, data = [], {"run_dir": os.path.abspath(run_dir)}
+    written, data = [], {"run_dir": os.path.abspath(run_dir), "complete": run.complete}
     plot_tip_paths(run, plt, out_dir, written, data)
     plot_tip_x(run, plt, out_dir, written, data)
     plot_friction(run, plt, np, out_dir, written, data)
