@@ -21,7 +21,7 @@ bool same(std::string_view a, std::string_view b) {
 
 }  // namespace
 
-grpc::Status TokenAuth::check(const grpc::ServerContext& context) const {
+grpc::Status TokenAuth::check(const grpc::ServerContextBase& context) const {
   if (token_.empty()) return grpc::Status::OK;
   const auto& md = context.client_metadata();
   const auto it = md.find("authorization");

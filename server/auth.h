@@ -14,7 +14,7 @@ class TokenAuth {
   explicit TokenAuth(std::string token) : token_(std::move(token)) {}
   bool enabled() const { return !token_.empty(); }
   // OK, or UNAUTHENTICATED with a one-line reason.
-  grpc::Status check(const grpc::ServerContext& context) const;
+  grpc::Status check(const grpc::ServerContextBase& context) const;
 
   // The token file's first line, trimmed; throws std::runtime_error if unreadable or empty.
   static std::string read_token_file(const std::string& path);

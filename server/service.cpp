@@ -2,6 +2,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include <grpcpp/support/proto_buffer_reader.h>
+#include <grpcpp/support/proto_buffer_writer.h>
+
 #include "server/errors.h"
 
 namespace metachron::server {
@@ -35,7 +38,7 @@ grpc::StatusCode to_grpc(ErrorCode c) {
 // Authorises, runs the call and maps every exception to a status: nothing a client sends can
 // take the daemon down.
 template <class F>
-grpc::Status handle(const TokenAuth& auth, const grpc::ServerContext& ctx, const char* method, F&& body) {
+grpc::Status handle(const TokenAuth& auth, const grpc::ServerContextBase& ctx, const char* method, F&& body) {
   if (grpc::Status s = auth.check(ctx); !s.ok()) return s;
   try {
     body();
@@ -51,33 +54,67 @@ grpc::Status handle(const TokenAuth& auth, const grpc::ServerContext& ctx, const
   }
 }
 
+// A unary call in the raw callback form: the request parsed here (INVALID_ARGUMENT when it does
+// not parse), `body(request, response)` under handle(), the response serialized back.
+template <class Req, class Resp, class F>
+grpc::ServerUnaryReactor* unary(const TokenAuth& auth, grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
+                                grpc::ByteBuffer* out, const char* method, F&& body) {
+  Resp resp;
+  grpc::Status s = handle(auth, *ctx, method, [&] {
+    Req req;
+    grpc::ByteBuffer bytes(*in);  // shares the slices; Deserialize consumes its argument
+    if (!grpc::SerializationTraits<Req>::Deserialize(&bytes, &req).ok())
+      throw ApiError(ErrorCode::kInvalidArgument,
+                     std::string("the request is not a valid ") + Req::descriptor()->full_name() +
+                         " (malformed bytes, a string that is not UTF-8, or messages nested more than 100 deep)");
+    body(req, resp);
+  });
+  if (s.ok()) {
+    bool own = false;
+    s = grpc::SerializationTraits<Resp>::Serialize(resp, out, &own);
+  }
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  reactor->Finish(s);
+  return reactor;
+}
+
 }  // namespace
 
-grpc::Status SimulatorService::SubmitJob(grpc::ServerContext* ctx, const v1::SubmitJobRequest* req, v1::Job* out) {
-  return handle(auth_, *ctx, "SubmitJob", [&] { *out = jobs_.submit(req->spec(), req->request_id()); });
-}
-
-grpc::Status SimulatorService::GetJob(grpc::ServerContext* ctx, const v1::GetJobRequest* req, v1::Job* out) {
-  return handle(auth_, *ctx, "GetJob", [&] { *out = jobs_.get(req->name(), req->view() == v1::FULL); });
-}
-
-grpc::Status SimulatorService::ListJobs(grpc::ServerContext* ctx, const v1::ListJobsRequest* req,
-                                        v1::ListJobsResponse* out) {
-  return handle(auth_, *ctx, "ListJobs", [&] {
-    const std::vector<int> states(req->states().begin(), req->states().end());
-    JobPage page = jobs_.list(states, req->page_size(), req->page_token());
-    for (auto& job : page.jobs) *out->add_jobs() = std::move(job);
-    out->set_next_page_token(page.next_page_token);
+grpc::ServerUnaryReactor* SimulatorService::SubmitJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
+                                                      grpc::ByteBuffer* out) {
+  return unary<v1::SubmitJobRequest, v1::Job>(auth_, ctx, in, out, "SubmitJob", [&](const auto& req, auto& job) {
+    job = jobs_.submit(req.spec(), req.request_id());
   });
 }
 
-grpc::Status SimulatorService::CancelJob(grpc::ServerContext* ctx, const v1::CancelJobRequest* req, v1::Job* out) {
-  return handle(auth_, *ctx, "CancelJob", [&] { *out = jobs_.cancel(req->name()); });
+grpc::ServerUnaryReactor* SimulatorService::GetJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
+                                                   grpc::ByteBuffer* out) {
+  return unary<v1::GetJobRequest, v1::Job>(auth_, ctx, in, out, "GetJob", [&](const auto& req, auto& job) {
+    job = jobs_.get(req.name(), req.view() == v1::FULL);
+  });
 }
 
-grpc::Status SimulatorService::DeleteJob(grpc::ServerContext* ctx, const v1::DeleteJobRequest* req,
-                                         google::protobuf::Empty*) {
-  return handle(auth_, *ctx, "DeleteJob", [&] { jobs_.remove(req->name()); });
+grpc::ServerUnaryReactor* SimulatorService::ListJobs(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
+                                                     grpc::ByteBuffer* out) {
+  return unary<v1::ListJobsRequest, v1::ListJobsResponse>(
+      auth_, ctx, in, out, "ListJobs", [&](const auto& req, auto& resp) {
+        const std::vector<int> states(req.states().begin(), req.states().end());
+        JobPage page = jobs_.list(states, req.page_size(), req.page_token());
+        for (auto& job : page.jobs) *resp.add_jobs() = std::move(job);
+        resp.set_next_page_token(page.next_page_token);
+      });
+}
+
+grpc::ServerUnaryReactor* SimulatorService::CancelJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
+                                                      grpc::ByteBuffer* out) {
+  return unary<v1::CancelJobRequest, v1::Job>(auth_, ctx, in, out, "CancelJob",
+                                              [&](const auto& req, auto& job) { job = jobs_.cancel(req.name()); });
+}
+
+grpc::ServerUnaryReactor* SimulatorService::DeleteJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
+                                                      grpc::ByteBuffer* out) {
+  return unary<v1::DeleteJobRequest, google::protobuf::Empty>(
+      auth_, ctx, in, out, "DeleteJob", [&](const auto& req, auto&) { jobs_.remove(req.name()); });
 }
 
 grpc::Status SimulatorService::StreamFrames(grpc::ServerContext* ctx, const v1::StreamFramesRequest* req,

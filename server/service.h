@@ -7,16 +7,28 @@
 
 namespace metachron::server {
 
-class SimulatorService final : public v1::Simulator::Service {
+// The unary methods take their request as bytes and parse it here (gRPC's raw callback form):
+// a request that does not parse (malformed bytes, a string that is not UTF-8, messages nested
+// deeper than protobuf's limit) is INVALID_ARGUMENT with a message, where gRPC's own parsing
+// answers INTERNAL with none. StreamFrames keeps the synchronous form.
+using SimulatorBase = v1::Simulator::WithRawCallbackMethod_SubmitJob<v1::Simulator::WithRawCallbackMethod_GetJob<
+    v1::Simulator::WithRawCallbackMethod_ListJobs<v1::Simulator::WithRawCallbackMethod_CancelJob<
+        v1::Simulator::WithRawCallbackMethod_DeleteJob<v1::Simulator::Service>>>>>;
+
+class SimulatorService final : public SimulatorBase {
  public:
   SimulatorService(JobManager& jobs, TokenAuth auth) : jobs_(jobs), auth_(std::move(auth)) {}
 
-  grpc::Status SubmitJob(grpc::ServerContext* ctx, const v1::SubmitJobRequest* req, v1::Job* out) override;
-  grpc::Status GetJob(grpc::ServerContext* ctx, const v1::GetJobRequest* req, v1::Job* out) override;
-  grpc::Status ListJobs(grpc::ServerContext* ctx, const v1::ListJobsRequest* req, v1::ListJobsResponse* out) override;
-  grpc::Status CancelJob(grpc::ServerContext* ctx, const v1::CancelJobRequest* req, v1::Job* out) override;
-  grpc::Status DeleteJob(grpc::ServerContext* ctx, const v1::DeleteJobRequest* req,
-                         google::protobuf::Empty* out) override;
+  grpc::ServerUnaryReactor* SubmitJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* req,
+                                      grpc::ByteBuffer* out) override;
+  grpc::ServerUnaryReactor* GetJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* req,
+                                   grpc::ByteBuffer* out) override;
+  grpc::ServerUnaryReactor* ListJobs(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* req,
+                                     grpc::ByteBuffer* out) override;
+  grpc::ServerUnaryReactor* CancelJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* req,
+                                      grpc::ByteBuffer* out) override;
+  grpc::ServerUnaryReactor* DeleteJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* req,
+                                      grpc::ByteBuffer* out) override;
   grpc::Status StreamFrames(grpc::ServerContext* ctx, const v1::StreamFramesRequest* req,
                             grpc::ServerWriter<v1::Frame>* writer) override;
 

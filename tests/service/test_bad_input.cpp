@@ -1,5 +1,6 @@
 // Bad requests get the right status code and a message naming the field; nothing crashes the
 // daemon. Table-driven over malformed specs, then names, pages, tokens and limits.
+#include <grpcpp/impl/client_unary_call.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -189,6 +190,43 @@ TEST(ServiceBadInput, JobsBeyondTheStorageStepAndWallBudgetsAreRefused) {
   EXPECT_NE(done.error().message().find("--max-job-wall-s"), std::string::npos) << done.error().message();
   EXPECT_GT(done.progress().frames(), 0);
   EXPECT_EQ(static_cast<std::int64_t>(stream_all(*stub, walled.name()).size()), done.progress().frames());
+}
+
+// Requests that do not parse as their message (issue: INTERNAL with an empty message): a string
+// that is not UTF-8, messages nested 60 deep. INVALID_ARGUMENT naming the message, and the
+// daemon goes on serving.
+TEST(ServiceBadInput, UnparseableRequestsAreInvalidArgumentWithAMessage) {
+  TempDir tmp;
+  Daemon daemon(tmp / "data");
+  auto channel = daemon.channel();
+  auto raw_call = [&](const char* method, const std::string& bytes) {
+    grpc::Slice slice(bytes);
+    grpc::ByteBuffer request(&slice, 1), response;
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    return grpc::internal::BlockingUnaryCall<grpc::ByteBuffer, grpc::ByteBuffer>(
+        channel.get(), grpc::internal::RpcMethod(method, grpc::internal::RpcMethod::NORMAL_RPC), &ctx, request,
+        &response);
+  };
+  // SubmitJobRequest.request_id (field 2) and GetJobRequest.name (field 1), not UTF-8.
+  grpc::Status s = raw_call("/metachron.v1.Simulator/SubmitJob", std::string("\x12\x02\xff\xfe", 4));
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
+  EXPECT_NE(s.error_message().find("not a valid metachron.v1.SubmitJobRequest"), std::string::npos)
+      << s.error_message();
+  s = raw_call("/metachron.v1.Simulator/GetJob", std::string("\x0a\x02\xc3\x28", 4));
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
+  EXPECT_NE(s.error_message().find("metachron.v1.GetJobRequest"), std::string::npos) << s.error_message();
+  // magnetization.per_cilium_deg as lists of lists, 60 deep.
+  v1::SubmitJobRequest deep;
+  auto* list = deep.mutable_spec()->mutable_magnetization()->mutable_per_cilium_deg();
+  for (int i = 0; i < 60; ++i) list = list->add_values()->mutable_list_value();
+  s = raw_call("/metachron.v1.Simulator/SubmitJob", deep.SerializeAsString());
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
+  // A well-formed request through the same path still works, and so does the daemon.
+  v1::SubmitJobRequest good;
+  *good.mutable_spec() = tiny_spec(0.005, 0.001);
+  EXPECT_TRUE(raw_call("/metachron.v1.Simulator/SubmitJob", good.SerializeAsString()).ok());
+  EXPECT_NO_THROW(submit(*daemon.stub(), tiny_spec(0.005, 0.001)));
 }
 
 TEST(ServiceBadInput, DataFilesOnlyFromTheAllowedDirectory) {
