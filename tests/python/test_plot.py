@@ -126,7 +126,8 @@ class PlotOfARealRun(unittest.TestCase):
 
 class PlotOfAStudy(unittest.TestCase):
     """A study folder (as `paper_checks crawl --out` writes it): four real runs of the reduced
-    crawler, two of them the same preset with two seeds, and one stopped run, which is left out."""
+    crawler, two of them the same preset with two seeds, a stopped run and one still going, which
+    are left out and listed."""
 
     @classmethod
     def setUpClass(cls):
@@ -151,6 +152,10 @@ class PlotOfAStudy(unittest.TestCase):
         summary["complete"] = False
         with open(os.path.join(stopped, "summary.json"), "w") as f:
             json.dump(summary, f)
+        # A run still going has no summary.json yet.
+        going = os.path.join(cls.study, "crawl-anti-0d-seed2")
+        shutil.copytree(os.path.join(cls.study, "crawl-anti-0d-seed1"), going)
+        os.remove(os.path.join(going, "summary.json"))
         cls.out = os.path.join(cls.root, "plots")
         printed = subprocess.run([CLI, "plot", cls.study, "--out", cls.out], check=True, capture_output=True,
                                  text=True).stdout.split()
@@ -191,7 +196,9 @@ class PlotOfAStudy(unittest.TestCase):
             self.assertAlmostEqual(p["period_s"], PERIOD_S, places=6)
 
     def test_a_stopped_run_is_left_out_and_listed(self):
-        self.assertEqual(self.data["left_out"], [{"run": "crawl-sym-6d-seed2", "why": "not complete"}])
+        self.assertEqual(self.data["left_out"], [
+            {"run": "crawl-anti-0d-seed2", "why": "no summary.json (still running, or stopped early)"},
+            {"run": "crawl-sym-6d-seed2", "why": "not complete"}])
         self.assertNotIn("crawl-sym-6d-seed2", [r["run"] for r in self.data["runs"]])
 
 

@@ -237,6 +237,8 @@ def study_runs(study_dir):
     for name in sorted(os.listdir(study_dir)):
         d = os.path.join(study_dir, name)
         if not os.path.isfile(os.path.join(d, "summary.json")):
+            if os.path.isfile(os.path.join(d, "tips.csv")):  # a run folder without its summary yet
+                left_out.append({"run": name, "why": "no summary.json (still running, or stopped early)"})
             continue
         with open(os.path.join(d, "summary.json")) as f:
             summary = json.load(f)
