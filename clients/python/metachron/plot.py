@@ -107,7 +107,7 @@ class RunData:
 
 
 def _partial(run):
-    return "" if run.complete else f" [run not complete: frames to {run.times[-1]:.4g} s]"
+    return "" if run.complete else f"\n[run not complete: frames to {run.times[-1]:.4g} s]"
 
 
 def _wrap(deg):
