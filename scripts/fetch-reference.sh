@@ -46,61 +46,33 @@ fi
   exit 1
 }
 
-# Where each file comes from: <our path> <path in the upstream repository>.
+# Each file: <our path> <its path under lammps_simulations/ upstream> <SHA-256 the tests know>.
 up=lammps_simulations
-map=(
-  single_cilium/cilium.lam              "$up/single_cilium/br80mT_angle0/3d_loco_cilium-cube-lattice.lam"
-  single_cilium/gravity.txt             "$up/single_cilium/br80mT_angle0/gravity.txt"
-  single_cilium/angle0_forcex.txt       "$up/single_cilium/br80mT_angle0/robot_m06_br0ba0_forcex.txt"
-  single_cilium/angle0_forcey.txt       "$up/single_cilium/br80mT_angle0/robot_m06_br0ba0_forcey.txt"
-  single_cilium/angle0_forcez.txt       "$up/single_cilium/br80mT_angle0/robot_m06_br0ba0_forcez.txt"
-  single_cilium/angle90_forcex.txt      "$up/single_cilium/br80mT_angle90/robot_m06_br90ba0_forcex.txt"
-  single_cilium/angle90_forcey.txt      "$up/single_cilium/br80mT_angle90/robot_m06_br90ba0_forcey.txt"
-  single_cilium/angle90_forcez.txt      "$up/single_cilium/br80mT_angle90/robot_m06_br90ba0_forcez.txt"
-  metachronal_antiplectic/carpet_8x1.lam "$up/metachronal_wave/antiplectic/36mm_0_8mm-cube-lattice.lam"
-  metachronal_antiplectic/gravity.txt   "$up/metachronal_wave/antiplectic/gravity.txt"
-  metachronal_antiplectic/forcex.txt    "$up/metachronal_wave/antiplectic/robot_m06_br0ba0_forcex.txt"
-  metachronal_antiplectic/forcey.txt    "$up/metachronal_wave/antiplectic/robot_m06_br0ba0_forcey.txt"
-  metachronal_antiplectic/forcez.txt    "$up/metachronal_wave/antiplectic/robot_m06_br0ba0_forcez.txt"
-  crawling/robot_20x1.lam               "$up/soft_robot_crawling/loco_20x1.lam"
-  crawling/gravity.txt                  "$up/soft_robot_crawling/force_files/gravity.txt"
-  crawling/anti_0d_forcex.txt           "$up/soft_robot_crawling/force_files/anti_0d_forcex.txt"
-  crawling/anti_0d_forcey.txt           "$up/soft_robot_crawling/force_files/anti_0d_forcey.txt"
-  crawling/anti_0d_forcez.txt           "$up/soft_robot_crawling/force_files/anti_0d_forcez.txt"
-  crawling/anti_6d_forcex.txt           "$up/soft_robot_crawling/force_files/anti_6d_forcex.txt"
-  crawling/anti_6d_forcey.txt           "$up/soft_robot_crawling/force_files/anti_6d_forcey.txt"
-  crawling/anti_6d_forcez.txt           "$up/soft_robot_crawling/force_files/anti_6d_forcez.txt"
-  crawling/sym_6d_forcex.txt            "$up/soft_robot_crawling/force_files/sym_6d_forcex.txt"
-  crawling/sym_6d_forcey.txt            "$up/soft_robot_crawling/force_files/sym_6d_forcey.txt"
-  crawling/sym_6d_forcez.txt            "$up/soft_robot_crawling/force_files/sym_6d_forcez.txt"
-)
-
-# SHA-256 of each file as the tests know it.
-declare -A sha=(
-  [single_cilium/angle0_forcex.txt]=ea198466ac41e70f6ed1aab7998cdf962069b5381a31b335aa9de75695f91a4c
-  [single_cilium/angle0_forcey.txt]=fd68af1302cf18bb67ba77940e4d0ff8838424d9acc1a24726074ab8f6a94fbc
-  [single_cilium/angle0_forcez.txt]=fd68af1302cf18bb67ba77940e4d0ff8838424d9acc1a24726074ab8f6a94fbc
-  [single_cilium/angle90_forcex.txt]=61b88d06b9e8305fb9a083599a427d20b0ceca312e9bf7534f7bcc0218fd8101
-  [single_cilium/angle90_forcey.txt]=fd68af1302cf18bb67ba77940e4d0ff8838424d9acc1a24726074ab8f6a94fbc
-  [single_cilium/angle90_forcez.txt]=fd68af1302cf18bb67ba77940e4d0ff8838424d9acc1a24726074ab8f6a94fbc
-  [single_cilium/cilium.lam]=1bb8ad3b4b61aab09aec49311afce42a17f1bcf0ba9390772bc07bdf75263a27
-  [single_cilium/gravity.txt]=852c249702c8f31c83da3de09828c27213cb98f0a4d5e62d494537980defcb61
-  [metachronal_antiplectic/carpet_8x1.lam]=82f29c7ae48996ea10dc0d8aacaaa52ebe18929d0fe1eb6e84e27cf7a8b49eda
-  [metachronal_antiplectic/forcex.txt]=3732f056d3674a237b8fcc1119a871c7d369c2c1d0bafcd547220477ea951d05
-  [metachronal_antiplectic/forcey.txt]=2a294312357254c08ff39c84a9e4fce7aae02629367a3723d13a756688b09480
-  [metachronal_antiplectic/forcez.txt]=2a294312357254c08ff39c84a9e4fce7aae02629367a3723d13a756688b09480
-  [metachronal_antiplectic/gravity.txt]=f9ce3fdc58a1643769df7faa2a3f60328ccb7f1ce45720857062ddaff1c9dfac
-  [crawling/anti_0d_forcex.txt]=6c34d60942bf24c26d0b38d1b8e5062d7866b4dc315f90bf91549325dc9b4449
-  [crawling/anti_0d_forcey.txt]=ba249adb4c3c7422d5d4e6a9c3392567ffcac3533824746959929b76f9d10ef4
-  [crawling/anti_0d_forcez.txt]=ba249adb4c3c7422d5d4e6a9c3392567ffcac3533824746959929b76f9d10ef4
-  [crawling/anti_6d_forcex.txt]=d91557d7607581f5ee24a3512a20bdd3fccd0ec5772c124cff96a11a1a7a10a1
-  [crawling/anti_6d_forcey.txt]=ba249adb4c3c7422d5d4e6a9c3392567ffcac3533824746959929b76f9d10ef4
-  [crawling/anti_6d_forcez.txt]=ba249adb4c3c7422d5d4e6a9c3392567ffcac3533824746959929b76f9d10ef4
-  [crawling/gravity.txt]=d0b247c0f54ac90263c3c5f4881d2d952d1664c892e512049ff3d4dcff02ea80
-  [crawling/robot_20x1.lam]=f75a1e1fc0eb2d7a160c37cebd7f81efcd0c873948cd0759426de01920e33031
-  [crawling/sym_6d_forcex.txt]=7eea2b004fcf10c4f9fbb22d1948d6d9c45f89381bc1d003ce06721d9f2e72d4
-  [crawling/sym_6d_forcey.txt]=ba249adb4c3c7422d5d4e6a9c3392567ffcac3533824746959929b76f9d10ef4
-  [crawling/sym_6d_forcez.txt]=ba249adb4c3c7422d5d4e6a9c3392567ffcac3533824746959929b76f9d10ef4
+files=(
+  single_cilium/cilium.lam               single_cilium/br80mT_angle0/3d_loco_cilium-cube-lattice.lam 1bb8ad3b4b61aab09aec49311afce42a17f1bcf0ba9390772bc07bdf75263a27
+  single_cilium/gravity.txt              single_cilium/br80mT_angle0/gravity.txt 852c249702c8f31c83da3de09828c27213cb98f0a4d5e62d494537980defcb61
+  single_cilium/angle0_forcex.txt        single_cilium/br80mT_angle0/robot_m06_br0ba0_forcex.txt ea198466ac41e70f6ed1aab7998cdf962069b5381a31b335aa9de75695f91a4c
+  single_cilium/angle0_forcey.txt        single_cilium/br80mT_angle0/robot_m06_br0ba0_forcey.txt fd68af1302cf18bb67ba77940e4d0ff8838424d9acc1a24726074ab8f6a94fbc
+  single_cilium/angle0_forcez.txt        single_cilium/br80mT_angle0/robot_m06_br0ba0_forcez.txt fd68af1302cf18bb67ba77940e4d0ff8838424d9acc1a24726074ab8f6a94fbc
+  single_cilium/angle90_forcex.txt       single_cilium/br80mT_angle90/robot_m06_br90ba0_forcex.txt 61b88d06b9e8305fb9a083599a427d20b0ceca312e9bf7534f7bcc0218fd8101
+  single_cilium/angle90_forcey.txt       single_cilium/br80mT_angle90/robot_m06_br90ba0_forcey.txt fd68af1302cf18bb67ba77940e4d0ff8838424d9acc1a24726074ab8f6a94fbc
+  single_cilium/angle90_forcez.txt       single_cilium/br80mT_angle90/robot_m06_br90ba0_forcez.txt fd68af1302cf18bb67ba77940e4d0ff8838424d9acc1a24726074ab8f6a94fbc
+  metachronal_antiplectic/carpet_8x1.lam metachronal_wave/antiplectic/36mm_0_8mm-cube-lattice.lam 82f29c7ae48996ea10dc0d8aacaaa52ebe18929d0fe1eb6e84e27cf7a8b49eda
+  metachronal_antiplectic/gravity.txt    metachronal_wave/antiplectic/gravity.txt f9ce3fdc58a1643769df7faa2a3f60328ccb7f1ce45720857062ddaff1c9dfac
+  metachronal_antiplectic/forcex.txt     metachronal_wave/antiplectic/robot_m06_br0ba0_forcex.txt 3732f056d3674a237b8fcc1119a871c7d369c2c1d0bafcd547220477ea951d05
+  metachronal_antiplectic/forcey.txt     metachronal_wave/antiplectic/robot_m06_br0ba0_forcey.txt 2a294312357254c08ff39c84a9e4fce7aae02629367a3723d13a756688b09480
+  metachronal_antiplectic/forcez.txt     metachronal_wave/antiplectic/robot_m06_br0ba0_forcez.txt 2a294312357254c08ff39c84a9e4fce7aae02629367a3723d13a756688b09480
+  crawling/robot_20x1.lam                soft_robot_crawling/loco_20x1.lam f75a1e1fc0eb2d7a160c37cebd7f81efcd0c873948cd0759426de01920e33031
+  crawling/gravity.txt                   soft_robot_crawling/force_files/gravity.txt d0b247c0f54ac90263c3c5f4881d2d952d1664c892e512049ff3d4dcff02ea80
+  crawling/anti_0d_forcex.txt            soft_robot_crawling/force_files/anti_0d_forcex.txt 6c34d60942bf24c26d0b38d1b8e5062d7866b4dc315f90bf91549325dc9b4449
+  crawling/anti_0d_forcey.txt            soft_robot_crawling/force_files/anti_0d_forcey.txt ba249adb4c3c7422d5d4e6a9c3392567ffcac3533824746959929b76f9d10ef4
+  crawling/anti_0d_forcez.txt            soft_robot_crawling/force_files/anti_0d_forcez.txt ba249adb4c3c7422d5d4e6a9c3392567ffcac3533824746959929b76f9d10ef4
+  crawling/anti_6d_forcex.txt            soft_robot_crawling/force_files/anti_6d_forcex.txt d91557d7607581f5ee24a3512a20bdd3fccd0ec5772c124cff96a11a1a7a10a1
+  crawling/anti_6d_forcey.txt            soft_robot_crawling/force_files/anti_6d_forcey.txt ba249adb4c3c7422d5d4e6a9c3392567ffcac3533824746959929b76f9d10ef4
+  crawling/anti_6d_forcez.txt            soft_robot_crawling/force_files/anti_6d_forcez.txt ba249adb4c3c7422d5d4e6a9c3392567ffcac3533824746959929b76f9d10ef4
+  crawling/sym_6d_forcex.txt             soft_robot_crawling/force_files/sym_6d_forcex.txt 7eea2b004fcf10c4f9fbb22d1948d6d9c45f89381bc1d003ce06721d9f2e72d4
+  crawling/sym_6d_forcey.txt             soft_robot_crawling/force_files/sym_6d_forcey.txt ba249adb4c3c7422d5d4e6a9c3392567ffcac3533824746959929b76f9d10ef4
+  crawling/sym_6d_forcez.txt             soft_robot_crawling/force_files/sym_6d_forcez.txt ba249adb4c3c7422d5d4e6a9c3392567ffcac3533824746959929b76f9d10ef4
 )
 
 # The decks' fields lie along +x, so their y and z force files are all zero; where the
@@ -113,8 +85,8 @@ zero_force_file() {  # zero_force_file LIKE OUT: as many rows as the x file LIKE
 
 stage="$work/stage"
 bad=0
-for ((k = 0; k < ${#map[@]}; k += 2)); do
-  ours=${map[k]} theirs=${map[k + 1]}
+for ((k = 0; k < ${#files[@]}; k += 3)); do
+  ours=${files[k]} theirs=$up/${files[k + 1]} want=${files[k + 2]}
   mkdir -p "$stage/$(dirname "$ours")"
   if [ -f "$from/$theirs" ]; then
     cp "$from/$theirs" "$stage/$ours"
@@ -126,7 +98,7 @@ for ((k = 0; k < ${#map[@]}; k += 2)); do
     continue
   fi
   got=$(sha256sum "$stage/$ours" | cut -d' ' -f1)
-  if [ "$got" != "${sha[$ours]}" ]; then
+  if [ "$got" != "$want" ]; then
     echo "fetch-reference: $ours (from $theirs) differs from the file the tests know (sha256 $got)" >&2
     bad=1
   fi
@@ -142,6 +114,6 @@ cp -r "$stage"/. "$dest"/
 rev=$(git -C "$from" rev-parse HEAD 2>/dev/null || echo unknown)
 printf 'Inputs of the published LAMMPS decks, fetched by metachron scripts/fetch-reference.sh\nfrom %s (commit %s) on %s. Not licensed for redistribution.\n' \
   "$UPSTREAM_URL" "$rev" "$(date -u +%Y-%m-%d)" > "$dest/FETCHED.txt"
-echo "fetch-reference: ${#sha[@]} files checked and written to $dest"
+echo "fetch-reference: $((${#files[@]} / 3)) files checked and written to $dest"
 echo "  presets:  metachron run --preset crawl-anti-6d --reference-dir $dest ..."
 echo "  tests:    cmake -S . -B build -DMETACHRON_REFERENCE_DIR=$dest  (or METACHRON_REFERENCE_DIR=$dest ctest ...)"

@@ -132,9 +132,8 @@ Admitted admit(const v1::JobSpec& spec, const AdmissionOptions& o) {
     too_big.push_back({"output.full_state_every",
                        "full-state frames of " + std::to_string(a.nodes) + " nodes would be about " + mib(full_bytes) +
                            ", above this daemon's " + mib(lim.max_frame_bytes) + " frame limit; use 0"});
-  int parts = 0;
-  for (int p : scene.mesh.element_part) parts = std::max(parts, p + 1);
-  a.bytes_estimate = estimated_job_bytes(frames, spec.output().full_state_every(), parts, a.nodes);
+  a.bytes_estimate =
+      estimated_job_bytes(frames, spec.output().full_state_every(), scene.mesh.cilium_count(), a.nodes);
   const std::string storage_field =
       spec.output().full_state_every() > 0 ? "output.full_state_every" : "output.frame_interval_s";
   if (lim.max_job_bytes > 0 && a.bytes_estimate > lim.max_job_bytes)

@@ -28,12 +28,6 @@ void JobManager::stream(const std::string& name, std::int64_t from_frame, bool o
     } catch (const std::exception& e) {
       frames_damaged(id, 0, recorded - 1, recorded, std::string("the frame file cannot be read: ") + e.what());
     }
-    // Fewer whole records than the job recorded: a length field or the file's tail is damaged,
-    // and every frame from the first unreadable record on is lost.
-    if (log->count() < recorded && from_frame < recorded)
-      if (from_frame >= log->count())
-        frames_damaged(id, log->count(), recorded - 1, recorded,
-                       "the frame file ends or breaks at record " + std::to_string(log->count()));
   }
   // Whether the job has ended, read *before* counting the frames: a job marks itself ended
   // only after its last frame is in the file, so "ended, then n frames" means all n.
@@ -41,6 +35,11 @@ void JobManager::stream(const std::string& name, std::int64_t from_frame, bool o
     if (!live) return true;
     std::lock_guard lock(live->mu);
     return is_terminal(live->job.state());
+  };
+  // A stored frame that cannot be read: an ended job's is recorded as lost (frames_damaged).
+  auto lost = [&](std::int64_t frame_index, const std::string& why) {
+    if (!live) frames_damaged(id, frame_index, frame_index, recorded, why);
+    throw ApiError(ErrorCode::kDataLoss, why);
   };
   std::int64_t next = from_frame;
   bool first_pass = true;
@@ -60,17 +59,15 @@ void JobManager::stream(const std::string& name, std::int64_t from_frame, bool o
       try {
         bytes = log->read(next);
       } catch (const std::exception& e) {
-        if (!live) frames_damaged(id, next, next, recorded, e.what());
-        throw ApiError(ErrorCode::kDataLoss, e.what());
+        lost(next, e.what());
       }
-      if (!frame.ParseFromString(bytes)) {
-        if (!live) frames_damaged(id, next, next, recorded, "stored frame " + std::to_string(next) + " cannot be parsed");
-        throw ApiError(ErrorCode::kDataLoss, "stored frame " + std::to_string(next) + " cannot be parsed");
-      }
+      if (!frame.ParseFromString(bytes)) lost(next, "stored frame " + std::to_string(next) + " cannot be parsed");
       if (omit_positions) frame.clear_positions_m();
       if (gone() || !write(frame)) return;
     }
     if (done && next >= n) {
+      // Fewer whole records than the job recorded: a length field or the file's tail is
+      // damaged, and every frame from the first unreadable record on is lost.
       if (recorded > n)
         frames_damaged(id, n, recorded - 1, recorded, "the frame file ends or breaks at record " + std::to_string(n));
       return;

@@ -39,6 +39,18 @@ double checkpoint_interval(const Args& args, const Model& model) {
   return default_checkpoint_interval(model);
 }
 
+ProgressMode progress_mode(const Args& args) {
+  return args.quiet ? ProgressMode::kNone : parse_progress_mode(args.progress);
+}
+
+// The model, with a line before and after its compilation where progress is shown.
+Model compile_with_notice(const Args& args, const Scene& scene) {
+  CompileNotice notice(progress_mode(args));
+  Model model = compile_model(scene);
+  notice.done(model.node_count, model.mesh.element_count(), model.time_step);
+  return model;
+}
+
 // Runs `model` into out_dir (fresh, or from `resume`), checkpointing as it goes; the exit code.
 int execute(const Args& args, const Job& job, const Model& model, const std::string& out_dir,
             const Checkpoint* resume) {
@@ -55,7 +67,7 @@ int execute(const Args& args, const Job& job, const Model& model, const std::str
   }
   if (!resume) spec::save_spec_file(job.spec, out_dir + "/spec.json");  // what ran, overrides included
 
-  ProgressBar bar(args.quiet ? ProgressMode::kNone : parse_progress_mode(args.progress));
+  ProgressBar bar(progress_mode(args));
   RunHooks hooks;
   hooks.on_frame = [&](const Frame& f) {
     writer->write_frame(f);
@@ -130,9 +142,7 @@ int resume_run(const Args& args) {
   if (spec::fingerprint(job.spec) != c.fingerprint)
     throw BadInput(dir + "/checkpoint.bin: taken for another spec than " + dir + "/spec.json; cannot resume");
   if (args.threads) job.spec.mutable_solver()->set_threads(static_cast<unsigned>(*args.threads));
-  CompileNotice notice(args.quiet ? ProgressMode::kNone : parse_progress_mode(args.progress));
-  const Model model = compile_model(build_scene(job));
-  notice.done(model.node_count, model.mesh.element_count(), model.time_step);
+  const Model model = compile_with_notice(args, build_scene(job));
   if (!args.quiet)
     std::cout << "resuming " << dir << " at t = " << c.state.time * 1e-3 << " s (frame " << c.frame_index << ")\n";
   return execute(args, job, model, dir, &c);
@@ -145,9 +155,7 @@ int cmd_run(const Args& args) {
   const std::string out_dir = require_out(args, "run");
   const Job job = load_job(args, "run");
   const Scene scene = build_scene(job);
-  CompileNotice notice(args.quiet ? ProgressMode::kNone : parse_progress_mode(args.progress));
-  const Model model = compile_model(scene);
-  notice.done(model.node_count, model.mesh.element_count(), model.time_step);
+  const Model model = compile_with_notice(args, scene);
   if (model.stable_time_step > 0 && model.time_step > model.stable_time_step)
     spdlog::warn("warning: solver.time_step_s: {:g} s is above the estimated stability limit {:g} s; "
                  "the run may diverge (0 = automatic)",

@@ -18,13 +18,15 @@ ProgressMode parse_progress_mode(const std::string& text) {
   throw std::invalid_argument("--progress: '" + text + "' must be auto, bar, log or none");
 }
 
-ProgressBar::ProgressBar(ProgressMode mode) : mode_(mode) {
-  if (mode_ == ProgressMode::kAuto) mode_ = isatty(STDERR_FILENO) == 1 ? ProgressMode::kBar : ProgressMode::kNone;
+ProgressMode resolve_progress_mode(ProgressMode mode) {
+  if (mode != ProgressMode::kAuto) return mode;
+  return isatty(STDERR_FILENO) == 1 ? ProgressMode::kBar : ProgressMode::kNone;
 }
 
+ProgressBar::ProgressBar(ProgressMode mode) : mode_(resolve_progress_mode(mode)) {}
+
 CompileNotice::CompileNotice(ProgressMode mode)
-    : shown_(mode == ProgressMode::kBar || mode == ProgressMode::kLog ||
-             (mode == ProgressMode::kAuto && isatty(STDERR_FILENO) == 1)),
+    : shown_(resolve_progress_mode(mode) != ProgressMode::kNone),
       start_(std::chrono::steady_clock::now()) {
   if (!shown_) return;
   std::fprintf(stderr, "compiling the model (mesh, lattice springs, contact lists, stable time step) ...\n");

@@ -15,6 +15,8 @@ enum class ProgressMode { kAuto, kBar, kLog, kNone };  // kAuto: the bar on a te
 
 // "auto", "bar", "log", "none"; throws std::invalid_argument otherwise.
 ProgressMode parse_progress_mode(const std::string& text);
+// kAuto made concrete: the bar on a terminal (stderr), nothing otherwise.
+ProgressMode resolve_progress_mode(ProgressMode mode);
 
 class ProgressBar {
  public:

@@ -22,14 +22,14 @@ std::string g(double v) {
 }
 
 // Cilium number (1..) of every node, 0 for the body; a root node counts to its cilium.
-std::vector<int> node_parts(const Model& m) {
-  std::vector<int> part(m.node_count, 0);
+std::vector<std::int32_t> node_parts(const Model& m) {
+  std::vector<std::int32_t> part(m.node_count, 0);
   for (size_t c = 0; c < m.cilia.size(); ++c)
-    for (int i : m.cilia[c].nodes) part[i] = static_cast<int>(c) + 1;
+    for (int i : m.cilia[c].nodes) part[i] = static_cast<std::int32_t>(c) + 1;
   return part;
 }
 
-void write_text(const std::string& path, const std::string& text) {
+void write_file(const std::string& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);
   f << text;
   if (!f) throw std::runtime_error(path + ": write failed");
@@ -75,7 +75,7 @@ std::string vtu_file(const Model& m, const std::vector<double>& x, double time_s
       points[3 * i + d] = x[3 * i + d] * kMPerMm;
       displacement[3 * i + d] = points[3 * i + d] - m.reference[i][d] * kMPerMm;
     }
-  const std::vector<int> node_part = node_parts(m);
+  const std::vector<std::int32_t> node_part = node_parts(m);
   std::vector<std::int32_t> cell_part(ne), connectivity(8 * static_cast<size_t>(ne)), offsets(ne);
   std::vector<std::uint8_t> types(ne, kVtkHexahedron);
   for (int e = 0; e < ne; ++e) {
@@ -97,7 +97,7 @@ std::string vtu_file(const Model& m, const std::vector<double>& x, double time_s
     << "<Points>\n" << arrays.array("Float64", "", 3, points) << "</Points>\n"
     << "<PointData Vectors=\"displacement_m\" Scalars=\"part\">\n"
     << arrays.array("Float64", "displacement_m", 3, displacement)
-    << arrays.array("Int32", "part", 1, std::vector<std::int32_t>(node_part.begin(), node_part.end()))
+    << arrays.array("Int32", "part", 1, node_part)
     << "</PointData>\n<CellData Scalars=\"part\">\n"
     << arrays.array("Int32", "part", 1, cell_part) << "</CellData>\n<Cells>\n"
     << arrays.array("Int32", "connectivity", 1, connectivity) << arrays.array("Int32", "offsets", 1, offsets)
@@ -133,7 +133,7 @@ bool VtkWriter::write_frame(const Frame& f) {
   char name[48];
   std::snprintf(name, sizeof name, "frame_%06lld.vtu", static_cast<long long>(f.index));
   const double t = f.time * 1e-3;
-  write_text(dir_ + "/" + name, vtu_file(model_, f.positions, t));
+  write_file(dir_ + "/" + name, vtu_file(model_, f.positions, t));
   entries_.push_back({t, name});
   write_collection();
   return true;
@@ -147,7 +147,7 @@ void VtkWriter::write_collection() const {
   o << "</Collection>\n</VTKFile>\n";
   // Write-then-rename: a reader never sees a half-written collection.
   const std::string path = dir_ + "/frames.pvd", tmp = path + ".tmp";
-  write_text(tmp, o.str());
+  write_file(tmp, o.str());
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) throw std::runtime_error(path + ": cannot replace: " + ec.message());

@@ -17,6 +17,21 @@ PERIOD_S = 1.2
 START_S = 0.03
 
 
+def reduced_run(out_dir, preset="crawl-anti-6d", seed=None, tail_s=0.05):
+    """One field cycle of the reduced crawler (3 cilia, coarse mesh, implicit), `tail_s` after it."""
+    sets = ["field.rotation_rate_deg_per_s=300", "field.start_time_s=%g" % START_S,
+            "solver.duration_s=%g" % (START_S + PERIOD_S + tail_s), "solver.temperature=0",
+            "solver.method=IMPLICIT", "solver.time_step_s=0", "output.frame_interval_s=0.01",
+            "geometry.carpet.mesh_size_m=0.0008", "geometry.carpet.cilia_count=3",
+            "contact.self.enabled=false"]
+    if seed is not None:
+        sets.append(f"solver.seed={seed}")
+    cmd = [CLI, "run", "--preset", preset, "--out", out_dir, "--quiet"]
+    for s in sets:
+        cmd += ["--set", s]
+    subprocess.run(cmd, check=True)
+
+
 def read_csv(path):
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
@@ -27,15 +42,7 @@ class PlotOfARealRun(unittest.TestCase):
     def setUpClass(cls):
         cls.root = tempfile.mkdtemp(prefix="metachron-plot-")
         cls.run_dir = os.path.join(cls.root, "run")
-        sets = ["field.rotation_rate_deg_per_s=300", "field.start_time_s=%g" % START_S,
-                "solver.duration_s=%g" % (START_S + PERIOD_S + 0.05), "solver.temperature=0",
-                "solver.method=IMPLICIT", "solver.time_step_s=0", "output.frame_interval_s=0.01",
-                "geometry.carpet.mesh_size_m=0.0008", "geometry.carpet.cilia_count=3",
-                "contact.self.enabled=false"]
-        cmd = [CLI, "run", "--preset", "crawl-anti-6d", "--out", cls.run_dir, "--quiet"]
-        for s in sets:
-            cmd += ["--set", s]
-        subprocess.run(cmd, check=True)
+        reduced_run(cls.run_dir)
         cls.plot_dir = os.path.join(cls.root, "plots")
         out = subprocess.run([CLI, "plot", cls.run_dir, "--out", cls.plot_dir], check=True, capture_output=True,
                              text=True)
@@ -133,17 +140,8 @@ class PlotOfAStudy(unittest.TestCase):
     def setUpClass(cls):
         cls.root = tempfile.mkdtemp(prefix="metachron-study-")
         cls.study = os.path.join(cls.root, "study")
-        sets = ["field.rotation_rate_deg_per_s=300", "field.start_time_s=%g" % START_S,
-                "solver.duration_s=%g" % (START_S + PERIOD_S + 0.01), "solver.temperature=0",
-                "solver.method=IMPLICIT", "solver.time_step_s=0", "output.frame_interval_s=0.01",
-                "geometry.carpet.mesh_size_m=0.0008", "geometry.carpet.cilia_count=3",
-                "contact.self.enabled=false"]
         for preset, seed in (("crawl-anti-6d", 1), ("crawl-anti-6d", 2), ("crawl-sym-6d", 1), ("crawl-anti-0d", 1)):
-            cmd = [CLI, "run", "--preset", preset, "--out", os.path.join(cls.study, f"{preset}-seed{seed}"), "--quiet",
-                   "--set", f"solver.seed={seed}"]
-            for s in sets:
-                cmd += ["--set", s]
-            subprocess.run(cmd, check=True)
+            reduced_run(os.path.join(cls.study, f"{preset}-seed{seed}"), preset, seed, tail_s=0.01)
         # A run stopped before its end writes a summary that says so (complete: false).
         stopped = os.path.join(cls.study, "crawl-sym-6d-seed2")
         shutil.copytree(os.path.join(cls.study, "crawl-sym-6d-seed1"), stopped)

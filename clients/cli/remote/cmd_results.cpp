@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "clients/cli/job.h"
+#include "clients/cli/progress.h"
 #include "clients/cli/remote/job_view.h"
 #include "clients/cli/remote/remote_cmds.h"
 #include "core/observe/output.h"
@@ -119,10 +120,9 @@ int cmd_results(const Args& args) {
   claim_dir(dir, name);
   FrameLog cache(dir + "/.frames", FrameLog::Mode::kAppend);
   DownloadProgress show;
-  if (!args.quiet) {
-    show.bar = args.progress == "bar" || (args.progress == "auto" && isatty(STDERR_FILENO) == 1);
-    show.log = args.progress == "log";
-  }
+  const ProgressMode mode = resolve_progress_mode(args.quiet ? ProgressMode::kNone : parse_progress_mode(args.progress));
+  show.bar = mode == ProgressMode::kBar;
+  show.log = mode == ProgressMode::kLog;
   download(remote, name, cache, job.progress().total_frames(), show);
   show.end(name, cache.count());
   cache.sync();

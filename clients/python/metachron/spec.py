@@ -52,23 +52,34 @@ def _steps(path):
 
 
 def _scalar(fd, value, path):
-    if fd.enum_type is not None:
-        if isinstance(value, str):
-            ev = fd.enum_type.values_by_name.get(value)
-            if ev is None:
-                raise UnknownEnumValue(path, value, [v.name for v in fd.enum_type.values])
-            return ev.number
-        if value not in fd.enum_type.values_by_number:
-            raise UnknownEnumValue(path, value, [v.name for v in fd.enum_type.values])
+    """The value to store in a scalar field: an enum's number from its name (or number)."""
+    if fd.enum_type is None:
         return value
-    return value
+    ev = fd.enum_type.values_by_name.get(value) if isinstance(value, str) else \
+        fd.enum_type.values_by_number.get(value)
+    if ev is None:
+        raise UnknownEnumValue(path, value, [v.name for v in fd.enum_type.values])
+    return ev.number
 
 
-def _item(container, index, size, path, appended):
-    """container[index], index == size appends (like the CLI's --set)."""
+def _check_index(path, index, size):
     if index > size:
         raise SpecError(path, f"index {index} is past the end (the list has {size} items; index {size} appends)")
-    return appended() if index == size else container[index]
+
+
+def _set_item(items, index, value, path):
+    """items[index] = value; the index equal to the length appends (like the CLI's --set)."""
+    _check_index(path, index, len(items))
+    if index == len(items):
+        items.append(value)
+    else:
+        items[index] = value
+
+
+def _message_item(items, index, path):
+    """Item `index` of a repeated message field; the index equal to the length adds one."""
+    _check_index(path, index, len(items))
+    return items.add() if index == len(items) else items[index]
 
 
 def set_path(spec, path, value):
@@ -95,13 +106,7 @@ def set_path(spec, path, value):
         if is_list_value and last:
             lv = getattr(msg, name)
             if index is not None:
-                n = len(lv.values)
-                if index > n:
-                    raise SpecError(here, f"index {index} is past the end (the list has {n} items)")
-                if index == n:
-                    lv.append(float(value))
-                else:
-                    lv[index] = float(value)
+                _set_item(lv, index, float(value), here)
             else:
                 lv.Clear()
                 lv.extend([float(v) for v in value])
@@ -114,8 +119,7 @@ def set_path(spec, path, value):
             if repeated:
                 if index is None:
                     raise SpecError(here, f"is a list of messages; address an item as {here}[N]")
-                items = getattr(msg, name)
-                msg = _item(items, index, len(items), here, items.add)
+                msg = _message_item(getattr(msg, name), index, here)
                 here += f"[{index}]"
             else:
                 msg = getattr(msg, name)
@@ -123,13 +127,7 @@ def set_path(spec, path, value):
         if repeated and fd.message_type is None:
             items = getattr(msg, name)
             if index is not None:
-                v = _scalar(fd, value, here)
-                if index > len(items):
-                    raise SpecError(here, f"index {index} is past the end (the list has {len(items)} items)")
-                if index == len(items):
-                    items.append(v)
-                else:
-                    items[index] = v
+                _set_item(items, index, _scalar(fd, value, here), here)
             else:
                 new = [_scalar(fd, v, here) for v in value]
                 del items[:]
@@ -137,7 +135,7 @@ def set_path(spec, path, value):
         elif repeated:
             items = getattr(msg, name)
             if index is not None:
-                json_format.ParseDict(value, _item(items, index, len(items), here, items.add))
+                json_format.ParseDict(value, _message_item(items, index, here))
             else:
                 del items[:]
                 for v in value:
