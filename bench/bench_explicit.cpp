@@ -49,7 +49,7 @@ Scene crawl_scene(const std::string& dir) {
   return s;
 }
 
-// The robot decks' floor and self contact (model.md §8.2), in core units.
+// The robot decks' floor and self contact (docs/contact.md §9), in core units.
 ContactSettings deck_contact() {
   ContactSettings c;
   c.wall.enabled = true;

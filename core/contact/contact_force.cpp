@@ -1,4 +1,4 @@
-// The per-contact hot path: contact.md §2.2 steps 1-9 for pair_style granular / fix wall/gran
+// The per-contact hot path: docs/contact.md §3-§4 for pair_style granular / fix wall/gran
 // granular, and pair_gran_hooke_history.cpp's shear handling for the classic law.
 // Every branch is on a field of the compiled law (the same for all contacts of a loop), so the
 // branches are perfectly predicted; no allocation, no virtual call.
@@ -11,7 +11,7 @@ namespace metachron::contact {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-// Frame-rotation threshold relative to the Coulomb cap (contact.md §2.2 step 7, LAMMPS EPSILON).
+// Frame-rotation threshold relative to the Coulomb cap (docs/contact.md §4.3, LAMMPS EPSILON).
 constexpr double kFrameEpsilon = 1e-10;
 
 inline double dot3(const double a[3], const double b[3]) {
@@ -167,7 +167,7 @@ inline bool tangential_no_history(const double vt[3], double damp_t, double f_sc
   return fs > f_scrit;
 }
 
-// pair_style gran/hooke/history (model.md §8.2). Differs from the granular path in the order
+// pair_style gran/hooke/history (docs/contact.md §5). Differs from the granular path in the order
 // of the history update (increment, then drop the normal component without restoring the
 // magnitude), in the cap (xmu |F_n|) and in gamma_t (an absolute rate times m_eff).
 void hooke_history_force(const ContactLaw& law, double delta, double m_eff, const double n[3],
@@ -252,7 +252,7 @@ void contact_force(const ContactLaw& law, double delta, double R_eff, double m_e
   // from the pull-off point (F_ne + 2 F_pulloff), without the damping term. (23Jun2022's
   // pair_granular.cpp computes the DMT F_pulloff from a local `coh` that only its JKR branch
   // assigns; models.legacy_friction_cap reproduces that build (coh = 0), otherwise the
-  // documented 4 pi gamma R of contact.md §2.2 is used.)
+  // documented 4 pi gamma R of docs/contact.md §4.2 is used.)
   double f_n0;
   switch (law.models.normal) {
     case NormalModel::kDmt:

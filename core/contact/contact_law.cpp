@@ -1,4 +1,4 @@
-// Compiling material parameters into a ContactLaw (contact.md §2.1, §2.3, §2.5; model.md §8.2).
+// Compiling material parameters into a ContactLaw (docs/contact.md §2.1-§2.3; the decks' laws §9).
 #include <cmath>
 #include <numbers>
 
@@ -15,7 +15,7 @@ bool is_material_model(NormalModel m) {
 }
 bool is_adhesive(NormalModel m) { return m == NormalModel::kDmt || m == NormalModel::kJkr; }
 
-// pair_granular's mix_stiffnessE / mix_stiffnessG (contact.md §2.1).
+// pair_granular's mix_stiffnessE / mix_stiffnessG (docs/contact.md §2.2).
 double mix_youngs(double E1, double E2, double nu1, double nu2) {
   return 1.0 / ((1.0 - nu1 * nu1) / E1 + (1.0 - nu2 * nu2) / E2);
 }
@@ -27,7 +27,7 @@ double mix_shear(double E1, double E2, double nu1, double nu2) {
 double mix_geom(double x, double y) { return x == y ? x : std::sqrt(x * y); }
 
 // Damping coefficient as pair_granular.cpp stores it: tsuji replaces the restitution
-// coefficient by Tsuji's polynomial fit (contact.md §2.1).
+// coefficient by Tsuji's polynomial fit (docs/contact.md §3.4).
 double damping_coefficient(const MaterialParams& p, DampingModel damping) {
   if (damping != DampingModel::kTsuji) return p.normal_damping;
   const double e = p.normal_damping;
@@ -42,7 +42,7 @@ bool is_mindlin(TangentialModel t) {
   return t != TangentialModel::kLinearNoHistory && t != TangentialModel::kLinearHistory;
 }
 
-// NULL tangential stiffness of one material with itself: 8 G_eff (contact.md §2.1).
+// NULL tangential stiffness of one material with itself: 8 G_eff (docs/contact.md §2.2).
 double derived_pair_k_t(const MaterialParams& p) {
   return 8.0 * mix_shear(p.youngs_modulus, p.youngs_modulus, p.poisson_ratio, p.poisson_ratio);
 }
@@ -87,7 +87,7 @@ ContactLaw make_wall_law(const ContactModels& models, const MaterialParams& wall
                          bool legacy_wall_stiffness) {
   ContactLaw law;
   law.models = models;
-  law.inclusive_touch = true;  // fix wall/gran: r^2 <= R^2 (contact.md §2.3)
+  law.inclusive_touch = true;  // fix wall/gran: r^2 <= R^2 (docs/contact.md §3.5)
   const double E = wall.youngs_modulus;
   const double nu = wall.poisson_ratio;
   if (is_material_model(models.normal)) {

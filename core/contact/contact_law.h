@@ -1,15 +1,15 @@
 #pragma once
-// Granular contact laws (docs: shared/docs/contact.md, model.md §8.2).
+// Granular contact laws (docs/contact.md; the decks' laws: docs/contact.md §9).
 //
 // The decomposition is LAMMPS' own (pair_style granular, 23Jun2022): a normal model, a damping
 // model and a tangential model. They are composed once into a plain ContactLaw (mixed
 // coefficients, no pointers, no virtual calls) and then evaluated per contact by contact_force().
 // The classic `pair_style gran/hooke/history` is a separate constructor that goes through the
-// same entry point, because its history handling differs in detail (contact.md, model.md §8.2).
+// same entry point, because its history handling differs in detail (docs/contact.md §5).
 //
 // Units are the reference's LAMMPS lj units: mm, mg, ms; force mN, modulus kPa,
-// surface energy and stiffness N/m (= mN/mm). Rotations are inert (omega == 0, contact.md
-// preamble), so every angular-velocity term is dropped and no torque is reported.
+// surface energy and stiffness N/m (= mN/mm). Rotations are inert (omega == 0, docs/contact.md
+// §1.1), so every angular-velocity term is dropped and no torque is reported.
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,8 +27,9 @@ enum class TangentialModel {
   kMindlinRescaleForce,  // LAMMPS "mindlin_rescale/force"
 };
 
-// Which sub-models a law composes. Defaults are the robot decks' (model.md §8.2); note that
-// LAMMPS itself defaults the damping to viscoelastic when the keyword is omitted (contact.md §2.1).
+// Which sub-models a law composes. Defaults are the robot decks' (docs/contact.md §9); note that
+// LAMMPS itself defaults the damping to viscoelastic when the keyword is omitted
+// (docs/contact.md §2.1).
 struct ContactModels {
   NormalModel normal = NormalModel::kDmt;
   DampingModel damping = DampingModel::kMassVelocity;
@@ -37,11 +38,13 @@ struct ContactModels {
   // The Coulomb cap of DMT/JKR as the 2021-2022 LAMMPS builds compute it: their F_pulloff in
   // the cap reads a cohesion variable that only the JKR branch assigns, which is zero in
   // practice for DMT, so F_n0 = |F_ne| instead of |F_ne + 2 F_pulloff|. The reference
-  // trajectories (crawling_anti_6d/det) match this and not the documented cap (docs/contact.md).
+  // trajectories (crawling_anti_6d/det) match this and not the documented cap
+  // (docs/contact.md §4.2).
   bool legacy_friction_cap = false;
 };
 
-// One material's coefficients as a `pair_coeff` / `fix wall/gran` line gives them (contact.md §2.1).
+// One material's coefficients as a `pair_coeff` / `fix wall/gran` line gives them
+// (docs/contact.md §2.1).
 struct MaterialParams {
   double youngs_modulus = 0;   // E, kPa (hertz/material, dmt, jkr)
   double poisson_ratio = 0;    // nu (material models and the NULL tangential stiffness)
@@ -53,7 +56,8 @@ struct MaterialParams {
   double friction = 0;                  // mu_s
 };
 
-// The classic pair style `gran/hooke/history Kn Kt gamma_n gamma_t xmu dampflag` (model.md §8.2).
+// The classic pair style `gran/hooke/history Kn Kt gamma_n gamma_t xmu dampflag`
+// (docs/contact.md §5).
 // Empty optionals are LAMMPS' NULL: Kt = 2/7 Kn, gamma_t = gamma_n / 2.
 struct HookeHistoryParams {
   double kn = 0;                   // mN/mm
@@ -69,7 +73,7 @@ struct HookeHistoryParams {
 struct ContactLaw {
   ContactModels models;
   bool classic_hooke_history = false;  // gran/hooke/history semantics (see contact_force.cpp)
-  bool inclusive_touch = false;        // wall: contact if r^2 <= R^2 (contact.md §2.3), pair: <
+  bool inclusive_touch = false;        // wall: contact if r^2 <= R^2 (docs/contact.md §3.5), pair: <
   double k_n = 0;          // hooke: k_n; hertz: k_n per contact radius; material: (4/3) E_eff
   double jkr_modulus = 0;  // E_eff = (3/4) k_n, the modulus in the JKR relations
   double cohesion = 0;     // gamma
@@ -80,7 +84,7 @@ struct ContactLaw {
   double friction = 0;                  // mu_s (xmu)
 };
 
-// Per-contact history (contact.md §2.2): xi is the tangential displacement, or the tangential
+// Per-contact history (docs/contact.md §4.3): xi is the tangential displacement, or the tangential
 // elastic force for the "/force" variants; a_prev is the contact radius of the last step
 // (mindlin_rescale*). All zeros = a fresh contact. Zero it when the contact opens.
 struct TangentialHistory {
@@ -110,20 +114,20 @@ std::string validate(const MaterialParams& p, NormalModel normal, DampingModel d
 std::vector<std::string> validate_all(const HookeHistoryParams& p);
 
 // Particle-particle law. Equal materials give exactly LAMMPS' pair_coeff coefficients
-// (contact.md §2.1); different materials are mixed as pair_granular.rst documents
+// (docs/contact.md §2.2); different materials are mixed as pair_granular.rst documents
 // (E_eff, G_eff harmonic; everything else geometric). Preconditions: validate() passed for both.
 ContactLaw make_pair_law(const ContactModels& models, const MaterialParams& a,
                          const MaterialParams& b);
 // Flat wall (infinite radius and mass) with its own coefficients only, as fix wall/gran takes them.
-// legacy_wall_stiffness = the 23Jun2022 fix wall/gran formulas (contact.md §2.3):
+// legacy_wall_stiffness = the 23Jun2022 fix wall/gran formulas (docs/contact.md §2.3):
 //   k_n = (4/3) E/(2(1-nu)),  k_t(NULL) = E/4 (2-nu)(1+nu);
-// otherwise the documented infinite-particle limit (contact.md §2.5):
+// otherwise the documented infinite-particle limit (docs/contact.md §2.3):
 //   k_n = (4/3) E/(2(1-nu^2)), k_t(NULL) = 8 E/(4(2-nu)(1+nu)).
 ContactLaw make_wall_law(const ContactModels& models, const MaterialParams& wall,
                          bool legacy_wall_stiffness);
 ContactLaw make_hooke_history_law(const HookeHistoryParams& p);
 
-// DMT 4 pi gamma R, JKR 3 pi gamma R, otherwise 0 (contact.md §2.2 step 3).
+// DMT 4 pi gamma R, JKR 3 pi gamma R, otherwise 0 (docs/contact.md §3.2, §3.3).
 double pulloff_force(const ContactLaw& law, double R_eff);
 // JKR only: the (negative) overlap down to which a touching pair stays in contact; 0 otherwise.
 double jkr_pulloff_overlap(const ContactLaw& law, double R_eff);
@@ -133,14 +137,14 @@ bool in_contact(const ContactLaw& law, double delta, double R_eff, bool was_touc
 
 // --- evaluate (contact_force.cpp) -------------------------------------------------------------
 
-// Force on "this" body from one contact: f_out = F_ntot n + F_t (contact.md §2.2 steps 1-9).
+// Force on "this" body from one contact: f_out = F_ntot n + F_t (docs/contact.md §3, §4).
 //   delta    overlap (> 0; JKR may pass a negative one while in_contact() holds)
 //   R_eff    R_i R_j/(R_i+R_j); the wall: R_i
 //   m_eff    m_i m_j/(m_i+m_j); the wall: m_i
 //   n        unit normal from the other body to this one
 //   v_rel    v_this - v_other
 //   setup_step  the first force call of a run: histories are not advanced (mindlin_rescale's
-//               shrink still applies, contact.md §2.3b)
+//               shrink still applies, docs/contact.md §4.3)
 // No allocation, no virtual call; h is updated in place.
 void contact_force(const ContactLaw& law, double delta, double R_eff, double m_eff,
                    const double n[3], const double v_rel[3], double dt, bool setup_step,

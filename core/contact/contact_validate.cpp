@@ -1,6 +1,6 @@
 // Parameter checks for the contact laws, done once before a job runs. Each message names the
 // job-spec field (service.md: contact.wall / contact.self) and the allowed range; the caller adds
-// the path prefix. The checks are those LAMMPS' coeff parsers make (contact.md §2.1) plus the
+// the path prefix. The checks are those LAMMPS' coeff parsers make (docs/contact.md §2.1) plus the
 // ranges the formulas need to stay finite and physical.
 #include <cmath>
 #include <cstdio>

@@ -25,7 +25,7 @@ struct WallContactState {
   std::vector<std::uint8_t> touching;               // N
 };
 
-// Force of the floor on node i (added to f3), updating its history (contact.md §2.3).
+// Force of the floor on node i (added to f3), updating its history (docs/contact.md §6).
 inline void wall_force(const WallContact& w, double z, const double* v, double m, double dt, bool setup,
                        contact::TangentialHistory& h, double* f3, std::uint8_t& touching) {
   // zplane lo/hi with hi = NULL: dz = z - lo; the normal points from the plane to the node, and

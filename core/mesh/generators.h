@@ -1,6 +1,6 @@
 #pragma once
 // Native hex8 mesh generators: a single straight cilium and N x M cilia carpets on a substrate
-// slab (model.md §2 describes the reference meshes these stand in for). All lengths in mm.
+// slab (docs/model.md §2.2 describes the reference meshes these stand in for). All lengths in mm.
 //
 // Cross-section of a cilium: an O-grid ("butterfly") of a circle of radius r = diameter/2:
 //   * around = pi * diameter / mesh_size rounded to a multiple of 4, at least 8; m = around/4;

@@ -11,7 +11,7 @@ namespace metachron {
 inline constexpr int kSubstratePart = -1;
 
 // Local node order: nodes 1-4 on one face, 5-8 directly across, right-handed so that the
-// trilinear map has a positive Jacobian (both reference layouts of model.md §2 satisfy this).
+// trilinear map has a positive Jacobian (both reference layouts satisfy this: docs/model.md §2.1).
 using Hex = std::array<int, 8>;  // 0-based node indices
 
 struct HexMesh {

@@ -1,5 +1,5 @@
 #pragma once
-// LAMMPS data files in the reference layout (model.md §2.4): atom_style molecular or
+// LAMMPS data files in the reference layout (docs/model.md §2.3): atom_style molecular or
 // hybrid molecular sphere; Masses, Bond Coeffs, Bonds, Improper Coeffs with the four extra
 // hex node ids (C5..C8), Impropers (C1..C4). Plus per-node "atom files" (N, then `id value`).
 #include <stdexcept>

@@ -289,7 +289,7 @@ Model compile(const Scene& s) {
   m.output = s.output;
   if (m.solver.threads < 1) m.solver.threads = 1;
   const double omega_lattice = estimate_omega_max(m);
-  // Contact is often stiffer than the lattice (model.md §10): the lightest node on the floor.
+  // Contact is often stiffer than the lattice (docs/model.md §9.2): the lightest node on the floor.
   const double m_min = *std::min_element(m.mass.begin(), m.mass.end());
   const double omega_wall =
       m.wall.enabled ? std::sqrt(contact_stiffness(m.wall.law, m.wall.radius) / m_min) : 0.0;
@@ -298,7 +298,8 @@ Model compile(const Scene& s) {
   const double omega = std::max({omega_lattice, omega_wall, omega_self});
   m.stable_time_step = 2.0 / omega;
   // Velocity Verlet is stable for omega*dt < 2; half of that leaves room for the stiffening of
-  // large deformations and the drag term. The decks run 7-14x below the limit (model.md §10).
+  // large deformations and the drag term. The decks run 7-14x below the lattice's limit
+  // (docs/model.md §9.2).
   const bool multi_rate = s.solver.multi_rate && m.solver.method == SolverMethod::kExplicit && m.wall.enabled &&
                           omega_wall > std::max(omega_lattice, omega_self);
   m.time_step = s.solver.time_step > 0 ? s.solver.time_step : 0.5 * m.stable_time_step;

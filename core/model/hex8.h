@@ -3,7 +3,7 @@
 // exact element volume with its gradient.
 //
 // Corner signs (xi1, xi2, xi3) of local nodes 1..8: (-,-,-) (+,-,-) (+,+,-) (-,+,-), then the
-// same with xi3 = +1 (model.md §3). Writing the map x(xi) in the monomial basis
+// same with xi3 = +1 (docs/model.md §3.1). Writing the map x(xi) in the monomial basis
 //   x = c0 + c1 xi1 + c2 xi2 + c3 xi3 + c4 xi1 xi2 + c5 xi2 xi3 + c6 xi1 xi3 + c7 xi1 xi2 xi3,
 // c_k = (1/8) sum_a s_k(a) x_a, the integral of det J over the cube has only four surviving
 // triple products:

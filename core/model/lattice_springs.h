@@ -1,6 +1,6 @@
 #pragma once
 // Zero-rest-length lattice springs: the isochoric neo-Hookean part (mu/2)(I1 - 3) of each hex,
-// represented exactly by pair springs k_ab = -(mu/2) L_ab (model.md §3; LAMMPS convention
+// represented exactly by pair springs k_ab = -(mu/2) L_ab (docs/model.md §4.2; LAMMPS convention
 // E = K r^2, so the force on a is -2K (x_a - x_b)).
 //
 // Because every spring has rest length zero, the spring force is linear in the positions:
@@ -23,7 +23,7 @@ struct SpringPair {
 // pair; pairs sorted by (i, j). One entry per node pair that shares at least one element.
 std::vector<SpringPair> derive_springs(const HexMesh& mesh, const std::vector<double>& element_mu);
 
-// Matlab uniquetol(k, tol_rel) as the reference used it (model.md §3): tolerance
+// Matlab uniquetol(k, tol_rel) as the reference used it (docs/model.md §4.4): tolerance
 // tol_rel * max|k|; sorted ascending, each cluster is opened by its smallest value and holds
 // every value within tolerance of that opener; the representative is the opener.
 // Returns the representatives (ascending) and each input's 0-based cluster index.

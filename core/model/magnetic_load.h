@@ -1,6 +1,6 @@
 #pragma once
-// Hard-magnetic dead loads (model.md §6): U = -int (F M) . B dV0 is linear in the positions,
-// so the nodal force is f_a = B (sum_e M_e . int grad N_a dV) — the same direction as the
+// Hard-magnetic dead loads (docs/model.md §7.1): U = -int (F M) . B dV0 is linear in the
+// positions, so the nodal force is f_a = B (sum_e M_e . int grad N_a dV) — the same direction as the
 // uniform applied field B, with a per-node weight fixed at compile time.
 #include <vector>
 

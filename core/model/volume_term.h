@@ -1,5 +1,5 @@
 #pragma once
-// Per-element volumetric term (the reference's improper_style octa, model.md §4):
+// Per-element volumetric term (the reference's improper_style octa, docs/model.md §5):
 // W_e = v0 [ -mu ln J + (lambda/2) (ln J)^2 ],  J = V_e / v0 (element-averaged volume ratio).
 // Nodal force f_a = ((mu - lambda ln J) / J) dV/dx_a. At J = 1 it cancels the springs'
 // reference tension: the "-mu ln J" part is what makes zero-rest-length springs stress-free.

@@ -142,7 +142,7 @@ NodeForceTerms node_force_terms(const Model& m, const ForceWorkspace& ws, const 
     }
     f += load_xyz(fw);
   }
-  // setforce-style constraints act last, on the total (model.md §8.1: fix order).
+  // setforce-style constraints act last, on the total (docs/model.md §8.3: fix order).
   if (const std::uint8_t mask = m.lock_mask[i]) {
     if (mask & 1) f[0] = 0;
     if (mask & 2) f[1] = 0;

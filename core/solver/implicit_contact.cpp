@@ -11,7 +11,7 @@
 
 namespace metachron {
 
-// The explicit law's contact test and Coulomb cap (contact.md §2.2 step 3) at (xi, vi).
+// The explicit law's contact test and Coulomb cap (docs/contact.md §3.5, §4.2) at (xi, vi).
 void ImplicitEuler::Impl::add_to_set(int i, const double* xi, const double* vi) {
   wall_set[i] = 1;
   contact::TangentialHistory hist = wall_start.history[i];

@@ -1,5 +1,6 @@
 #pragma once
-// Values a spec gets when it leaves a field unset: the paper's / reference decks' (model.md §1).
+// Values a spec gets when it leaves a field unset: the paper's / reference decks'
+// (docs/model.md §1.2).
 // SI units, like the spec.
 namespace metachron::spec::defaults {
 

@@ -1,9 +1,9 @@
 #pragma once
 // Node masses of an imported data file re-derived from densities (LammpsData.mass_source).
 // One reference mesh file serves decks of different densities: the rolling robot runs the
-// metachronal carpet's mesh with cilia density 2000 instead of 4000 (model.md §2.1), so its
+// metachronal carpet's mesh with cilia density 2000 instead of 4000 (docs/model.md §2.2), so its
 // masses are not the file's. The reference generator lumps rho * int N_a dV per node (2x2x2
-// Gauss) and then quantises the masses with Matlab's uniquetol(m, 0.1) (model.md §5); this
+// Gauss) and then quantises the masses with Matlab's uniquetol(m, 0.1) (docs/model.md §6); this
 // repeats that recipe, which reproduces the decks' masses for their densities.
 #include <vector>
 

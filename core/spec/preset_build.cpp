@@ -1,5 +1,6 @@
 // The decks' numbers and the construction of a preset's JobSpec (presets.h). Where a number
-// comes from: model.md §8.1 (decks side by side), §6.3 (patterns), §6.4 (loads), §8.2 (contact).
+// comes from: docs/model.md §10 (decks side by side), §7.4 (patterns), §7.3 (loads);
+// docs/contact.md §9 (contact).
 #include <cmath>
 #include <numbers>
 #include <sstream>
@@ -117,7 +118,7 @@ void constraints(v1::JobSpec& s, const Deck& d, bool imported) {
 }
 
 // pair granular / fix wall/gran dmt ... tangential mindlin_rescale NULL 1.0 1 damping
-// mass_velocity (robots, model.md §8.2); the reference trajectories match the 2021-2022 LAMMPS
+// mass_velocity (robots, docs/contact.md §9); the reference trajectories match the 2021-2022 LAMMPS
 // friction cap and the 23Jun2022 wall coefficients.
 template <class Law>
 void dmt(Law* l, double e_pa, double nu, double gamma) {

@@ -1,7 +1,7 @@
 #pragma once
-// Internal: the reference decks' numbers behind the presets (model.md §6.3, §6.4, §8.1, §8.2),
-// in SI units as the spec takes them. presets.cpp lists the presets; preset_build.cpp turns a
-// deck and a magnetization pattern into a JobSpec.
+// Internal: the reference decks' numbers behind the presets (docs/model.md §7.3, §7.4, §10;
+// docs/contact.md §9), in SI units as the spec takes them. presets.cpp lists the presets;
+// preset_build.cpp turns a deck and a magnetization pattern into a JobSpec.
 #include <string>
 
 #include "metachron/v1/jobspec.pb.h"
@@ -12,12 +12,12 @@ enum class Scenario { kSingle, kMetachronal, kRolling, kCrawling };
 
 // The remanent magnetization every preset uses. The decks multiply force files made for
 // B_a B_r / 1000 = 1.6 (robots) or 0.8 (single cilium) by a scale factor; "40" behaves like a
-// magnetization of 40 kA/m in a field of 40 mT (model.md §6.4), so with M = 40 kA/m the
+// magnetization of 40 kA/m in a field of 40 mT (docs/model.md §7.3), so with M = 40 kA/m the
 // decks' loads are |B| = M·B / M: single 1600 Pa -> 0.04 T, metachronal 1920 Pa -> 0.048 T,
 // rolling 1440 Pa -> 0.036 T, crawling 720 Pa -> 0.018 T.
 inline constexpr double kMagnetizationAPerM = 40e3;
 
-// LAMMPS vdisplace slope 0.00008333 revolutions per ms (model.md §1): 29.9988 deg/s, a
+// LAMMPS vdisplace slope 0.00008333 revolutions per ms (docs/model.md §7.2): 29.9988 deg/s, a
 // period of 12.0005 s; kept to the digit because the decks' durations are counted in steps.
 inline constexpr double kRotationRateDegPerS = 29.9988;  // = 0.00008333 * 360 * 1000
 

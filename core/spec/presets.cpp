@@ -12,7 +12,7 @@ namespace {
 using detail::PresetDef;
 using detail::Scenario;
 
-// Magnetization patterns of the decks' force files (model.md §6.3). The crawling suffix "Nd"
+// Magnetization patterns of the decks' force files (docs/model.md §7.4). The crawling suffix "Nd"
 // is the files' phase step of 180/N degrees per pitch (k = pi/(N d)); the paper labels the
 // same cases by twice that wave vector (k = 2 pi/(N d), "lambda = N d").
 constexpr std::array<PresetDef, 14> kPresets{{

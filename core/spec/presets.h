@@ -1,8 +1,8 @@
 #pragma once
 // The paper's scenarios as ready-made job specs (docs/presets.md): `metachron presets` lists
 // them, `metachron preset NAME [--reference-dir DIR]` prints one, `metachron run --preset NAME`
-// runs one. Each preset reproduces its reference deck's loads (model.md §6.3, §6.4, §8.1): the
-// same M·B product, magnetization angles, field start angle and sense of rotation, rotation
+// runs one. Each preset reproduces its reference deck's loads (docs/model.md §7.3, §7.4, §10):
+// the same M·B product, magnetization angles, field start angle and sense of rotation, rotation
 // rate, durations, drag, noise level, gravity sign, constraints, placement and contact laws.
 //
 // Every preset comes in two forms:

@@ -1,6 +1,6 @@
 // Unit tests for the granular contact laws (core/contact/contact_law.h). Expected values are worked
-// by hand from shared/docs/contact.md (section numbers in the test names' comments) and model.md §8.2,
-// never taken from the implementation.
+// by hand from the laws of docs/contact.md (section numbers in the comments) and the decks'
+// coefficients (docs/contact.md §9), never taken from the implementation.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -18,7 +18,7 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 using V3 = std::array<double, 3>;
 
-// The robot decks' pair and wall coefficients (model.md §8.2).
+// The robot decks' pair and wall coefficients (docs/contact.md §9).
 MaterialParams robot_pair_material() {
   MaterialParams p;
   p.youngs_modulus = 185;
@@ -60,7 +60,7 @@ double xi_norm(const TangentialHistory& h) {
 const V3 kUp{0, 0, 1};
 const V3 kRest{0, 0, 0};
 
-// ---- contact.md §2.4: the coefficients of the reference parameters -------------------------
+// ---- docs/contact.md §2.4: the coefficients of the reference parameters --------------------
 
 TEST(ContactLawNumbers, PairCoefficientsMatchContactMd) {
   const auto law = make_pair_law(robot_models(), robot_pair_material(), robot_pair_material());
@@ -121,7 +121,7 @@ TEST(ContactLawNumbers, AdhesiveWallEquilibriumOverlap) {
   EXPECT_NEAR(lo, closed_form, 1e-12);
 }
 
-// ---- normal models and damping (contact.md §2.2 steps 1-2) ---------------------------------
+// ---- normal models and damping (docs/contact.md §3) ----------------------------------------
 
 TEST(ContactNormal, DmtForceAtAnOverlap) {
   const auto law = make_pair_law(robot_models(), robot_pair_material(), robot_pair_material());
@@ -260,7 +260,7 @@ TEST(ContactNormal, LimitDampingClampsAttraction) {
   EXPECT_EQ(r.f[2], 0);
 }
 
-// ---- tangential models (contact.md §2.2 steps 4-8) -----------------------------------------
+// ---- tangential models (docs/contact.md §4) ------------------------------------------------
 
 struct PairContact {
   ContactLaw law;
@@ -442,7 +442,7 @@ TEST(ContactTangential, LinearHistoryStiffnessDoesNotScaleWithContactRadius) {
   }
 }
 
-// ---- classic gran/hooke/history (model.md §8.2) ---------------------------------------------
+// ---- classic gran/hooke/history (docs/contact.md §5) ----------------------------------------
 
 HookeHistoryParams metachronal_hooke() {
   HookeHistoryParams p;  // pair_style gran/hooke/history 8000 8000 0.0 30.0 1 1

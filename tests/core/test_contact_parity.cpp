@@ -19,7 +19,7 @@ using testing::ref;
 
 const char* kCrawl = "trajectories/crawling_anti_6d/";
 
-// The robot decks' contact lines (model.md §8.2), in core units.
+// The robot decks' contact lines (docs/contact.md §9), in core units.
 ContactSettings deck_contact(bool legacy) {
   ContactSettings c;
   c.wall.enabled = true;

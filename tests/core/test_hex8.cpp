@@ -1,5 +1,5 @@
 // Hex8 geometry: the closed-form volume and gradient against 2x2x2 Gauss quadrature and finite
-// differences (model.md §11 T7, T8), and the spring energy identity (T9).
+// differences (docs/model.md §11, T7, T8), and the spring energy identity (T9).
 #include <gtest/gtest.h>
 
 #include <random>
@@ -90,7 +90,7 @@ TEST(Hex8, VolumeHessianMatchesFiniteDifferencesOfTheGradient) {
 }
 
 TEST(Hex8, SpringEnergyIdentity) {
-  // sum_{a<b} -(mu/2) L_ab |x_a - x_b|^2 = (mu/2) int tr(F^T F) dV0 (model.md §3, T9).
+  // sum_{a<b} -(mu/2) L_ab |x_a - x_b|^2 = (mu/2) int tr(F^T F) dV0 (docs/model.md §4.3, T9).
   HexMesh mesh;
   const auto X = distorted(3, 0.05);
   for (const auto& p : X) mesh.nodes.push_back(p);

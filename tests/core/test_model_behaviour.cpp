@@ -32,7 +32,7 @@ DeckOptions single(double angle_deg) {
 
 TEST(ModelBehaviour, T16_LinearStaticsOfTheClampedCilium) {
   REQUIRE_REFERENCE(ref("single_cilium/cilium.lam"));
-  // Loads scaled by 1e-2 so that the problem is genuinely linear (model.md §11 T16).
+  // Loads scaled by 1e-2 so that the problem is genuinely linear (docs/model.md §11, T16).
   const Model m = compile(deck_scene(single(90)));
   std::vector<double> load(3 * m.node_count, 0.0);
   m.magnetic.add_forces(Vec3(0.040 * 1e-2, 0, 0), load.data());

@@ -1,4 +1,4 @@
-// The compiled model against the reference decks' files (model.md §11, T1-T15).
+// The compiled model against the reference decks' files (docs/model.md §11, T1-T15).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -192,7 +192,7 @@ double max_residual(const Model& m, double* rms = nullptr) {
   for (int i = 0; i < m.node_count; ++i)
     for (int d = 0; d < 3; ++d) x[3 * i + d] = m.mesh.nodes[i][d];
   internal_forces(m, ws, x.data(), f.data());
-  // model.md's figures are per component: max |f_i,d| and rms over all 3N components.
+  // T14's figures are per component (docs/model.md §11): max |f_i,d| and rms over all 3N.
   double mx = 0, ss = 0;
   for (double q : f) {
     mx = std::max(mx, std::abs(q));

@@ -1,6 +1,7 @@
 // Presets (core/spec/presets.h): the names of the contract, and that every preset carries its
-// reference deck's loads. The expected numbers below are written out from model.md (§6.3
-// patterns, §6.4 loads, §8.1 decks, §8.2 contact) independently of the preset code.
+// reference deck's loads. The expected numbers below are written out from docs/model.md (§7.4
+// patterns, §7.3 loads, §10 decks) and docs/contact.md §9 (contact), independently of the
+// preset code.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -24,7 +25,7 @@ const std::vector<std::string> kNames = {
     "crawl-anti-6d",   "crawl-anti-10d",   "crawl-anti-20d",   "crawl-sym-6d",
     "crawl-sym-10d",   "crawl-sym-20d"};
 
-// What each deck does (model.md §6.4 and §8.1).
+// What each deck does (docs/model.md §7.3 and §10).
 struct Expected {
   int cilia;
   double mb_pa;           // M.B of the deck's loads
@@ -137,7 +138,8 @@ TEST(Presets, EveryPresetCarriesItsDecksLoads) {
   }
 }
 
-// Constraints, placement and contact of the decks (model.md §8.1, §8.2), imported form.
+// Constraints, placement and contact of the decks (docs/model.md §10, docs/contact.md §9),
+// imported form.
 TEST(Presets, ImportedConstraintsPlacementAndContact) {
   REQUIRE_REFERENCE();
   const std::string dir = ::metachron::testing::reference_dir();

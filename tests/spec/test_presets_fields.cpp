@@ -55,7 +55,7 @@ TEST(PresetFields, MassSourceNeedsFileCoefficients) {
   const Scene scene = to_scene(s);
   double total = 0;
   for (double m : scene.file->node_masses()) total += m;
-  EXPECT_NEAR(total, 152.227, 5e-4);  // model.md §5: exact total 152.227
+  EXPECT_NEAR(total, 152.227, 5e-4);  // docs/model.md §6: exact total 152.227
 }
 
 }  // namespace

@@ -1,9 +1,10 @@
 // The imported presets' loads against the decks' own per-node force files: magnetic nodal
 // forces at the files' field direction (+x) are the deck's scale factor s times the file
-// (the deck multiplies the files by s: single 2, metachronal 1.2, crawling 0.45; model.md
-// §6.4), and gravity is gravity.txt (reversed for the upside-down metachronal carpet).
+// (the deck multiplies the files by s: single 2, metachronal 1.2, crawling 0.45;
+// docs/model.md §7.3), and gravity is gravity.txt (reversed for the upside-down metachronal
+// carpet).
 // Also: the re-derived masses of DENSITY_QUANTISED reproduce the files' masses and the
-// rolling deck's (model.md §5 table).
+// rolling deck's (docs/model.md §6).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -70,7 +71,7 @@ TEST(PresetsReference, MagneticAndGravityLoadsEqualTheDeckFiles) {
 }
 
 // DENSITY_QUANTISED repeats the reference generator's masses: the files' masses for their own
-// densities, and the rolling deck's masses (model.md §5) for the metachronal mesh at 2000.
+// densities, and the rolling deck's masses (docs/model.md §6) for the metachronal mesh at 2000.
 TEST(PresetsReference, QuantisedMassesReproduceTheDecks) {
   REQUIRE_REFERENCE();
   struct Case {
@@ -90,7 +91,7 @@ TEST(PresetsReference, QuantisedMassesReproduceTheDecks) {
       worst = std::max(worst, std::abs(file.mass[i] - derived.mass[i]));
     EXPECT_LT(worst, 5e-9);  // the files print masses with 8 decimals
   }
-  // Rolling: 9 mass types (model.md §5 table), total 130.006.
+  // Rolling: 9 mass types (docs/model.md §6), total 130.006.
   const Model roll = compile(to_scene(make_preset("rolling", {::metachron::testing::reference_dir()})));
   std::map<double, int> types;
   double total = 0;

@@ -346,7 +346,7 @@ TEST(SpecValidate, NonFiniteJsonNumbersAreReported) {
 }
 
 TEST(SpecValidate, ClassicHookeHistoryLaw) {
-  // The metachronal deck's pair gran/hooke/history 8000 8000 0 30 1 1 (model.md §8.2).
+  // The metachronal deck's pair gran/hooke/history 8000 8000 0 30 1 1 (docs/contact.md §9).
   JobSpec s = valid_native();
   for (const char* a : {"enabled=true", "normal_model=HOOKE", "normal_stiffness=8000",
                         "tangential_model=HOOKE_HISTORY", "tangential_stiffness=8000",

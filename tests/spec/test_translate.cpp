@@ -23,7 +23,7 @@ TEST(SpecTranslate, CrawlingReferenceRobot) {
   REQUIRE_REFERENCE();
   const Scene scene = to_scene(crawl_spec());
 
-  // Mesh and cilia (model.md §2.1, §2.3): 20 cilia of 60 hexes, numbered by increasing x.
+  // Mesh and cilia (docs/model.md §2.2): 20 cilia of 60 hexes, numbered by increasing x.
   EXPECT_EQ(scene.mesh.node_count(), 7603);
   EXPECT_EQ(scene.mesh.element_count(), 4448);
   ASSERT_EQ(scene.mesh.cilium_count(), 20);
@@ -98,7 +98,7 @@ TEST(SpecTranslate, CrawlingReferenceRobot) {
   EXPECT_TRUE(std::isinf(lock.nodes.box.lo.x) && lock.nodes.box.lo.x < 0);
   int side = 0;
   for (const auto& p : scene.mesh.nodes) side += lock.nodes.box.contains(p, 1e-6);
-  EXPECT_EQ(side, 507);  // model.md §8.1: sides 507 + 507
+  EXPECT_EQ(side, 507);  // docs/model.md §10: sides 507 + 507
 
   // Contact in the core's units (kPa, 1/ms, mm).
   const ContactSettings& contact = scene.contact;
@@ -130,7 +130,7 @@ TEST(SpecTranslate, SingleCiliumReference) {
   ASSERT_EQ(scene.constraints.clamped.size(), 1u);
   int clamped = 0;
   for (const auto& p : scene.mesh.nodes) clamped += scene.constraints.clamped[0].box.contains(p, 1e-6);
-  EXPECT_EQ(clamped, 27);  // model.md §8.1: bottom z <= 1
+  EXPECT_EQ(clamped, 27);  // docs/model.md §10: bottom z <= 1
   EXPECT_FALSE(scene.contact.wall.enabled || scene.contact.self.enabled);
 }
 
