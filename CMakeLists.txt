@@ -10,15 +10,16 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 option(METACHRON_NATIVE "Tune for the build machine (-march=native)" OFF)
 option(METACHRON_BUILD_SERVER "Build the gRPC daemon and service tests" ON)
+# A configuration of its own for the libFuzzer targets (fuzz/, scripts/fuzz.sh): clang, every
+# source of ours with ASan + UBSan and the fuzzer's coverage; no tests, benchmarks or clients.
+option(METACHRON_FUZZ "Build the libFuzzer targets only (needs clang)" OFF)
 set(METACHRON_REFERENCE_DIR "${CMAKE_SOURCE_DIR}/../shared/reference" CACHE PATH
     "Reference data (LAMMPS decks and trajectories); tests read it, never copy it")
 
 add_compile_options(-Wall -Wextra)
-# GCC notes that a 32-byte SIMD value passed by value changes the ABI without AVX; the core's
-# SIMD helpers (core/util/simd.h) are always inlined and never cross an ABI boundary.
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  add_compile_options(-Wno-psabi)
-endif()
+# GCC and clang note that a 32-byte SIMD value passed by value changes the ABI without AVX; the
+# core's SIMD helpers (core/util/simd.h) are always inlined and never cross an ABI boundary.
+add_compile_options(-Wno-psabi)
 # No fused multiply-add contraction: the hot loops are compiled twice (baseline and AVX2 with
 # FMA, picked at load time) and must give the same bits on every CPU, so that a job resumed or
 # rerun on another host matches. GCC contracts by default even in ISO C++ mode.
@@ -27,16 +28,28 @@ if(METACHRON_NATIVE)
   add_compile_options(-march=native)
 endif()
 
+if(METACHRON_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "METACHRON_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(spdlog REQUIRED)
 find_package(OpenMP REQUIRED)
 find_package(Protobuf REQUIRED)
-find_package(GTest REQUIRED)
-
-enable_testing()
 
 add_subdirectory(core)
 add_subdirectory(proto)
+if(METACHRON_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
+find_package(GTest REQUIRED)
+enable_testing()
 add_subdirectory(clients/cli)
 if(METACHRON_BUILD_SERVER)
   add_subdirectory(server)

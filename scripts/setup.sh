@@ -2,6 +2,7 @@
 # Installs the Debian 12 (bookworm) packages metachron builds, tests and runs with.
 # Idempotent: does nothing when every package is already installed. Uses sudo when not root.
 # Keep this list in lockstep with the Dockerfile (which runs this script).
+#   scripts/setup.sh [--fuzz]   --fuzz adds clang and its OpenMP runtime (scripts/fuzz.sh)
 set -euo pipefail
 
 PACKAGES=(
@@ -13,6 +14,9 @@ PACKAGES=(
   openssl  # the service tests make throwaway TLS certificates
   python3-vtk9  # the VTK test reads metachron's .vtu files with VTK's own reader
 )
+if [ "${1:-}" = "--fuzz" ]; then
+  PACKAGES+=(clang libomp-14-dev)  # libFuzzer and the sanitizers come with clang
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,6 +1,8 @@
 #include "core/mesh/lammps_data.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -53,8 +55,12 @@ class Reader {
     if (k >= l.tok.size()) fail(l.number, std::string("missing ") + what);
     const std::string& t = l.tok[k];
     char* end = nullptr;
+    errno = 0;
     const long v = std::strtol(t.c_str(), &end, 10);
     if (end == t.c_str() || *end != '\0') fail(l.number, std::string(what) + ": '" + t + "' is not an integer");
+    // Ids, types and node numbers are ints in the mesh: a larger value would wrap silently.
+    if (errno == ERANGE || v > INT_MAX || v < -INT_MAX)
+      fail(l.number, std::string(what) + ": " + t + " is out of range (at most " + std::to_string(INT_MAX) + ")");
     return v;
   }
   double to_real(const Line& l, size_t k, const char* what) const {
@@ -125,6 +131,16 @@ LammpsData parse_lammps_data(const std::string& content, const std::string& sour
     } else r.fail(l.number, "unknown header line '" + key + "'");
   }
   if (n_atoms <= 0) r.fail(k < lines.size() ? lines[k].number : 1, "header has no atom count");
+  // The per-type tables are sized by the header's counts; every type needs a line of its own,
+  // so no type count can exceed the file's lines (a one-line header must not be able to ask for
+  // gigabytes). Atoms, bonds and elements are appended as read: a short section is reported as
+  // such below.
+  const long n_lines = static_cast<long>(lines.size());
+  for (const auto& [count, what] : {std::pair{n_atom_types, "atom types"}, {n_bond_types, "bond types"},
+                                    {n_improper_types, "improper types"}})
+    if (count > n_lines)
+      r.fail(1, "header says " + std::to_string(count) + " " + what + " but the file has only " +
+                    std::to_string(n_lines) + " lines");
   if (n_impropers <= 0) r.fail(k < lines.size() ? lines[k].number : 1, "header has no impropers (hex elements)");
   if (n_improper_types != n_impropers)
     r.fail(1, "expected one improper type per element (" + std::to_string(n_impropers) + " impropers, " +
@@ -194,6 +210,7 @@ LammpsData parse_lammps_data(const std::string& content, const std::string& sour
         AtomRow a{};
         a.line = l.number;
         a.id = r.to_int(l, 0, "atom id");
+        if (a.id < 1) r.fail(l.number, "atom id " + std::to_string(a.id) + ": ids start at 1");
         const size_t nt = l.tok.size();
         if (nt == 8 || nt == 11) {  // hybrid molecular sphere: id type x y z mol diameter density
           d.hybrid_sphere = true;

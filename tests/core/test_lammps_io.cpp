@@ -60,6 +60,37 @@ TEST(LammpsIo, MalformedFilesNameTheLine) {
   EXPECT_THROW(parse_lammps_data(""), ParseError);
 }
 
+// Found by fuzzing (fuzz/fuzz_lammps_data): the type tables were sized by the header's counts
+// before any section was read, so a six-line header could ask for 8-17 GB; ids and counts past
+// the int range wrapped silently. Needs no reference data.
+TEST(LammpsIo, HeaderCountsAndIdsAreBoundedBeforeAnythingIsAllocated) {
+  const std::string head = "LAMMPS Description\n\n8 atoms\n1 impropers\n1 improper types\n";
+  for (const auto& [line, expect] :
+       {std::pair<std::string, std::string>{"1000000000 atom types", "1000000000 atom types but the file has only"},
+        {"2147483647 bond types", "2147483647 bond types but the file has only"},
+        {"9000000000000 bonds", "out of range"}}) {
+    try {
+      parse_lammps_data(head + line + "\n", "huge.lam");
+      ADD_FAILURE() << line << " accepted";
+    } catch (const ParseError& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+    }
+  }
+  // An atom id past the int range, or below 1, is refused (it would have become another id).
+  const std::string atoms_head =
+      "LAMMPS Description\n\n1 atoms\n1 impropers\n1 atom types\n1 improper types\n\nMasses\n\n1 1.0\n\nAtoms\n\n";
+  for (const auto& [id, expect] : {std::pair<std::string, std::string>{"4294967297", "out of range"},
+                                   {"0", "ids start at 1"}}) {
+    try {
+      parse_lammps_data(atoms_head + id + " 1 1 0 0 0\n", "ids.lam");
+      ADD_FAILURE() << "atom id " << id << " accepted";
+    } catch (const ParseError& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+      EXPECT_EQ(e.line(), 14) << e.what();
+    }
+  }
+}
+
 TEST(LammpsIo, ExportOfDerivedSpringsStaysWithinTheClusteringTolerance) {
   REQUIRE_REFERENCE(ref("crawling/robot_20x1.lam"));
   testing::DeckOptions o;
