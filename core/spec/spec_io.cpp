@@ -4,6 +4,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <google/protobuf/io/coded_stream.h>
+#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 #include <google/protobuf/util/json_util.h>
 
 #include "core/spec/reflect_path.h"
@@ -97,6 +99,36 @@ FieldError json_error(const std::string& raw) {
   return {where, where.empty() ? "invalid JSON: " + rest : rest};
 }
 
+// -0.0 and 0.0 are one number, but protobuf's binary form keeps a proto3 -0.0 (its bits are
+// not zero) while the JSON printer drops it as a default, so a spec read back from the JSON
+// written for it would get another fingerprint (found by fuzz/fuzz_jobspec). Zeros are made
+// +0.0 throughout; a plain proto3 field set to +0.0 is then simply unset, as in the JSON.
+void positive_zeros(pb::Message& m) {
+  const pb::Reflection* r = m.GetReflection();
+  std::vector<const pb::FieldDescriptor*> fields;
+  r->ListFields(m, &fields);
+  for (const pb::FieldDescriptor* f : fields) {
+    const int n = f->is_repeated() ? r->FieldSize(m, f) : 1;
+    for (int i = 0; i < n; ++i) {
+      switch (f->cpp_type()) {
+        case pb::FieldDescriptor::CPPTYPE_DOUBLE:
+          if (f->is_repeated() ? r->GetRepeatedDouble(m, f, i) == 0 : r->GetDouble(m, f) == 0)
+            f->is_repeated() ? r->SetRepeatedDouble(&m, f, i, 0.0) : r->SetDouble(&m, f, 0.0);
+          break;
+        case pb::FieldDescriptor::CPPTYPE_FLOAT:
+          if (f->is_repeated() ? r->GetRepeatedFloat(m, f, i) == 0 : r->GetFloat(m, f) == 0)
+            f->is_repeated() ? r->SetRepeatedFloat(&m, f, i, 0.0f) : r->SetFloat(&m, f, 0.0f);
+          break;
+        case pb::FieldDescriptor::CPPTYPE_MESSAGE:
+          positive_zeros(f->is_repeated() ? *r->MutableRepeatedMessage(&m, f, i) : *r->MutableMessage(&m, f));
+          break;
+        default:
+          break;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 JobSpec parse_spec_json(const std::string& json) {
@@ -105,6 +137,7 @@ JobSpec parse_spec_json(const std::string& json) {
   options.ignore_unknown_fields = false;  // a typo must be an error, not a silent default
   const auto status = pb::util::JsonStringToMessage(json, &spec, options);
   if (!status.ok()) throw SpecError({json_error(std::string(status.message()))});
+  positive_zeros(spec);
   return spec;
 }
 
@@ -155,8 +188,15 @@ void save_spec_file(const JobSpec& spec, const std::string& path) {
 std::string fingerprint(const JobSpec& spec) {
   JobSpec s = spec;
   s.mutable_solver()->clear_threads();
+  positive_zeros(s);
+  // Deterministic: map entries (google.protobuf.Struct values) in key order.
   std::string out;
-  s.SerializeToString(&out);
+  {
+    pb::io::StringOutputStream stream(&out);
+    pb::io::CodedOutputStream coded(&stream);
+    coded.SetSerializationDeterministic(true);
+    s.SerializeToCodedStream(&coded);
+  }
   return out;
 }
 

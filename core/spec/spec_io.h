@@ -12,7 +12,7 @@ namespace metachron::spec {
 using v1::JobSpec;
 
 // Parses protobuf JSON. Unknown fields are errors naming the field (with a "did you mean"
-// hint); so are values of the wrong type and unknown enum names.
+// hint); so are values of the wrong type and unknown enum names. A -0 becomes 0.
 JobSpec parse_spec_json(const std::string& json);
 
 // Reads and parses a spec file. Paths inside the spec stay as written; translation resolves
@@ -27,7 +27,9 @@ std::string to_json(const JobSpec& spec);
 void save_spec_file(const JobSpec& spec, const std::string& path);
 
 // What a checkpoint is of (core/checkpoint.h): the spec's bytes without the thread count, which
-// changes the wall time, not the results. Resuming under another fingerprint is refused.
+// changes the wall time, not the results, serialized deterministically with every -0.0 made 0.0
+// (so that a spec and the one read back from its JSON agree). Resuming under another
+// fingerprint is refused.
 std::string fingerprint(const JobSpec& spec);
 
 // Applies one "path=value" assignment (the CLI's --set):

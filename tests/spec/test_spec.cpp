@@ -25,6 +25,23 @@ TEST(SpecJson, RoundTripKeepsEveryField) {
   EXPECT_TRUE(MessageDifferencer::Equals(a, b)) << json;
 }
 
+// Found by fuzz/fuzz_jobspec: a -0.0 survives protobuf's binary form but not its JSON, so a
+// spec read back from the spec.json written for it had another fingerprint, and a checkpoint
+// of it was refused on resume. Zeros are +0 after parsing and in the fingerprint.
+TEST(SpecJson, NegativeZeroReadsBackWithTheSameFingerprint) {
+  JobSpec a = make_preset("single-cilium-90");
+  a.mutable_solver()->set_drag_time_s(-0.0);
+  a.mutable_magnetization()->mutable_per_cilium_deg()->add_values()->set_number_value(-0.0);
+  const JobSpec b = parse_spec_json(to_json(a));
+  EXPECT_EQ(fingerprint(a), fingerprint(b));
+  EXPECT_EQ(to_json(parse_spec_json(to_json(b))), to_json(b));
+  const JobSpec c = parse_spec_json(R"({"solver": {"drag_time_s": -0.0, "duration_s": 0.5}})");
+  EXPECT_FALSE(std::signbit(c.solver().drag_time_s()));
+  JobSpec d;
+  d.mutable_solver()->set_duration_s(0.5);
+  EXPECT_EQ(fingerprint(c), fingerprint(d));
+}
+
 TEST(SpecJson, RoundTripThroughAFile) {
   JobSpec a = load_spec_file(example("single_cilium_reference.json"));
   const auto path = std::filesystem::temp_directory_path() / "metachron_roundtrip.json";
