@@ -5,6 +5,11 @@
 #include <grpcpp/support/proto_buffer_reader.h>
 #include <grpcpp/support/proto_buffer_writer.h>
 
+#include <atomic>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+
 #include "server/errors.h"
 
 namespace metachron::server {
@@ -54,6 +59,18 @@ grpc::Status handle(const TokenAuth& auth, const grpc::ServerContextBase& ctx, c
   }
 }
 
+// A request from its bytes; INVALID_ARGUMENT naming the message when they do not parse.
+template <class Req>
+Req parse(const grpc::ByteBuffer& in) {
+  Req req;
+  grpc::ByteBuffer bytes(in);  // shares the slices; Deserialize consumes its argument
+  if (!grpc::SerializationTraits<Req>::Deserialize(&bytes, &req).ok())
+    throw ApiError(ErrorCode::kInvalidArgument,
+                   std::string("the request is not a valid ") + Req::descriptor()->full_name() +
+                       " (malformed bytes, a string that is not UTF-8, or messages nested more than 100 deep)");
+  return req;
+}
+
 // A unary call in the raw callback form: the request parsed here (INVALID_ARGUMENT when it does
 // not parse), `body(request, response)` under handle(), the response serialized back.
 template <class Req, class Resp, class F>
@@ -61,13 +78,7 @@ grpc::ServerUnaryReactor* unary(const TokenAuth& auth, grpc::CallbackServerConte
                                 grpc::ByteBuffer* out, const char* method, F&& body) {
   Resp resp;
   grpc::Status s = handle(auth, *ctx, method, [&] {
-    Req req;
-    grpc::ByteBuffer bytes(*in);  // shares the slices; Deserialize consumes its argument
-    if (!grpc::SerializationTraits<Req>::Deserialize(&bytes, &req).ok())
-      throw ApiError(ErrorCode::kInvalidArgument,
-                     std::string("the request is not a valid ") + Req::descriptor()->full_name() +
-                         " (malformed bytes, a string that is not UTF-8, or messages nested more than 100 deep)");
-    body(req, resp);
+    body(parse<Req>(*in), resp);
   });
   if (s.ok()) {
     bool own = false;
@@ -117,13 +128,64 @@ grpc::ServerUnaryReactor* SimulatorService::DeleteJob(grpc::CallbackServerContex
       auth_, ctx, in, out, "DeleteJob", [&](const auto& req, auto&) { jobs_.remove(req.name()); });
 }
 
-grpc::Status SimulatorService::StreamFrames(grpc::ServerContext* ctx, const v1::StreamFramesRequest* req,
-                                            grpc::ServerWriter<v1::Frame>* writer) {
-  return handle(auth_, *ctx, "StreamFrames", [&] {
-    jobs_.stream(
-        req->name(), req->from_frame(), req->omit_positions(), [&](const v1::Frame& f) { return writer->Write(f); },
-        [&] { return ctx->IsCancelled(); });
-  });
+namespace {
+
+// StreamFrames as a write reactor whose frame loop (JobManager::stream, which blocks while it
+// waits for the job's next frame) runs on a thread of its own: each frame is handed to gRPC with
+// StartWrite and the loop waits for OnWriteDone before the next, so at most one write is in
+// flight and a slow client slows only its own stream. The thread's last use of the reactor is
+// Finish(); gRPC then calls OnDone, which frees it.
+class FrameStream final : public grpc::ServerWriteReactor<grpc::ByteBuffer> {
+ public:
+  FrameStream(JobManager& jobs, const TokenAuth& auth, grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in)
+      : jobs_(jobs), auth_(auth), ctx_(ctx), request_(*in) {
+    std::thread([this] { run(); }).detach();
+  }
+  void OnWriteDone(bool ok) override {
+    std::lock_guard lock(mu_);
+    write_ok_ = ok;
+    writing_ = false;
+    cv_.notify_all();
+  }
+  void OnCancel() override { cancelled_ = true; }
+  void OnDone() override { delete this; }
+
+ private:
+  void run() {
+    const grpc::Status s = handle(auth_, *ctx_, "StreamFrames", [&] {
+      const auto req = parse<v1::StreamFramesRequest>(request_);
+      jobs_.stream(
+          req.name(), req.from_frame(), req.omit_positions(), [&](const v1::Frame& f) { return write(f); },
+          [&] { return cancelled_.load(); });
+    });
+    Finish(s);
+  }
+  bool write(const v1::Frame& f) {
+    grpc::ByteBuffer bytes;
+    bool own = false;
+    if (!grpc::SerializationTraits<v1::Frame>::Serialize(f, &bytes, &own).ok()) return false;
+    std::unique_lock lock(mu_);
+    writing_ = true;
+    StartWrite(&bytes);
+    cv_.wait(lock, [&] { return !writing_; });
+    return write_ok_;
+  }
+
+  JobManager& jobs_;
+  const TokenAuth& auth_;
+  grpc::CallbackServerContext* ctx_;
+  grpc::ByteBuffer request_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool writing_ = false, write_ok_ = false;
+  std::atomic<bool> cancelled_{false};
+};
+
+}  // namespace
+
+grpc::ServerWriteReactor<grpc::ByteBuffer>* SimulatorService::StreamFrames(grpc::CallbackServerContext* ctx,
+                                                                           const grpc::ByteBuffer* req) {
+  return new FrameStream(jobs_, auth_, ctx, req);
 }
 
 }  // namespace metachron::server

@@ -7,13 +7,15 @@
 
 namespace metachron::server {
 
-// The unary methods take their request as bytes and parse it here (gRPC's raw callback form):
-// a request that does not parse (malformed bytes, a string that is not UTF-8, messages nested
+// Every method takes its request as bytes and parses it here (gRPC's raw callback form): a
+// request that does not parse (malformed bytes, a string that is not UTF-8, messages nested
 // deeper than protobuf's limit) is INVALID_ARGUMENT with a message, where gRPC's own parsing
-// answers INTERNAL with none. StreamFrames keeps the synchronous form.
+// answers INTERNAL with none. StreamFrames, which waits for frames, runs its loop on a thread
+// of its own (service.cpp, FrameStream) so that it never blocks gRPC's callback threads.
 using SimulatorBase = v1::Simulator::WithRawCallbackMethod_SubmitJob<v1::Simulator::WithRawCallbackMethod_GetJob<
     v1::Simulator::WithRawCallbackMethod_ListJobs<v1::Simulator::WithRawCallbackMethod_CancelJob<
-        v1::Simulator::WithRawCallbackMethod_DeleteJob<v1::Simulator::Service>>>>>;
+        v1::Simulator::WithRawCallbackMethod_DeleteJob<
+            v1::Simulator::WithRawCallbackMethod_StreamFrames<v1::Simulator::Service>>>>>>;
 
 class SimulatorService final : public SimulatorBase {
  public:
@@ -29,8 +31,8 @@ class SimulatorService final : public SimulatorBase {
                                       grpc::ByteBuffer* out) override;
   grpc::ServerUnaryReactor* DeleteJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* req,
                                       grpc::ByteBuffer* out) override;
-  grpc::Status StreamFrames(grpc::ServerContext* ctx, const v1::StreamFramesRequest* req,
-                            grpc::ServerWriter<v1::Frame>* writer) override;
+  grpc::ServerWriteReactor<grpc::ByteBuffer>* StreamFrames(grpc::CallbackServerContext* ctx,
+                                                           const grpc::ByteBuffer* req) override;
 
  private:
   JobManager& jobs_;

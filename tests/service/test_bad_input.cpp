@@ -222,11 +222,29 @@ TEST(ServiceBadInput, UnparseableRequestsAreInvalidArgumentWithAMessage) {
   for (int i = 0; i < 60; ++i) list = list->add_values()->mutable_list_value();
   s = raw_call("/metachron.v1.Simulator/SubmitJob", deep.SerializeAsString());
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
+  // StreamFrames too (it streams; the bytes are StreamFramesRequest.name, not UTF-8).
+  {
+    grpc::Slice slice(std::string("\x0a\x02\xff\xfe", 4));
+    grpc::ByteBuffer request(&slice, 1), frame;
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    std::unique_ptr<grpc::ClientReader<grpc::ByteBuffer>> reader(grpc::internal::ClientReaderFactory<grpc::ByteBuffer>::Create(
+        channel.get(),
+        grpc::internal::RpcMethod("/metachron.v1.Simulator/StreamFrames", grpc::internal::RpcMethod::SERVER_STREAMING),
+        &ctx, request));
+    EXPECT_FALSE(reader->Read(&frame));
+    s = reader->Finish();
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
+    EXPECT_NE(s.error_message().find("not a valid metachron.v1.StreamFramesRequest"), std::string::npos)
+        << s.error_message();
+  }
   // A well-formed request through the same path still works, and so does the daemon.
   v1::SubmitJobRequest good;
   *good.mutable_spec() = tiny_spec(0.005, 0.001);
   EXPECT_TRUE(raw_call("/metachron.v1.Simulator/SubmitJob", good.SerializeAsString()).ok());
-  EXPECT_NO_THROW(submit(*daemon.stub(), tiny_spec(0.005, 0.001)));
+  const v1::Job job = submit(*daemon.stub(), tiny_spec(0.005, 0.001));
+  EXPECT_EQ(wait_ended(*daemon.stub(), job.name()).state(), v1::SUCCEEDED);
+  EXPECT_EQ(stream_all(*daemon.stub(), job.name()).size(), 6u);  // frames at 0, 1, ..., 5 ms
 }
 
 TEST(ServiceBadInput, DataFilesOnlyFromTheAllowedDirectory) {
