@@ -11,7 +11,7 @@ target_include_directories(metachron_wire PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(metachron_wire PUBLIC metachron_core metachron_grpc)
 
 add_library(metachrond_lib STATIC
-  admission.cpp auth.cpp job_manager.cpp job_runner.cpp job_stream.cpp
+  admission.cpp admission_pool.cpp auth.cpp job_manager.cpp job_runner.cpp job_stream.cpp
   options.cpp service.cpp store.cpp)
 target_link_libraries(metachrond_lib PUBLIC metachron_wire metachron_spec metachron_grpc SQLite::SQLite3
                       spdlog::spdlog)

@@ -101,7 +101,7 @@ int serve(const ms::DaemonOptions& o, sigset_t signals) {
   ms::TokenAuth auth;
   if (!o.token_file.empty()) auth = ms::TokenAuth(ms::TokenAuth::read_token_file(o.token_file));
 
-  ms::SimulatorService service(jobs, auth);
+  ms::SimulatorService service(jobs, auth, o.admission_threads, std::size_t(o.max_admitting));
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;

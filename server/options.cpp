@@ -55,6 +55,9 @@ Usage: metachrond [options]
   --max-duration-s S         longest solver.duration_s accepted (default 3600)
   --max-frames N             most frames per job (default 100000)
   --max-queued N             most jobs waiting for a worker (default 64)
+  --admission-threads N      threads that admit submissions (validation, the mesh; default 2)
+  --max-admitting N          submissions waiting for them (default 32); more are refused
+                             with RESOURCE_EXHAUSTED
   --max-content-bytes N      largest geometry.lammps_data.content (default 16 MiB)
   --max-frame-bytes N        largest frame message, full-state frames included (default 4 MiB)
   --max-job-bytes N          most bytes of stored frames per job, estimated at submission
@@ -121,6 +124,10 @@ DaemonOptions parse_options(int argc, const char* const* argv) {
       lim.max_duration_s = parse_double(arg, value(), 1e-9, 1e4);
     } else if (arg == "--max-frames") {
       lim.max_frames = parse_int(arg, value(), 2, 10000000);
+    } else if (arg == "--admission-threads") {
+      o.admission_threads = int(parse_int(arg, value(), 1, 64));
+    } else if (arg == "--max-admitting") {
+      o.max_admitting = int(parse_int(arg, value(), 1, 100000));
     } else if (arg == "--max-queued") {
       lim.max_queued = int(parse_int(arg, value(), 0, 1000000));
     } else if (arg == "--max-content-bytes") {

@@ -16,6 +16,8 @@ struct DaemonOptions {
   std::string token_file;                        // bearer token required by every Simulator call
   std::string log_level = "info";
   ManagerOptions manager;
+  int admission_threads = 2;       // threads that admit submissions (admission_pool.h)
+  int max_admitting = 32;          // submissions waiting for them; more are refused
   bool help = false, version = false;
 };
 

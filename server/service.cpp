@@ -6,6 +6,7 @@
 #include <grpcpp/support/proto_buffer_writer.h>
 
 #include <atomic>
+#include <memory>
 #include <condition_variable>
 #include <mutex>
 #include <thread>
@@ -91,11 +92,31 @@ grpc::ServerUnaryReactor* unary(const TokenAuth& auth, grpc::CallbackServerConte
 
 }  // namespace
 
+// The request is checked (token, parse) here; its admission runs on the admission pool, which
+// finishes the call.
 grpc::ServerUnaryReactor* SimulatorService::SubmitJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
                                                       grpc::ByteBuffer* out) {
-  return unary<v1::SubmitJobRequest, v1::Job>(auth_, ctx, in, out, "SubmitJob", [&](const auto& req, auto& job) {
-    job = jobs_.submit(req.spec(), req.request_id());
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  auto req = std::make_shared<v1::SubmitJobRequest>();
+  grpc::Status s = handle(auth_, *ctx, "SubmitJob", [&] { *req = parse<v1::SubmitJobRequest>(*in); });
+  if (!s.ok()) {
+    reactor->Finish(s);
+    return reactor;
+  }
+  const bool queued = admissions_.post([this, ctx, req, out, reactor] {
+    v1::Job job;
+    grpc::Status status = handle(auth_, *ctx, "SubmitJob", [&] { job = jobs_.submit(req->spec(), req->request_id()); });
+    if (status.ok()) {
+      bool own = false;
+      status = grpc::SerializationTraits<v1::Job>::Serialize(job, out, &own);
+    }
+    reactor->Finish(status);
   });
+  if (!queued)
+    reactor->Finish({grpc::StatusCode::RESOURCE_EXHAUSTED,
+                     "this daemon is admitting " + std::to_string(admissions_.backlog()) +
+                         " submissions already; retry later or submit to another daemon"});
+  return reactor;
 }
 
 grpc::ServerUnaryReactor* SimulatorService::GetJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,

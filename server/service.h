@@ -2,6 +2,7 @@
 // metachron.v1.Simulator over the job manager: translation only (request -> manager call ->
 // response, ApiError -> grpc::Status), plus the bearer-token check.
 #include "metachron/v1/simulator.grpc.pb.h"
+#include "server/admission_pool.h"
 #include "server/auth.h"
 #include "server/job_manager.h"
 
@@ -19,7 +20,10 @@ using SimulatorBase = v1::Simulator::WithRawCallbackMethod_SubmitJob<v1::Simulat
 
 class SimulatorService final : public SimulatorBase {
  public:
-  SimulatorService(JobManager& jobs, TokenAuth auth) : jobs_(jobs), auth_(std::move(auth)) {}
+  // Submissions are admitted on `admission_threads` threads of their own, at most
+  // `admission_backlog` waiting (admission_pool.h).
+  SimulatorService(JobManager& jobs, TokenAuth auth, int admission_threads = 2, std::size_t admission_backlog = 32)
+      : jobs_(jobs), auth_(std::move(auth)), admissions_(admission_threads, admission_backlog) {}
 
   grpc::ServerUnaryReactor* SubmitJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* req,
                                       grpc::ByteBuffer* out) override;
@@ -37,6 +41,7 @@ class SimulatorService final : public SimulatorBase {
  private:
   JobManager& jobs_;
   TokenAuth auth_;
+  AdmissionPool admissions_;  // last: destroyed (drained, joined) first
 };
 
 }  // namespace metachron::server

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <future>
 #include <fstream>
 #include <iterator>
 #include <sys/wait.h>
@@ -245,6 +246,47 @@ TEST(ServiceBadInput, UnparseableRequestsAreInvalidArgumentWithAMessage) {
   const v1::Job job = submit(*daemon.stub(), tiny_spec(0.005, 0.001));
   EXPECT_EQ(wait_ended(*daemon.stub(), job.name()).state(), v1::SUCCEEDED);
   EXPECT_EQ(stream_all(*daemon.stub(), job.name()).size(), 6u);  // frames at 0, 1, ..., 5 ms
+}
+
+// Admission (validation, the mesh, an inline data file parsed) runs on the daemon's admission
+// threads, not on gRPC's: with one admission thread and room for one waiting submission, a
+// burst of submissions that each take a while to admit (12 MB of inline data-file text each)
+// gets some refused at once with RESOURCE_EXHAUSTED naming --max-admitting, the others their own
+// answer, and other calls are served meanwhile.
+TEST(ServiceBadInput, AdmissionHasThreadsOfItsOwnAndABoundedBacklog) {
+  TempDir tmp;
+  Daemon daemon(tmp / "data", {"--admission-threads", "1", "--max-admitting", "1", "--max-content-bytes",
+                               std::to_string(16 << 20)});
+  v1::JobSpec heavy = tiny_spec(0.01, 0.001);
+  std::string content = "LAMMPS Description\n\n10 atoms\n1 impropers\n1 improper types\n1 atom types\n\nMasses\n\n";
+  while (content.size() < (12u << 20)) content += "1 2.5e-3 # a mass line, repeated to make the file large\n";
+  heavy.mutable_geometry()->mutable_lammps_data()->set_content(content);
+  std::vector<std::future<grpc::Status>> calls;
+  for (int i = 0; i < 6; ++i)
+    calls.push_back(std::async(std::launch::async, [&] { return try_submit(*daemon.stub(), heavy); }));
+  // Served while the admissions run.
+  grpc::ClientContext list_ctx;
+  list_ctx.set_deadline(std::chrono::system_clock::now() + 30s);
+  v1::ListJobsResponse listed;
+  EXPECT_TRUE(daemon.stub()->ListJobs(&list_ctx, v1::ListJobsRequest(), &listed).ok());
+  int refused = 0, invalid = 0;
+  for (auto& c : calls) {
+    const grpc::Status st = c.get();
+    if (st.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) {
+      ++refused;
+      EXPECT_NE(st.error_message().find("admitting 1 submissions already"), std::string::npos) << st.error_message();
+    } else {
+      ++invalid;
+      EXPECT_EQ(st.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << st.error_message();
+      EXPECT_NE(st.error_message().find("geometry.lammps_data.content"), std::string::npos) << st.error_message();
+    }
+  }
+  EXPECT_GE(refused, 1);
+  EXPECT_GE(invalid, 1);
+  std::printf("6 heavy submissions: %d refused at once, %d admitted (and found invalid)\n", refused, invalid);
+  // Once the burst is over the daemon admits again.
+  const v1::Job after = submit(*daemon.stub(), tiny_spec(0.002, 0.001));
+  EXPECT_EQ(wait_ended(*daemon.stub(), after.name()).state(), v1::SUCCEEDED);
 }
 
 TEST(ServiceBadInput, DataFilesOnlyFromTheAllowedDirectory) {
