@@ -24,6 +24,20 @@ std::int64_t total_steps(const Model& m) {
   return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(m.solver.duration / m.time_step - 1e-9)));
 }
 
+std::int64_t frame_count(double duration, double interval) {
+  if (!(interval > 0) || !(duration > 0)) return 2;
+  const double n = duration / interval;
+  if (!(n < 1e15)) return INT64_MAX;
+  const auto whole = static_cast<std::int64_t>(std::floor(n + 1e-9));
+  return whole + 1 + (n - double(whole) > 1e-9 ? 1 : 0);
+}
+
+std::int64_t frame_count(const Model& m) {
+  if (m.solver.method == SolverMethod::kImplicit) return frame_count(m.solver.duration, m.output.frame_interval);
+  const std::int64_t per_frame = steps_per_frame(m), total = total_steps(m);
+  return total / per_frame + 1 + (total % per_frame ? 1 : 0);
+}
+
 namespace {
 void check_finite(const State& s) {
   for (double q : s.x)

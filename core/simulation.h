@@ -43,9 +43,19 @@ struct RunResult {
 // The checkpoint interval runs get unless told otherwise: a twentieth of the duration (ms).
 double default_checkpoint_interval(const Model& model);
 
-// Number of steps between frames and in total for the model's settings.
+// Number of steps between frames and in total for the model's settings (explicit solvers).
 std::int64_t steps_per_frame(const Model& model);
 std::int64_t total_steps(const Model& model);
+
+// The frames of a run: one at t = 0, one per whole frame interval, and a last one at the end
+// when the duration is not a whole number of intervals; no interval (<= 0): the first and the
+// last. `duration` and `interval` in the same unit. Exact when the step divides the interval
+// (the automatic explicit step, the implicit solver, which lands on every frame time); what
+// admission estimates from a spec before the model exists.
+std::int64_t frame_count(double duration, double interval);
+// The exact count for a compiled model: with an explicit step, frames every steps_per_frame()
+// steps and at the last; otherwise frame_count(duration, interval).
+std::int64_t frame_count(const Model& model);
 
 // Throws SimulationError (with time and reason) if the run diverges. With `resume`, goes on from
 // that checkpoint (frames after its frame_index are emitted) and ends bit for bit as the

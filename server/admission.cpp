@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "core/simulation.h"
 #include "core/spec/translate.h"
 #include "core/spec/validate.h"
 #include "server/errors.h"
@@ -46,14 +47,6 @@ std::string num(double v) {
 
 }  // namespace
 
-std::int64_t expected_frames(double duration_s, double interval_s) {
-  if (!(interval_s > 0) || !(duration_s > 0)) return 2;
-  const double n = duration_s / interval_s;
-  if (!(n < 1e15)) return INT64_MAX;
-  const auto whole = static_cast<std::int64_t>(std::floor(n + 1e-9));
-  return whole + 1 + (n - double(whole) > 1e-9 ? 1 : 0);
-}
-
 std::int64_t estimated_job_bytes(std::int64_t frames, std::int64_t full_state_every, std::int64_t cilia,
                                  std::int64_t nodes) {
   const double per_frame = 160.0 + 100.0 * double(cilia + 1);
@@ -87,7 +80,7 @@ Admitted admit(const v1::JobSpec& spec, const AdmissionOptions& o) {
     too_big.push_back({"solver.duration_s", num(spec.solver().duration_s()) + " s; this daemon runs at most " +
                                                 num(lim.max_duration_s) + " s per job (--max-duration-s)"});
   const double interval = spec.output().has_frame_interval_s() ? spec.output().frame_interval_s() : 0;
-  const std::int64_t frames = expected_frames(spec.solver().duration_s(), interval);
+  const std::int64_t frames = frame_count(spec.solver().duration_s(), interval);
   if (frames > lim.max_frames)
     too_big.push_back({"output.frame_interval_s", "gives " + std::to_string(frames) +
                                                       " frames; this daemon stores at most " +

@@ -48,8 +48,6 @@ std::int64_t estimated_job_bytes(std::int64_t frames, std::int64_t full_state_ev
 // Throws ApiError (kInvalidArgument / kResourceExhausted) with one line per problem.
 Admitted admit(const v1::JobSpec& spec, const AdmissionOptions& options);
 
-// Frames produced by a run of `duration_s` with frames every `interval_s` (0 = first and last).
-std::int64_t expected_frames(double duration_s, double interval_s);
 
 // The request id rule (<= 128 printable ASCII characters); "" when fine, else the reason.
 std::string check_request_id(const std::string& request_id);

@@ -145,7 +145,7 @@ void JobManager::run_job(Live& live) {
     const double compile_s = std::chrono::duration<double>(Clock::now() - compile_start).count();
     set_phase(v1::JobProgress::SIMULATING, compile_s);
     if (model.solver.method == SolverMethod::kExplicit) {  // fixed steps: the exact counts
-      const std::int64_t per_frame = steps_per_frame(model), total = total_steps(model);
+      const std::int64_t total = total_steps(model);
       const std::int64_t max_steps = opt_.admission.limits.max_steps;
       if (max_steps > 0 && total > max_steps)
         throw JobFailure{v1::JobError::LIMIT_EXCEEDED,
@@ -155,7 +155,7 @@ void JobManager::run_job(Live& live) {
       std::lock_guard lock(live.mu);
       auto* p = live.job.mutable_progress();
       p->set_total_steps(total);
-      p->set_total_frames(total / per_frame + 1 + (total % per_frame ? 1 : 0));
+      p->set_total_frames(frame_count(model));
     }
     // Compilation is one call that cannot stop halfway: a cancel that came meanwhile ends the
     // job here, before its first step.

@@ -66,7 +66,7 @@ inline NormalElastic normal_elastic(const ContactLaw& law, double delta, double 
     knfac *= a;
   }
   // DMT: constant adhesion 4 pi gamma R inside the contact only (jumps to 0 at separation).
-  if (law.models.normal == NormalModel::kDmt) force -= 4.0 * kPi * law.cohesion * R;
+  if (law.models.normal == NormalModel::kDmt) force -= adhesion_pulloff(NormalModel::kDmt, law.cohesion, R);
   return {force, knfac, a};
 }
 
@@ -96,7 +96,7 @@ inline bool tangential_with_history(const ContactLaw& law, double a, const doubl
   const TangentialModel model = law.models.tangential;
   const bool force_history = is_force_history(model);
   // Step 5: linear_history has a constant k_T; Mindlin's grows with the contact radius.
-  const double k_T = model == TangentialModel::kLinearHistory ? law.k_t : law.k_t * a;
+  const double k_T = stick_stiffness(law, a);
   double* xi = h.xi;
 
   // Step 6: on unloading shrink the history with the contact radius, also on setup steps.
@@ -260,10 +260,10 @@ void contact_force(const ContactLaw& law, double delta, double R_eff, double m_e
         f_n0 = std::fabs(ne.force);
         break;
       }
-      f_n0 = std::fabs(ne.force + 2.0 * 4.0 * kPi * law.cohesion * R_eff);
+      f_n0 = std::fabs(ne.force + 2.0 * adhesion_pulloff(NormalModel::kDmt, law.cohesion, R_eff));
       break;
     case NormalModel::kJkr:  // JKR assigns its cohesion before the cap: no legacy difference
-      f_n0 = std::fabs(ne.force + 2.0 * 3.0 * kPi * law.cohesion * R_eff);
+      f_n0 = std::fabs(ne.force + 2.0 * adhesion_pulloff(NormalModel::kJkr, law.cohesion, R_eff));
       break;
     default:
       f_n0 = std::fabs(f_ntot);

@@ -38,9 +38,7 @@ double damping_coefficient(const MaterialParams& p, DampingModel damping) {
 }
 
 bool uses_history(TangentialModel t) { return t != TangentialModel::kLinearNoHistory; }
-bool is_mindlin(TangentialModel t) {
-  return t != TangentialModel::kLinearNoHistory && t != TangentialModel::kLinearHistory;
-}
+bool is_mindlin(TangentialModel t) { return !linear_tangential(t); }
 
 // NULL tangential stiffness of one material with itself: 8 G_eff (docs/contact.md §2.2).
 double derived_pair_k_t(const MaterialParams& p) {
@@ -130,12 +128,7 @@ ContactLaw make_hooke_history_law(const HookeHistoryParams& p) {
 }
 
 double pulloff_force(const ContactLaw& law, double R_eff) {
-  if (law.classic_hooke_history) return 0.0;
-  switch (law.models.normal) {
-    case NormalModel::kDmt: return 4.0 * kPi * law.cohesion * R_eff;
-    case NormalModel::kJkr: return 3.0 * kPi * law.cohesion * R_eff;
-    default: return 0.0;
-  }
+  return law.classic_hooke_history ? 0.0 : adhesion_pulloff(law.models.normal, law.cohesion, R_eff);
 }
 
 double jkr_pulloff_overlap(const ContactLaw& law, double R_eff) {

@@ -10,6 +10,7 @@
 // Units are the reference's LAMMPS lj units: mm, mg, ms; force mN, modulus kPa,
 // surface energy and stiffness N/m (= mN/mm). Rotations are inert (omega == 0, docs/contact.md
 // §1.1), so every angular-velocity term is dropped and no torque is reported.
+#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -127,8 +128,31 @@ ContactLaw make_wall_law(const ContactModels& models, const MaterialParams& wall
                          bool legacy_wall_stiffness);
 ContactLaw make_hooke_history_law(const HookeHistoryParams& p);
 
-// DMT 4 pi gamma R, JKR 3 pi gamma R, otherwise 0 (docs/contact.md §3.2, §3.3).
+// The adhesive pull-off force of a normal model: DMT 4 pi gamma R, JKR 3 pi gamma R, otherwise 0
+// (docs/contact.md §3.2, §3.3). The one place it is written; inline, as the force pass uses it.
+inline double adhesion_pulloff(NormalModel normal, double cohesion, double R_eff) {
+  switch (normal) {
+    case NormalModel::kDmt: return 4.0 * std::numbers::pi * cohesion * R_eff;
+    case NormalModel::kJkr: return 3.0 * std::numbers::pi * cohesion * R_eff;
+    default: return 0.0;
+  }
+}
+// The law's pull-off force (0 for the classic Hooke law, which has no adhesion).
 double pulloff_force(const ContactLaw& law, double R_eff);
+
+// Whether the tangential model's spring is linear (linear_history; linear_nohistory, which has
+// none) rather than Mindlin's, whose stiffness grows with the contact radius: decides the
+// units of the spec's tangential_stiffness (N/m against Pa) and the stick stiffness below.
+inline bool linear_tangential(TangentialModel t) {
+  return t == TangentialModel::kLinearHistory || t == TangentialModel::kLinearNoHistory;
+}
+// The stick (tangential spring) stiffness at contact radius a: k_t for linear_history, k_t a for
+// the Mindlin models, 0 for linear_nohistory (no spring: the tangential force is damping only)
+// (docs/contact.md §4.1).
+inline double stick_stiffness(const ContactLaw& law, double a) {
+  if (law.models.tangential == TangentialModel::kLinearNoHistory) return 0.0;
+  return law.models.tangential == TangentialModel::kLinearHistory ? law.k_t : law.k_t * a;
+}
 // JKR only: the (negative) overlap down to which a touching pair stays in contact; 0 otherwise.
 double jkr_pulloff_overlap(const ContactLaw& law, double R_eff);
 // Contact test in terms of the overlap delta = R_i + R_j - r (pair: strict, wall: inclusive).

@@ -161,9 +161,7 @@ void smoothed_pair_friction(const SelfContact& sc, int i, int j, const double* m
     contact::contact_force(sc.law, 1e-14, R_eff, m_eff, n, rest, sm.dt, true, h0, scratch, &parts);
   }
   const double cap = parts.critical_force;
-  const double k = sc.law.models.tangential == contact::TangentialModel::kLinearHistory
-                       ? sc.law.k_t
-                       : sc.law.k_t * std::max(parts.contact_radius, 1e-6);
+  const double k = contact::stick_stiffness(sc.law, std::max(parts.contact_radius, 1e-6));
   const double eps = std::max(sm.stick_displacement, k > 0 ? cap / k : 0.0);
   // Travel in the tangent plane: the history turned into it, plus the step's tangential motion.
   const double vn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];

@@ -191,9 +191,7 @@ double contact_stiffness(const contact::ContactLaw& law, double R) {
   const double kn = (normal(delta + h) - normal(delta - h)) / (2 * h);
   // Tangential spring k_t (linear) or k_t a (Mindlin) is of the same order; take the larger.
   const double a = std::sqrt(R * delta);
-  const bool mindlin = law.models.tangential != contact::TangentialModel::kLinearHistory &&
-                       law.models.tangential != contact::TangentialModel::kLinearNoHistory;
-  const double kt = law.classic_hooke_history ? law.k_t : (mindlin ? law.k_t * a : law.k_t);
+  const double kt = law.classic_hooke_history ? law.k_t : contact::stick_stiffness(law, a);
   return std::max(kn, kt);
 }
 

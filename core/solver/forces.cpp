@@ -189,18 +189,7 @@ int fine_node_forces(const Model& m, ForceWorkspace& ws, const ForceInputs& in, 
   return inverted;
 }
 
-void compute_forces(const Model& m, ForceWorkspace& ws, const ForceInputs& in, double* f, ForceBreakdown* parts) {
-  const int n3 = 3 * m.node_count;
-  if (parts) {
-    for (auto* v : {&parts->springs, &parts->volume, &parts->magnetic, &parts->gravity, &parts->drag})
-      v->assign(n3, 0.0);
-    m.springs.add_forces(in.x, parts->springs.data(), 1);
-    check_inverted(m.volume.add_forces(in.x, parts->volume.data(), ws.element_scratch.data(), 1));
-    if (m.field.magnitude_t != 0) m.magnetic.add_forces(field_vector(m.field, in.time), parts->magnetic.data());
-    for (int i = 0; i < n3; ++i) parts->gravity[i] = m.gravity_force[i];
-    if (m.solver.drag_time > 0)
-      for (int i = 0; i < n3; ++i) parts->drag[i] = -(m.mass[i / 3] / m.solver.drag_time) * in.v[i];
-  }
+void compute_forces(const Model& m, ForceWorkspace& ws, const ForceInputs& in, double* f) {
   prepare_contact(m, in);
   int inverted = -1;
   const int threads = m.solver.threads;

@@ -24,12 +24,6 @@ struct ForceWorkspace {
   std::vector<std::uint64_t> noise_hash;
 };
 
-// Optional per-term output, each 3N (for parity checks against LAMMPS force breakdowns;
-// the drag part is the deterministic drag only).
-struct ForceBreakdown {
-  std::vector<double> springs, volume, magnetic, gravity, drag;
-};
-
 struct ForceInputs {
   const double* x;
   const double* v;    // velocity seen by velocity-dependent forces (LAMMPS: half-step)
@@ -57,8 +51,7 @@ struct ForceInputs {
 };
 
 // f = total force (overwritten). Throws SimulationError on an inverted element.
-void compute_forces(const Model& model, ForceWorkspace& ws, const ForceInputs& in, double* f,
-                    ForceBreakdown* parts = nullptr);
+void compute_forces(const Model& model, ForceWorkspace& ws, const ForceInputs& in, double* f);
 
 // The fused per-step force evaluation, to be called by every thread of an enclosing parallel
 // region (or serially): f_i = gravity + springs + volume term + magnetic + drag/noise, then the

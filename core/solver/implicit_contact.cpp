@@ -23,9 +23,7 @@ void ImplicitEuler::Impl::add_to_set(int i, const double* xi, const double* vi) 
   wall_cap[i] = parts.critical_force;
   // Smoothed friction: the stick travel is at least cfg.stick_displacement and never shorter
   // than the law's own (cap over its stick stiffness at the step-start overlap).
-  const double k = m.wall.law.models.tangential == contact::TangentialModel::kLinearHistory
-                       ? m.wall.law.k_t
-                       : m.wall.law.k_t * std::sqrt(m.wall.radius * std::max(delta, 1e-6));
+  const double k = contact::stick_stiffness(m.wall.law, std::sqrt(m.wall.radius * std::max(delta, 1e-6)));
   wall_eps[i] = std::max(cfg.stick_displacement, k > 0 ? parts.critical_force / k : 0.0);
 }
 

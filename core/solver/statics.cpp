@@ -10,7 +10,7 @@
 
 namespace metachron {
 
-StaticsResult solve_linear_statics(const Model& m, const std::vector<double>& load, double tol, int) {
+StaticsResult solve_linear_statics(const Model& m, const std::vector<double>& load, double tol) {
   const int n3 = 3 * m.node_count;
   std::vector<double> x0(n3);
   for (int i = 0; i < m.node_count; ++i)
@@ -26,7 +26,6 @@ StaticsResult solve_linear_statics(const Model& m, const std::vector<double>& lo
   const Eigen::VectorXd u = ldlt.solve(b);
   StaticsResult r;
   r.displacement.assign(u.data(), u.data() + n3);
-  r.iterations = 1;
   const Eigen::VectorXd res = K.matrix().selfadjointView<Eigen::Lower>() * u - b;
   r.relative_residual = b.norm() > 0 ? res.norm() / b.norm() : 0.0;
   if (!(r.relative_residual < std::max(tol, 1e-8)))

@@ -10,12 +10,11 @@ namespace metachron {
 
 struct StaticsResult {
   std::vector<double> displacement;  // 3N, mm
-  int iterations = 0;
   double relative_residual = 0;
 };
 
-// Throws SimulationError when the stiffness is singular or the solve inaccurate.
-StaticsResult solve_linear_statics(const Model& model, const std::vector<double>& load,
-                                   double tolerance = 1e-10, int unused = 0);
+// Throws SimulationError when the stiffness is singular or the relative residual of the direct
+// solve is above `tolerance` (at least 1e-8).
+StaticsResult solve_linear_statics(const Model& model, const std::vector<double>& load, double tolerance = 1e-10);
 
 }  // namespace metachron

@@ -67,9 +67,8 @@ ContactChoice choice(const Law& law) {  // metachron::ContactChoice
   p.cohesion = law.cohesion_j_per_m2() * units::kEnergyPerAreaPerJM2;
   p.normal_damping = law.normal_damping() * damping_factor(c.models.damping);
   // Linear models: N/m; Mindlin models: Pa (k_t a xi).
-  const bool linear = c.models.tangential == ct::TangentialModel::kLinearHistory ||
-                      c.models.tangential == ct::TangentialModel::kLinearNoHistory;
-  p.tangential_stiffness = law.tangential_stiffness() * (linear ? 1.0 : units::kStressPerPa);
+  p.tangential_stiffness =
+      law.tangential_stiffness() * (ct::linear_tangential(c.models.tangential) ? 1.0 : units::kStressPerPa);
   p.tangential_damping_ratio = law.tangential_damping_ratio();
   p.friction = law.friction_coefficient();
 

@@ -179,6 +179,15 @@ TEST(ModelBehaviour, InvertedElementIsAClearError) {
   }
 }
 
+// The frame count admission announces from a spec, before any model exists (no reference data).
+TEST(ModelBehaviour, FrameCountFromDurationAndInterval) {
+  EXPECT_EQ(frame_count(1.0, 0.1), 11);    // 0, 0.1, ..., 1.0
+  EXPECT_EQ(frame_count(1.05, 0.1), 12);   // and the end
+  EXPECT_EQ(frame_count(1.0, 0.0), 2);     // first and last only
+  EXPECT_EQ(frame_count(0.3, 0.1), 4);     // 0.3 / 0.1 is 2.9999999999999996
+  EXPECT_EQ(frame_count(1e9, 1e-9), INT64_MAX);
+}
+
 TEST(ModelBehaviour, RunEmitsFramesAndCancels) {
   REQUIRE_REFERENCE(ref("single_cilium/cilium.lam"));
   DeckOptions o = single(0);
@@ -192,6 +201,7 @@ TEST(ModelBehaviour, RunEmitsFramesAndCancels) {
   h.on_frame = [&](const Frame& f) { frames.push_back(f); };
   const auto r = run(m, h);
   ASSERT_GE(frames.size(), 10u);
+  EXPECT_EQ(static_cast<std::int64_t>(frames.size()), frame_count(m));  // what the daemon announces
   for (size_t k = 0; k < frames.size(); ++k) EXPECT_EQ(frames[k].index, static_cast<std::int64_t>(k));
   EXPECT_NEAR(frames.back().time, 1.0, m.time_step);
   EXPECT_EQ(r.status, RunStatus::kCompleted);
