@@ -10,6 +10,7 @@
 
 #include "core/checkpoint.h"
 #include "core/model/compile.h"
+#include "core/util/errors.h"
 #include "core/simulation.h"
 #include "core/solver/forces.h"
 #include "core/spec/spec_io.h"
@@ -224,7 +225,7 @@ void JobManager::run_job(Live& live) {
     failure = JobFailure{v1::JobError::DIVERGED, e.what()};
   } catch (const spec::SpecError& e) {  // validated at submit; a data file may have changed since
     failure = JobFailure{v1::JobError::BAD_MODEL, e.what()};
-  } catch (const std::invalid_argument& e) {
+  } catch (const ModelError& e) {
     failure = JobFailure{v1::JobError::BAD_MODEL, std::string("cannot build the model: ") + e.what()};
   } catch (const std::bad_alloc&) {
     failure = JobFailure{v1::JobError::INTERNAL, "out of memory"};

@@ -21,7 +21,7 @@ class UsageError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A spec that validates but cannot be built or run (compile()'s std::invalid_argument): exit 2.
+// A spec that validates but cannot be built or run (compile()'s ModelError): exit 2.
 class BadInput : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;

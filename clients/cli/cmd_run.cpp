@@ -86,12 +86,7 @@ int execute(const Args& args, const Job& job, const Model& model, const std::str
   g_interrupted.store(false);
   std::signal(SIGINT, on_sigint);
 
-  RunResult result;
-  try {
-    result = run(model, hooks, resume);
-  } catch (const std::invalid_argument& e) {  // e.g. a solver method the core lacks
-    throw BadInput(e.what());
-  }
+  const RunResult result = run(model, hooks, resume);
   std::signal(SIGINT, SIG_DFL);
   bar.finish();
   writer->flush();

@@ -1,6 +1,7 @@
 #include "clients/cli/job.h"
 
 #include "core/model/compile.h"
+#include "core/util/errors.h"
 #include "core/spec/validate.h"
 
 namespace metachron::cli {
@@ -45,7 +46,7 @@ Scene build_scene(const Job& job) { return spec::to_scene(job.spec, job.options)
 Model compile_model(const Scene& scene) {
   try {
     return compile(scene);
-  } catch (const std::invalid_argument& e) {
+  } catch (const ModelError& e) {
     throw BadInput(std::string("cannot build the model: ") + e.what());
   }
 }

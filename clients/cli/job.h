@@ -27,7 +27,7 @@ Job load_job(const Args& args, const std::string& command);
 // to_scene() with the spec file's directory as the base of relative paths.
 Scene build_scene(const Job& job);
 
-// compile(), with its std::invalid_argument turned into BadInput ("cannot build the model: ...").
+// compile(), with its ModelError turned into BadInput ("cannot build the model: ...").
 Model compile_model(const Scene& scene);
 
 // --out is required by `command`.

@@ -1,6 +1,7 @@
 // Parameter validation, predicted counts, and the extrusion of the in-plane layouts
 // (gen_plane.cpp) into hex8 meshes. Layout and numbering conventions: generators.h.
 #include "core/mesh/generators.h"
+#include "core/util/errors.h"
 
 #include <algorithm>
 #include <initializer_list>
@@ -209,7 +210,7 @@ MeshCounts predicted_counts(const CarpetParams& p) {
 }
 
 GeneratedMesh generate_single_cilium(const SingleCiliumParams& p) {
-  if (const std::string e = validate(p); !e.empty()) throw std::invalid_argument(e);
+  if (const std::string e = validate(p); !e.empty()) throw ModelError(e);
   const auto cs = meshgen::cross_section(p.diameter, p.mesh_size);
   const int layers = static_cast<int>(meshgen::layer_count(p.length, p.mesh_size));
   const meshgen::PlaneMesh pm = meshgen::disc_plane(cs);
@@ -228,7 +229,7 @@ GeneratedMesh generate_single_cilium(const SingleCiliumParams& p) {
 }
 
 GeneratedMesh generate_carpet(const CarpetParams& p) {
-  if (const std::string e = validate(p); !e.empty()) throw std::invalid_argument(e);
+  if (const std::string e = validate(p); !e.empty()) throw ModelError(e);
   const meshgen::CarpetPlan plan = meshgen::carpet_plan(p);
   const meshgen::PlaneMesh pm = meshgen::carpet_plane(plan);
   const int np = static_cast<int>(pm.points.size());

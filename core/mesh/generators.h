@@ -101,7 +101,7 @@ std::string validate(const CarpetParams& p);
 MeshCounts predicted_counts(const SingleCiliumParams& p);
 MeshCounts predicted_counts(const CarpetParams& p);
 
-// Throw std::invalid_argument with validate()'s reason when the parameters are not usable.
+// Throw ModelError (core/util/errors.h) with validate()'s reason when the parameters are not usable.
 GeneratedMesh generate_single_cilium(const SingleCiliumParams& p);
 GeneratedMesh generate_carpet(const CarpetParams& p);
 

@@ -1,4 +1,5 @@
 #include "core/mesh/hex_mesh.h"
+#include "core/util/errors.h"
 
 #include <algorithm>
 #include <numeric>
@@ -54,25 +55,25 @@ void assign_cilia(HexMesh& mesh, const std::vector<bool>& flag) {
 
 void check_mesh(const HexMesh& mesh) {
   const int n = mesh.node_count();
-  if (n == 0 || mesh.element_count() == 0) throw std::invalid_argument("mesh has no nodes or no elements");
+  if (n == 0 || mesh.element_count() == 0) throw ModelError("mesh has no nodes or no elements");
   for (int e = 0; e < mesh.element_count(); ++e) {
     const Hex& h = mesh.elements[e];
     for (int a = 0; a < 8; ++a) {
       if (h[a] < 0 || h[a] >= n)
-        throw std::invalid_argument("element " + std::to_string(e + 1) + ": node index out of range");
+        throw ModelError("element " + std::to_string(e + 1) + ": node index out of range");
       for (int b = 0; b < a; ++b)
         if (h[a] == h[b])
-          throw std::invalid_argument("element " + std::to_string(e + 1) + ": node " +
+          throw ModelError("element " + std::to_string(e + 1) + ": node " +
                                       std::to_string(mesh.external_id(h[a])) + " repeated");
     }
     hex8::Nodes xs;
     for (int a = 0; a < 8; ++a) xs[a] = mesh.nodes[h[a]];
     if (!(hex8::volume(xs) > 0))
-      throw std::invalid_argument("element " + std::to_string(e + 1) +
+      throw ModelError("element " + std::to_string(e + 1) +
                                   ": non-positive volume (node order must be right-handed)");
   }
   if (!mesh.element_part.empty() && mesh.element_part.size() != mesh.elements.size())
-    throw std::invalid_argument("element_part size differs from the element count");
+    throw ModelError("element_part size differs from the element count");
 }
 
 }  // namespace metachron

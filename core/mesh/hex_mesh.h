@@ -31,7 +31,7 @@ struct HexMesh {
 // numbered by increasing centroid x; unflagged elements become substrate.
 void assign_cilia(HexMesh& mesh, const std::vector<bool>& is_cilium_element);
 
-// Throws std::invalid_argument naming the first bad element (index out of range, repeated
+// Throws ModelError (core/util/errors.h) naming the first bad element (index out of range, repeated
 // node, or non-positive Jacobian at a corner).
 void check_mesh(const HexMesh& mesh);
 

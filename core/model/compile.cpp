@@ -1,4 +1,5 @@
 #include "core/model/compile.h"
+#include "core/util/errors.h"
 
 #include <cstdio>
 
@@ -31,10 +32,10 @@ void build_springs_volume_masses(const Scene& s, Model& m) {
   const int n = mesh.node_count(), ne = mesh.element_count();
   std::vector<VolumeElement> vol(ne);
   if (s.coefficients == CoefficientSource::kFile) {
-    if (!s.file) throw std::invalid_argument("file coefficients requested but no data file given");
+    if (!s.file) throw ModelError("file coefficients requested but no data file given");
     const LammpsData& d = *s.file;
     if (d.mesh.node_count() != n || d.mesh.element_count() != ne)
-      throw std::invalid_argument("data file does not match the scene mesh");
+      throw ModelError("data file does not match the scene mesh");
     std::vector<SpringPair> pairs;
     pairs.reserve(d.bonds.size());
     for (const auto& b : d.bonds) pairs.push_back({b.i, b.j, d.bond_coeff_k[b.type - 1]});
@@ -60,7 +61,7 @@ void build_springs_volume_masses(const Scene& s, Model& m) {
   }
   for (int i = 0; i < n; ++i)
     if (!(m.mass[i] > 0))
-      throw std::invalid_argument("node " + std::to_string(mesh.external_id(i)) +
+      throw ModelError("node " + std::to_string(mesh.external_id(i)) +
                                   " has no mass (not part of any element, or zero density)");
   m.volume = VolumeTerm(n, std::move(vol));
 }
@@ -81,7 +82,7 @@ void build_constraints(const Scene& s, Model& m) {
     if (m.lock_mask[i]) m.locked.push_back(i);
   m.inv_mass.resize(n);
   for (int i = 0; i < n; ++i) m.inv_mass[i] = m.lock_mask[i] == 7 ? 0.0 : 1.0 / m.mass[i];
-  if (static_cast<int>(m.clamped.size()) == n) throw std::invalid_argument("every node is clamped");
+  if (static_cast<int>(m.clamped.size()) == n) throw ModelError("every node is clamped");
 }
 
 void build_cilia(Model& m) {
@@ -137,7 +138,7 @@ contact::ContactLaw compile_law(const ContactChoice& c, const char* where, bool 
   if (!problems.empty()) {
     std::string msg;
     for (const auto& p : problems) msg += (msg.empty() ? "" : "; ") + std::string(where) + p;
-    throw std::invalid_argument(msg);
+    throw ModelError(msg);
   }
   if (c.classic_hooke_history) return contact::make_hooke_history_law(c.hooke);
   return wall ? contact::make_wall_law(c.models, c.material, c.legacy_wall_stiffness)
@@ -146,7 +147,7 @@ contact::ContactLaw compile_law(const ContactChoice& c, const char* where, bool 
 
 void build_contact(const Scene& s, Model& m) {
   const ContactSettings& c = s.contact;
-  if (!(c.node_diameter > 0)) throw std::invalid_argument("contact.node_diameter_m must be > 0");
+  if (!(c.node_diameter > 0)) throw ModelError("contact.node_diameter_m must be > 0");
   if (c.wall.enabled) {
     m.wall.enabled = true;
     m.wall.law = compile_law(c.wall, "contact.wall.", true);
@@ -254,7 +255,7 @@ void check_start_above_floor(const Model& m) {
                 "contact.wall.height_m: %d node(s) start with their centres below the floor (lowest at z = %.6g m, "
                 "floor at %.6g m); raise geometry.placement_offset_m.z or lower contact.wall.height_m",
                 below, lowest * 1e-3, m.wall.height * 1e-3);
-  throw std::invalid_argument(buf);
+  throw ModelError(buf);
 }
 
 }  // namespace
@@ -263,9 +264,9 @@ Model compile(const Scene& s) {
   check_mesh(s.mesh);
   const int ne = s.mesh.element_count();
   if (static_cast<int>(s.element_material.size()) != ne)
-    throw std::invalid_argument("one material per element required");
+    throw ModelError("one material per element required");
   if (static_cast<int>(s.element_magnetization.size()) != ne)
-    throw std::invalid_argument("one magnetization per element required");
+    throw ModelError("one magnetization per element required");
   Model m;
   m.node_count = s.mesh.node_count();
   m.mesh = s.mesh;
@@ -344,7 +345,7 @@ double estimate_omega_max(const Model& m, int iterations) {
     lambda = rq;
     u.swap(w);
   }
-  if (!(lambda > 0)) throw std::invalid_argument("lattice has no positive stiffness (check moduli)");
+  if (!(lambda > 0)) throw ModelError("lattice has no positive stiffness (check moduli)");
   return std::sqrt(lambda);
 }
 

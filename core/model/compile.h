@@ -1,5 +1,5 @@
 #pragma once
-// Scene -> Model, once per job. Throws std::invalid_argument with a readable reason when the
+// Scene -> Model, once per job. Throws ModelError (core/util/errors.h) with a readable reason when the
 // scene cannot be compiled (bad mesh, missing file coefficients, no free node, ...).
 #include "core/model/model.h"
 

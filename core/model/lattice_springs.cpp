@@ -1,4 +1,5 @@
 #include "core/model/lattice_springs.h"
+#include "core/util/errors.h"
 
 #include <algorithm>
 #include <cmath>
@@ -63,7 +64,7 @@ LatticeSprings::LatticeSprings(int n, const std::vector<SpringPair>& pairs) {
   std::vector<int> count(n + 1, 0);
   for (const auto& p : pairs) {
     if (p.i < 0 || p.j < 0 || p.i >= n || p.j >= n || p.i == p.j)
-      throw std::invalid_argument("spring between invalid nodes " + std::to_string(p.i + 1) + " and " +
+      throw ModelError("spring between invalid nodes " + std::to_string(p.i + 1) + " and " +
                                   std::to_string(p.j + 1));
     ++count[p.i + 1];
     ++count[p.j + 1];

@@ -1,4 +1,5 @@
 #include "core/observe/vtk.h"
+#include "core/util/errors.h"
 
 #include <bit>
 #include <cstdint>
@@ -65,7 +66,7 @@ class AppendedArrays {
 
 std::string vtu_file(const Model& m, const std::vector<double>& x, double time_s) {
   if (x.size() != 3 * static_cast<size_t>(m.node_count))
-    throw std::invalid_argument("vtu_file: positions do not match the model's node count");
+    throw ModelError("vtu_file: positions do not match the model's node count");
   const int n = m.node_count, ne = m.mesh.element_count();
   std::vector<double> points(3 * n), displacement(3 * n);
   // The displacement is taken from the positions in metres, so that a file written from

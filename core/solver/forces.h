@@ -6,14 +6,9 @@
 
 #include "core/model/model.h"
 #include "core/solver/state.h"
+#include "core/util/errors.h"
 
 namespace metachron {
-
-// Thrown when the state leaves the model's domain (inverted element, non-finite values).
-class SimulationError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 // Scratch memory for force evaluation, sized once per model.
 struct ForceWorkspace {
