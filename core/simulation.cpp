@@ -9,6 +9,7 @@
 #include "core/solver/implicit_euler.h"
 #include "core/solver/integrator.h"
 #include "core/solver/multirate_verlet.h"
+#include "core/util/units.h"
 
 namespace metachron {
 
@@ -42,7 +43,7 @@ namespace {
 void check_finite(const State& s) {
   for (double q : s.x)
     if (!std::isfinite(q))
-      throw SimulationError("state became non-finite at t = " + std::to_string(s.time * 1e-3) +
+      throw SimulationError("state became non-finite at t = " + std::to_string(s.time * units::kSPerTime) +
                             " s: the time step is too large for this model");
 }
 }  // namespace
@@ -60,7 +61,7 @@ std::string failure_context(const Model& m) {
   std::snprintf(buf, sizeof buf,
                 " (solver.time_step_s = %.4g s is %.3gx the estimated stable step %.4g s; 0 picks the step "
                 "automatically)",
-                m.time_step * 1e-3, m.time_step / m.stable_time_step, m.stable_time_step * 1e-3);
+                m.time_step * units::kSPerTime, m.time_step / m.stable_time_step, m.stable_time_step * units::kSPerTime);
   return buf;
 }
 }  // namespace

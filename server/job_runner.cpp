@@ -18,6 +18,7 @@
 #include "server/errors.h"
 #include "server/job_live.h"
 #include "server/wire.h"
+#include "core/util/units.h"
 
 namespace metachron::server {
 
@@ -32,8 +33,8 @@ struct JobFailure {
 };
 
 void set_progress(v1::JobProgress* p, const Progress& core, std::int64_t frames, double compile_s) {
-  p->set_simulated_time_s(core.time * 1e-3);
-  p->set_duration_s(core.duration * 1e-3);
+  p->set_simulated_time_s(core.time * units::kSPerTime);
+  p->set_duration_s(core.duration * units::kSPerTime);
   p->set_steps(core.step);
   p->set_total_steps(core.total_steps);
   p->set_frames(frames);
@@ -67,7 +68,7 @@ std::optional<Checkpoint> usable_checkpoint(const std::string& path, const std::
                    c.frame_index + 1, stored_frames);
       return std::nullopt;
     }
-    spdlog::info("{}: resuming from its checkpoint at t = {:.6g} s (frame {})", job, c.state.time * 1e-3,
+    spdlog::info("{}: resuming from its checkpoint at t = {:.6g} s (frame {})", job, c.state.time * units::kSPerTime,
                  c.frame_index);
     return c;
   } catch (const CheckpointError& e) {
@@ -150,7 +151,7 @@ void JobManager::run_job(Live& live) {
       const std::int64_t max_steps = opt_.admission.limits.max_steps;
       if (max_steps > 0 && total > max_steps)
         throw JobFailure{v1::JobError::LIMIT_EXCEEDED,
-                         "the automatic time step (" + fmt_g(model.time_step * 1e-3) + " s) gives " +
+                         "the automatic time step (" + fmt_g(model.time_step * units::kSPerTime) + " s) gives " +
                              std::to_string(total) + " steps; this daemon runs at most " + std::to_string(max_steps) +
                              " per job (--max-steps)"};
       std::lock_guard lock(live.mu);
@@ -201,7 +202,7 @@ void JobManager::run_job(Live& live) {
       std::lock_guard lock(live.mu);
       auto* p = live.job.mutable_progress();
       p->set_frames(live.log->count());
-      p->set_simulated_time_s(f.time * 1e-3);
+      p->set_simulated_time_s(f.time * units::kSPerTime);
       p->set_steps(f.step);
       if (p->duration_s() > 0) p->set_fraction(std::clamp(p->simulated_time_s() / p->duration_s(), 0.0, 1.0));
       live.cv.notify_all();

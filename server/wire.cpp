@@ -1,4 +1,5 @@
 #include "server/wire.h"
+#include "core/util/units.h"
 
 #include <cmath>
 
@@ -6,7 +7,9 @@ namespace metachron::wire {
 
 namespace {
 
-constexpr double kSi = 1e-3;  // mm -> m, ms -> s, mN -> N: the factor ResultWriter uses
+// Lengths, times and forces to SI: one factor for all three (core/util/units.h), as in the CSVs.
+constexpr double kSi = units::kMPerLength;
+static_assert(units::kMPerLength == units::kSPerTime && units::kSPerTime == units::kNPerForce);
 
 void put(const Vec3& v, v1::Vector* out) {
   out->set_x(v.x * kSi);
@@ -37,16 +40,16 @@ CiliumFrame get(const v1::CiliumFrame& c) {
 }  // namespace
 
 double exact_core_from_si(double si) {
-  if (!std::isfinite(si) || si == 0) return si * 1e3;
+  if (!std::isfinite(si) || si == 0) return si * units::kLengthPerM;
   // Multiplication by a constant is monotonic, so the preimages of `si` form a run of
-  // consecutive doubles around si * 1e3; walk towards it from the first guess.
-  double x = si * 1e3;
+  // consecutive doubles around si / kSi; walk towards it from the first guess.
+  double x = si * units::kLengthPerM;
   for (int i = 0; i < 8; ++i) {
     const double y = x * kSi;
     if (y == si) return x;
     x = std::nextafter(x, y < si ? INFINITY : -INFINITY);
   }
-  return si * 1e3;
+  return si * units::kLengthPerM;
 }
 
 void to_proto(const Frame& f, v1::Frame* out) {

@@ -15,6 +15,7 @@
 #include "core/observe/output.h"
 #include "core/observe/vtk.h"
 #include "core/simulation.h"
+#include "core/util/units.h"
 
 namespace metachron::cli {
 
@@ -35,7 +36,7 @@ std::string job_name(const Job& job) {
 }
 
 double checkpoint_interval(const Args& args, const Model& model) {
-  if (args.checkpoint_every) return *args.checkpoint_every * 1e3;  // s -> ms
+  if (args.checkpoint_every) return *args.checkpoint_every * units::kTimePerS;
   return default_checkpoint_interval(model);
 }
 
@@ -97,7 +98,7 @@ int execute(const Args& args, const Job& job, const Model& model, const std::str
   if (cancelled && !args.quiet)
     std::cout << "  interrupted: `metachron run --resume " << out_dir
               << "` goes on from the last checkpoint (taken every "
-              << hooks.checkpoint_interval * 1e-3 << " s of simulated time)\n";
+              << hooks.checkpoint_interval * units::kSPerTime << " s of simulated time)\n";
   if (cancelled) return kExitInterrupted;
   if (args.plot) {
     if (!args.quiet) std::cout << "  plots       (metachron plot " << out_dir << ")\n";
@@ -139,7 +140,7 @@ int resume_run(const Args& args) {
   if (args.threads) job.spec.mutable_solver()->set_threads(static_cast<unsigned>(*args.threads));
   const Model model = compile_with_notice(args, build_scene(job));
   if (!args.quiet)
-    std::cout << "resuming " << dir << " at t = " << c.state.time * 1e-3 << " s (frame " << c.frame_index << ")\n";
+    std::cout << "resuming " << dir << " at t = " << c.state.time * units::kSPerTime << " s (frame " << c.frame_index << ")\n";
   return execute(args, job, model, dir, &c);
 }
 
@@ -154,7 +155,7 @@ int cmd_run(const Args& args) {
   if (model.stable_time_step > 0 && model.time_step > model.stable_time_step)
     spdlog::warn("warning: solver.time_step_s: {:g} s is above the estimated stability limit {:g} s; "
                  "the run may diverge (0 = automatic)",
-                 model.time_step * 1e-3, model.stable_time_step * 1e-3);
+                 model.time_step * units::kSPerTime, model.stable_time_step * units::kSPerTime);
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   // A fresh run: an earlier run's end marker and checkpoint in this folder no longer apply.

@@ -1,4 +1,5 @@
 #include "clients/cli/progress.h"
+#include "core/util/units.h"
 
 #include <unistd.h>
 
@@ -50,7 +51,7 @@ double done_fraction(const Progress& p) {
 
 void log_line(const Progress& p, double frac) {
   std::fprintf(stderr, "progress %5.1f %%  t %.4g/%.4g s  steps %lld  frames %lld  wall %s  ETA %s\n", 100 * frac,
-               p.time * 1e-3, p.duration * 1e-3, static_cast<long long>(p.step), static_cast<long long>(p.frames),
+               p.time * units::kSPerTime, p.duration * units::kSPerTime, static_cast<long long>(p.step), static_cast<long long>(p.frames),
                format_duration(p.wall_seconds).c_str(), format_duration(p.eta_seconds).c_str());
   std::fflush(stderr);
 }
@@ -88,7 +89,7 @@ void ProgressBar::update(const Progress& p) {
   const double rate = p.wall_seconds > 0 ? double(p.step) / p.wall_seconds : 0.0;
   // \r + clear-to-end-of-line: redraw in place without leaving a tail of a longer line.
   std::fprintf(stderr, "\r\033[K[%s] %5.1f %%  t %.4g/%.4g s  %.3g steps/s  ETA %s", bar.c_str(),
-               100 * frac, p.time * 1e-3, p.duration * 1e-3, rate,
+               100 * frac, p.time * units::kSPerTime, p.duration * units::kSPerTime, rate,
                format_duration(p.eta_seconds).c_str());
   std::fflush(stderr);
   drawn_ = true;

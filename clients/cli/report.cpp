@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "clients/cli/progress.h"
+#include "core/util/units.h"
 
 namespace metachron::cli {
 
@@ -35,7 +36,7 @@ void print_summary(std::ostream& out, const std::string& job_name, const Summary
       << fmt("%.3g", node_steps > 0 ? s.wall_seconds * 1e6 / node_steps : 0.0)
       << " us per node-step), " << s.frames << " frames, " << s.threads
       << (s.threads == 1 ? " thread" : " threads") << "\n";
-  out << "  simulated   " << fmt("%.6g", s.duration * 1e-3) << " s = "
+  out << "  simulated   " << fmt("%.6g", s.duration * units::kSPerTime) << " s = "
       << fmt("%.4g", s.field_cycles) << " field cycles\n";
   out << "  centroid    dx " << fmt("%+.5g", s.displacement_x) << " mm";
   if (s.field_cycles > 0) {

@@ -12,6 +12,7 @@
 
 #include "core/model/hex8.h"
 #include "core/solver/forces.h"
+#include "core/util/units.h"
 
 namespace metachron {
 namespace {
@@ -254,7 +255,7 @@ void check_start_above_floor(const Model& m) {
   std::snprintf(buf, sizeof buf,
                 "contact.wall.height_m: %d node(s) start with their centres below the floor (lowest at z = %.6g m, "
                 "floor at %.6g m); raise geometry.placement_offset_m.z or lower contact.wall.height_m",
-                below, lowest * 1e-3, m.wall.height * 1e-3);
+                below, lowest * units::kMPerLength, m.wall.height * units::kMPerLength);
   throw ModelError(buf);
 }
 

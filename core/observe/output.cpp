@@ -1,4 +1,5 @@
 #include "core/observe/output.h"
+#include "core/util/units.h"
 
 #include <cstdio>
 #include <filesystem>
@@ -66,22 +67,22 @@ ResultWriter::FileSizes ResultWriter::sizes() {
 }
 
 void ResultWriter::write_frame(const Frame& f) {
-  const std::string fr = std::to_string(f.index), t = g(f.time * 1e-3);
+  const std::string fr = std::to_string(f.index), t = g(f.time * units::kSPerTime);
   for (size_t c = 0; c < f.cilia.size(); ++c) {
     const auto& cf = f.cilia[c];
-    tips_ << fr << ',' << t << ',' << c + 1 << ',' << g(cf.tip.x * 1e-3) << ',' << g(cf.tip.y * 1e-3) << ','
-          << g(cf.tip.z * 1e-3) << '\n';
-    friction_ << fr << ',' << t << ',' << c + 1 << ',' << g(cf.contact_force.x * 1e-3) << ','
-              << g(cf.contact_force.y * 1e-3) << ',' << g(cf.contact_force.z * 1e-3) << ',' << cf.contact_nodes
+    tips_ << fr << ',' << t << ',' << c + 1 << ',' << g(cf.tip.x * units::kMPerLength) << ',' << g(cf.tip.y * units::kMPerLength) << ','
+          << g(cf.tip.z * units::kMPerLength) << '\n';
+    friction_ << fr << ',' << t << ',' << c + 1 << ',' << g(cf.contact_force.x * units::kNPerForce) << ','
+              << g(cf.contact_force.y * units::kNPerForce) << ',' << g(cf.contact_force.z * units::kNPerForce) << ',' << cf.contact_nodes
               << '\n';
   }
   // Row "cilium 0" is the substrate / body (nodes of no cilium), so the floor force on the
   // whole robot is the sum over all rows of a frame.
-  friction_ << fr << ',' << t << ",0," << g(f.substrate.contact_force.x * 1e-3) << ','
-            << g(f.substrate.contact_force.y * 1e-3) << ',' << g(f.substrate.contact_force.z * 1e-3) << ','
+  friction_ << fr << ',' << t << ",0," << g(f.substrate.contact_force.x * units::kNPerForce) << ','
+            << g(f.substrate.contact_force.y * units::kNPerForce) << ',' << g(f.substrate.contact_force.z * units::kNPerForce) << ','
             << f.substrate.contact_nodes << '\n';
   centroid_ << fr << ',' << t << ',' << g(f.field_angle * 180.0 / 3.14159265358979323846) << ','
-            << g(f.centroid.x * 1e-3) << ',' << g(f.centroid.y * 1e-3) << ',' << g(f.centroid.z * 1e-3) << '\n';
+            << g(f.centroid.x * units::kMPerLength) << ',' << g(f.centroid.y * units::kMPerLength) << ',' << g(f.centroid.z * units::kMPerLength) << '\n';
 }
 
 void ResultWriter::write_summary(const Summary& s) {

@@ -1,6 +1,7 @@
 #include "core/observe/summary.h"
 
 #include "core/util/bytes.h"
+#include "core/util/units.h"
 
 #include <algorithm>
 #include <cmath>
@@ -168,11 +169,11 @@ std::string num(double v) {
 }
 std::string vec_m(const Vec3& v) {  // mm -> m for the SI outputs
   std::string s = "[";  // piecewise: avoids GCC 12's false -Wrestrict on "literal" + string
-  s += num(v.x * 1e-3);
+  s += num(v.x * units::kMPerLength);
   s += ", ";
-  s += num(v.y * 1e-3);
+  s += num(v.y * units::kMPerLength);
   s += ", ";
-  s += num(v.z * 1e-3);
+  s += num(v.z * units::kMPerLength);
   s += "]";
   return s;
 }
@@ -185,12 +186,12 @@ std::string summary_json(const Summary& s) {
   o << "  \"solver\": \"" << s.solver << "\",\n";
   o << "  \"threads\": " << s.threads << ",\n";
   o << "  \"nodes\": " << s.nodes << ",\n  \"elements\": " << s.elements << ",\n  \"cilia\": " << s.cilia << ",\n";
-  o << "  \"duration_s\": " << num(s.duration * 1e-3) << ",\n";
+  o << "  \"duration_s\": " << num(s.duration * units::kSPerTime) << ",\n";
   o << "  \"steps\": " << s.steps << ",\n  \"frames\": " << s.frames << ",\n";
-  o << "  \"time_step_s\": " << num(s.time_step * 1e-3) << ",\n";
-  o << "  \"stable_time_step_s\": " << num(s.stable_time_step * 1e-3) << ",\n";
+  o << "  \"time_step_s\": " << num(s.time_step * units::kSPerTime) << ",\n";
+  o << "  \"stable_time_step_s\": " << num(s.stable_time_step * units::kSPerTime) << ",\n";
   if (s.substeps > 1)
-    o << "  \"multi_rate\": {\"substeps\": " << s.substeps << ", \"fine_time_step_s\": " << num(s.fine_time_step * 1e-3)
+    o << "  \"multi_rate\": {\"substeps\": " << s.substeps << ", \"fine_time_step_s\": " << num(s.fine_time_step * units::kSPerTime)
       << ", \"mean_fine_nodes\": " << num(s.mean_fine_nodes) << ", \"missed_touchdowns\": " << s.missed_touchdowns
       << "},\n";
   o << "  \"wall_seconds\": " << num(s.wall_seconds) << ",\n";
@@ -199,7 +200,7 @@ std::string summary_json(const Summary& s) {
   o << "  \"field_cycles\": " << num(s.field_cycles) << ",\n";
   o << "  \"centroid_start_m\": " << vec_m(s.centroid_start) << ",\n";
   o << "  \"centroid_end_m\": " << vec_m(s.centroid_end) << ",\n";
-  o << "  \"displacement_x_m\": " << num(s.displacement_x * 1e-3) << ",\n";
+  o << "  \"displacement_x_m\": " << num(s.displacement_x * units::kMPerLength) << ",\n";
   o << "  \"centroid_field_start_m\": " << vec_m(s.centroid_field_start) << ",\n";
   o << "  \"displacement_per_cycle_mm\": " << num(s.displacement_per_cycle) << ",\n";
   constexpr double kDeg = 180 / std::numbers::pi;
@@ -217,12 +218,12 @@ std::string summary_json(const Summary& s) {
   o << "  \"cilia_results\": [";
   for (size_t c = 0; c < s.tip_start.size(); ++c) {
     o << (c ? ",\n" : "\n") << "    {\"cilium\": " << c + 1 << ", \"tip_start_m\": " << vec_m(s.tip_start[c])
-      << ", \"tip_end_m\": " << vec_m(s.tip_end[c]) << ", \"tip_excursion_m\": " << num(s.tip_excursion[c] * 1e-3);
+      << ", \"tip_end_m\": " << vec_m(s.tip_end[c]) << ", \"tip_excursion_m\": " << num(s.tip_excursion[c] * units::kMPerLength);
     if (s.has_contact && c < s.mean_friction.size()) {
-      const Vec3 f = s.mean_friction[c] * 1e-3;  // mN -> N
+      const Vec3 f = s.mean_friction[c] * units::kNPerForce;
       o << ", \"mean_contact_nodes\": " << num(s.mean_cilium_contact_nodes[c])
         << ", \"mean_friction_n\": [" << num(f.x) << ", " << num(f.y) << "]"
-        << ", \"mean_abs_friction_n\": " << num(s.mean_abs_friction[c] * 1e-3);
+        << ", \"mean_abs_friction_n\": " << num(s.mean_abs_friction[c] * units::kNPerForce);
     }
     o << "}";
   }

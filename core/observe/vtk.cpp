@@ -1,5 +1,6 @@
 #include "core/observe/vtk.h"
 #include "core/util/errors.h"
+#include "core/util/units.h"
 
 #include <bit>
 #include <cstdint>
@@ -14,7 +15,7 @@ namespace metachron {
 namespace {
 
 constexpr int kVtkHexahedron = 12;
-constexpr double kMPerMm = 1e-3;
+constexpr double kMPerMm = units::kMPerLength;
 
 std::string g(double v) {
   char b[32];
@@ -133,7 +134,7 @@ bool VtkWriter::write_frame(const Frame& f) {
   if (f.positions.empty()) return false;
   char name[48];
   std::snprintf(name, sizeof name, "frame_%06lld.vtu", static_cast<long long>(f.index));
-  const double t = f.time * 1e-3;
+  const double t = f.time * units::kSPerTime;
   write_file(dir_ + "/" + name, vtu_file(model_, f.positions, t));
   entries_.push_back({t, name});
   write_collection();

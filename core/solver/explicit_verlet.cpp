@@ -4,6 +4,7 @@
 #include "core/solver/implicit_euler.h"
 #include "core/solver/integrator.h"
 #include "core/solver/multirate_verlet.h"
+#include "core/util/units.h"
 
 namespace metachron {
 
@@ -69,7 +70,7 @@ void ExplicitVerlet::step(State& s) {
   s.time = in.time;
   if (inverted >= 0)
     throw SimulationError("element " + std::to_string(inverted + 1) + " inverted at t = " +
-                          std::to_string(s.time * 1e-3) + " s: the time step is too large or the loads too strong");
+                          std::to_string(s.time * units::kSPerTime) + " s: the time step is too large or the loads too strong");
 }
 
 std::unique_ptr<Integrator> make_integrator(const Model& model) {

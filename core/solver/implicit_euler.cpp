@@ -15,6 +15,7 @@
 #include "core/model/magnetic_load.h"
 #include "core/solver/implicit_context.h"
 #include "core/util/bytes.h"
+#include "core/util/units.h"
 
 namespace metachron {
 
@@ -397,8 +398,8 @@ void ImplicitEuler::advance_to(State& s, double t) {
     streak_ = 0;
     h_ = 0.5 * h;
     if (h_ < cfg_.min_step)
-      throw SimulationError("implicit solver did not converge at t = " + std::to_string(s.time * 1e-3) +
-                            " s even with a step of " + std::to_string(h * 1e-3) + " s (last try: " +
+      throw SimulationError("implicit solver did not converge at t = " + std::to_string(s.time * units::kSPerTime) +
+                            " s even with a step of " + std::to_string(h * units::kSPerTime) + " s (last try: " +
                             describe(*why) + "); try solver.method EXPLICIT or a smaller solver.time_step_s");
   }
 }

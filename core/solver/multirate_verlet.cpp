@@ -4,6 +4,7 @@
 #include <string>
 
 #include "core/util/bytes.h"
+#include "core/util/units.h"
 
 namespace metachron {
 
@@ -200,7 +201,7 @@ void MultiRateVerlet::step(State& s) {
   stats_.fine_node_steps += static_cast<std::int64_t>(fine_nodes_.size());
   if (inverted >= 0)
     throw SimulationError("element " + std::to_string(inverted + 1) + " inverted at t = " +
-                          std::to_string(s.time * 1e-3) + " s: the time step is too large or the loads too strong");
+                          std::to_string(s.time * units::kSPerTime) + " s: the time step is too large or the loads too strong");
 }
 
 }  // namespace metachron
