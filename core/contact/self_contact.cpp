@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/model/lattice_springs.h"
 #include "core/util/threads.h"
 
 namespace metachron {
@@ -13,10 +12,8 @@ bool SelfContact::excluded_pair(int i, int j) const {
   return std::binary_search(b, e, j);
 }
 
-void build_exclusions(SelfContact& sc, const LatticeSprings& springs, int hops) {
-  const int n = springs.node_count();
-  const auto& rs = springs.row_start();
-  const auto& col = springs.col();
+void build_exclusions(SelfContact& sc, const std::vector<int>& rs, const std::vector<int>& col, int hops) {
+  const int n = static_cast<int>(rs.size()) - 1;
   sc.excluded_start.assign(n + 1, 0);
   sc.excluded.clear();
   std::vector<int> frontier, next, seen;

@@ -10,8 +10,6 @@
 
 namespace metachron {
 
-class LatticeSprings;
-
 struct SelfContact {
   bool enabled = false;
   contact::ContactLaw law;
@@ -22,8 +20,9 @@ struct SelfContact {
   bool excluded_pair(int i, int j) const;
 };
 
-// Builds the exclusion lists from the spring graph (the bonds of the reference layout).
-void build_exclusions(SelfContact& sc, const LatticeSprings& springs, int hops);
+// Builds the exclusion lists from the bond graph (the springs of the reference layout) given as
+// CSR adjacency: the neighbours of node a are col[row_start[a]] .. col[row_start[a + 1] - 1].
+void build_exclusions(SelfContact& sc, const std::vector<int>& row_start, const std::vector<int>& col, int hops);
 
 struct ContactPair {
   int i, j;  // i < j

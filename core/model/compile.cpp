@@ -10,8 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "core/model/hex8.h"
-#include "core/solver/forces.h"
+#include "core/mesh/hex8.h"
 #include "core/util/units.h"
 
 namespace metachron {
@@ -165,7 +164,7 @@ void build_contact(const Scene& s, Model& m) {
     // crawler, each costing ~60 explicit steps' worth of force work per ms), while the list stays
     // short; a larger skin only adds candidates that never touch (the forces are the same).
     m.self.skin = c.node_diameter;
-    build_exclusions(m.self, m.springs, std::max(0, c.excluded_bond_hops));
+    build_exclusions(m.self, m.springs.row_start(), m.springs.col(), std::max(0, c.excluded_bond_hops));
   }
 }
 
@@ -311,9 +310,20 @@ Model compile(const Scene& s) {
   return m;
 }
 
+namespace {
+// The lattice's elastic forces (springs + volume term) at x, as the solvers' force pass adds
+// them, in the same order (so the estimate, and the step, are the same bits).
+void lattice_forces(const Model& m, std::vector<double>& scratch, const double* x, double* f) {
+  std::fill(f, f + 3 * m.node_count, 0.0);
+  m.springs.add_forces(x, f, m.solver.threads);
+  if (const int e = m.volume.add_forces(x, f, scratch.data(), m.solver.threads); e >= 0)
+    throw ModelError("element " + std::to_string(e + 1) + " inverted at the reference configuration");
+}
+}  // namespace
+
 double estimate_omega_max(const Model& m, int iterations) {
   const int n3 = 3 * m.node_count;
-  ForceWorkspace ws(m);
+  std::vector<double> scratch(24 * m.volume.element_count());
   std::vector<double> x0(n3), xp(n3), xm(n3), fp(n3), fm(n3), u(n3), w(n3);
   for (int i = 0; i < m.node_count; ++i)
     for (int d = 0; d < 3; ++d) x0[3 * i + d] = m.reference[i][d];
@@ -336,8 +346,8 @@ double estimate_omega_max(const Model& m, int iterations) {
       xp[i] = x0[i] + eps * v;
       xm[i] = x0[i] - eps * v;
     }
-    internal_forces(m, ws, xp.data(), fp.data());
-    internal_forces(m, ws, xm.data(), fm.data());
+    lattice_forces(m, scratch, xp.data(), fp.data());
+    lattice_forces(m, scratch, xm.data(), fm.data());
     double rq = 0;
     for (int i = 0; i < n3; ++i) {
       w[i] = -sqrt_inv_m[i] * (fp[i] - fm[i]) / (2 * eps);

@@ -6,7 +6,7 @@
 #include <numeric>
 #include <stdexcept>
 
-#include "core/model/hex8.h"
+#include "core/mesh/hex8.h"
 
 namespace metachron {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/model/hex8.h"
+#include "core/mesh/hex8.h"
 #include "core/util/units.h"
 
 namespace metachron {

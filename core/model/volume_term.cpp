@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "core/model/hex8.h"
-#include "core/model/hex8_kernel.h"
+#include "core/mesh/hex8.h"
+#include "core/mesh/hex8_kernel.h"
 #include "core/util/simd.h"
 
 // Lanes4 values cross inlined helpers only (hex8_kernel.h); GCC reports their ABI note at the end

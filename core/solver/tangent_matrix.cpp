@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/model/hex8.h"
-#include "core/model/hex8_hessian.h"
+#include "core/mesh/hex8.h"
+#include "core/mesh/hex8_hessian.h"
 #include "core/solver/split_ldlt.h"
 #include "core/util/threads.h"
 

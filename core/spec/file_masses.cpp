@@ -4,7 +4,7 @@
 #include <numbers>
 #include <numeric>
 
-#include "core/model/hex8.h"
+#include "core/mesh/hex8.h"
 #include "core/model/lattice_springs.h"
 
 namespace metachron::spec {

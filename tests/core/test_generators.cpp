@@ -10,7 +10,7 @@
 #include <set>
 
 #include "core/mesh/generators.h"
-#include "core/model/hex8.h"
+#include "core/mesh/hex8.h"
 
 namespace metachron {
 namespace {

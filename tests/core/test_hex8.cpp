@@ -5,8 +5,8 @@
 #include <random>
 
 #include "core/mesh/hex_mesh.h"
-#include "core/model/hex8.h"
-#include "core/model/hex8_hessian.h"
+#include "core/mesh/hex8.h"
+#include "core/mesh/hex8_hessian.h"
 #include "core/model/lattice_springs.h"
 
 #include <Eigen/Dense>

@@ -7,7 +7,7 @@
 
 #include "core/io_export.h"
 #include "core/model/compile.h"
-#include "core/model/hex8.h"
+#include "core/mesh/hex8.h"
 #include "core/solver/forces.h"
 #include "reference.h"
 

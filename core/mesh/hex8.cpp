@@ -1,6 +1,6 @@
-#include "core/model/hex8.h"
+#include "core/mesh/hex8.h"
 
-#include "core/model/hex8_kernel.h"
+#include "core/mesh/hex8_kernel.h"
 
 #include <algorithm>
 #include <cmath>

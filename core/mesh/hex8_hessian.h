@@ -1,5 +1,5 @@
 #pragma once
-// Second derivatives of the exact hex8 volume (core/model/hex8.h) with respect to the 24 nodal
+// Second derivatives of the exact hex8 volume (core/mesh/hex8.h) with respect to the 24 nodal
 // coordinates, for the tangent stiffness of the volume term in the implicit solver.
 namespace metachron::hex8 {
 

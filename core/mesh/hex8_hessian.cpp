@@ -1,6 +1,6 @@
-#include "core/model/hex8_hessian.h"
+#include "core/mesh/hex8_hessian.h"
 
-#include "core/model/hex8.h"
+#include "core/mesh/hex8.h"
 
 namespace metachron::hex8 {
 namespace {
