@@ -43,6 +43,7 @@ find_package(Protobuf REQUIRED)
 
 add_subdirectory(core)
 add_subdirectory(proto)
+add_subdirectory(spec)
 if(METACHRON_FUZZ)
   add_subdirectory(fuzz)
   return()

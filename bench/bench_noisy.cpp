@@ -20,11 +20,11 @@ using namespace metachron::paper;
 namespace {
 
 Model compile_preset(const std::string& name, const std::string& ref, bool multi_rate, int threads) {
-  return compile(spec::to_scene(preset(name,
+  return spec::prepare(preset(name,
                                        {"solver.time_step_s=0", "field.start_time_s=0.05",
                                         std::string("solver.multi_rate=") + (multi_rate ? "true" : "false"),
                                         "solver.threads=" + std::to_string(threads)},
-                                       ref)));
+                                       ref)).model;
 }
 
 // Wall seconds per simulated second over `window` ms from `start`; `rebuilds` gets the pair-list

@@ -126,7 +126,7 @@ int profile(int argc, char** argv) {
                                    "solver.threads=" + std::to_string(threads)};
   for (auto& b : buf) sets.push_back(b);
   sets.insert(sets.end(), extra_sets.begin(), extra_sets.end());
-  const Model m = compile(spec::to_scene(paper::preset(preset_name, sets, ref)));
+  const Model m = spec::prepare(paper::preset(preset_name, sets, ref)).model;
   State s = initial_state(m);
   ImplicitEuler solver(m, cfg);
   solver.setup(s);

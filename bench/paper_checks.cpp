@@ -183,7 +183,7 @@ Run execute(const Options& o, const spec::JobSpec& s, std::string dir = "") {
   }
   print_start(o, s, resume ? "resuming" : "running");
   Run r;
-  r.model = compile(spec::to_scene(s));
+  r.model = spec::prepare(s).model;
   r.period_ms = 2 * std::numbers::pi / r.model.field.rate_rad_per_ms;
   std::optional<ResultWriter> w;
   if (resume) {
@@ -449,7 +449,7 @@ void gait(const Options& o) {
     for (const auto& seed : o.seeds.empty() ? std::vector<std::string>{""} : o.seeds) {
       const std::string dir = o.out + "/" + name + (seed.empty() ? "" : "-seed" + seed);
       const spec::JobSpec s = spec::load_spec_file(dir + "/spec.json");
-      const Model m = compile(spec::to_scene(s));
+      const Model m = spec::prepare(s).model;
       const double period = 360 / s.field().rotation_rate_deg_per_s(), start = s.field().start_time_s();
       const auto frames = read_gait_frames(dir);
       if (frames.empty()) throw std::runtime_error(dir + ": no frames");

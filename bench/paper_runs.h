@@ -11,9 +11,10 @@
 #include "core/model/compile.h"
 #include "core/observe/path_metrics.h"
 #include "core/simulation.h"
-#include "core/spec/presets.h"
-#include "core/spec/spec_io.h"
-#include "core/spec/translate.h"
+#include "spec/prepare.h"
+#include "spec/presets.h"
+#include "spec/spec_io.h"
+#include "spec/translate.h"
 
 namespace metachron::paper {
 

@@ -16,7 +16,7 @@
 #include <google/protobuf/util/json_util.h>
 #include <google/protobuf/util/message_differencer.h>
 
-#include "core/spec/spec_io.h"
+#include "spec/spec_io.h"
 
 namespace metachron::paper {
 

@@ -9,10 +9,10 @@
 #include <string>
 
 #include "core/mesh/generators.h"
-#include "core/spec/geometry_params.h"
-#include "core/spec/spec_io.h"
-#include "core/spec/translate.h"
-#include "core/spec/validate.h"
+#include "spec/geometry_params.h"
+#include "spec/spec_io.h"
+#include "spec/translate.h"
+#include "spec/validate.h"
 
 using namespace metachron;
 

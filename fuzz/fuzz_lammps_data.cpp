@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/mesh/lammps_data.h"
+#include "core/util/errors.h"
 
 using namespace metachron;
 
@@ -25,10 +26,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (const auto& b : d.bonds)
     if (b.i < 0 || b.i >= n || b.j < 0 || b.j >= n) std::abort();
   if (static_cast<int>(d.node_masses().size()) != n) std::abort();
-  // What translation does next with an imported mesh (core/spec/translate_geometry.cpp).
+  // What translation does next with an imported mesh (spec/translate_geometry.cpp).
   try {
     check_mesh(d.mesh);
-  } catch (const std::invalid_argument&) {
+  } catch (const ModelError&) {
     return 0;
   }
   for (int e = 0; e < d.mesh.element_count(); ++e) (void)d.mesh.centroid(e);

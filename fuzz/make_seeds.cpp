@@ -8,9 +8,9 @@
 
 #include "core/io_export.h"
 #include "core/model/compile.h"
-#include "core/spec/presets.h"
-#include "core/spec/spec_io.h"
-#include "core/spec/translate.h"
+#include "spec/presets.h"
+#include "spec/spec_io.h"
+#include "spec/translate.h"
 #include "metachron/v1/simulator.pb.h"
 #include "server/frame_log.h"
 

@@ -6,8 +6,8 @@
 #include <filesystem>
 
 #include "core/simulation.h"
-#include "core/spec/translate.h"
-#include "core/spec/validate.h"
+#include "spec/prepare.h"
+#include "spec/validate.h"
 #include "server/errors.h"
 
 namespace metachron::server {
@@ -101,12 +101,9 @@ Admitted admit(const v1::JobSpec& spec, const AdmissionOptions& o) {
                    "invalid job spec: geometry.lammps_data.path: this daemon reads no files (it was started "
                    "without --allowed-data-dir); send the file's bytes in geometry.lammps_data.content");
 
-  spec::TranslateOptions topt;
-  topt.base_dir = o.allowed_data_dir;
-  topt.allowed_root = o.allowed_data_dir;
   Scene scene;
   try {
-    scene = spec::to_scene(spec, topt);
+    scene = spec::to_scene(spec, spec::confined_to(o.allowed_data_dir));
   } catch (const spec::SpecError& e) {
     throw ApiError(ErrorCode::kInvalidArgument, join("invalid job spec", e.errors()));
   } catch (const std::exception& e) {  // e.g. bad_alloc on a mesh that validation let through

@@ -1,6 +1,6 @@
 #pragma once
 // What SubmitJob checks before a job is queued: the spec (validation with field paths and the
-// checks that need the mesh, core/spec/translate.h) and the daemon's own limits. Everything
+// checks that need the mesh, spec/translate.h) and the daemon's own limits. Everything
 // wrong is reported at once: INVALID_ARGUMENT for a bad spec, RESOURCE_EXHAUSTED for a spec
 // that is fine but larger than this daemon accepts. Both name the field paths.
 #include <cstddef>

@@ -9,12 +9,11 @@
 #include <optional>
 
 #include "core/checkpoint.h"
-#include "core/model/compile.h"
 #include "core/util/errors.h"
 #include "core/simulation.h"
 #include "core/solver/forces.h"
-#include "core/spec/spec_io.h"
-#include "core/spec/translate.h"
+#include "spec/spec_io.h"
+#include "spec/prepare.h"
 #include "server/errors.h"
 #include "server/job_live.h"
 #include "server/wire.h"
@@ -138,12 +137,9 @@ void JobManager::run_job(Live& live) {
     const auto bytes = store_.spec(live.id);
     if (!bytes || !spec.ParseFromString(*bytes)) throw std::runtime_error("the stored spec is unreadable");
     spec.mutable_solver()->set_threads(start.threads());
-    spec::TranslateOptions topt;
-    topt.base_dir = opt_.admission.allowed_data_dir;
-    topt.allowed_root = opt_.admission.allowed_data_dir;
     set_phase(v1::JobProgress::COMPILING, 0);
     const auto compile_start = Clock::now();
-    const Model model = compile(spec::to_scene(spec, topt));
+    const Model model = spec::prepare(spec, spec::confined_to(opt_.admission.allowed_data_dir)).model;
     const double compile_s = std::chrono::duration<double>(Clock::now() - compile_start).count();
     set_phase(v1::JobProgress::SIMULATING, compile_s);
     if (model.solver.method == SolverMethod::kExplicit) {  // fixed steps: the exact counts

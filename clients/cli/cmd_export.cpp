@@ -10,10 +10,9 @@ namespace metachron::cli {
 int cmd_export_lammps(const Args& args) {
   const std::string out_dir = require_out(args, "export-lammps");
   const Job job = load_job(args, "export-lammps");
-  const Scene scene = build_scene(job);
-  const Model model = compile_model(scene);
+  const spec::Prepared p = prepare_job(job);
   std::filesystem::create_directories(out_dir);
-  const ExportedFiles files = export_lammps(scene, model, out_dir);
+  const ExportedFiles files = export_lammps(p.scene, p.model, out_dir);
   for (const std::string* f : {&files.data_file, &files.forcex, &files.forcey, &files.forcez,
                                &files.gravity, &files.deck})
     if (!f->empty()) std::cout << *f << "\n";

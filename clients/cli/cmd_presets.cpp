@@ -1,11 +1,11 @@
-// `metachron presets` and `metachron preset NAME [--reference-dir DIR]` (core/spec/presets.h).
+// `metachron presets` and `metachron preset NAME [--reference-dir DIR]` (spec/presets.h).
 #include <filesystem>
 #include <iostream>
 
 #include <google/protobuf/util/json_util.h>
 
 #include "clients/cli/job.h"
-#include "core/spec/presets.h"
+#include "spec/presets.h"
 
 namespace metachron::cli {
 

@@ -44,10 +44,10 @@ ProgressMode progress_mode(const Args& args) {
   return args.quiet ? ProgressMode::kNone : parse_progress_mode(args.progress);
 }
 
-// The model, with a line before and after its compilation where progress is shown.
-Model compile_with_notice(const Args& args, const Scene& scene) {
+// The model, with a line before and after its preparation where progress is shown.
+Model prepare_with_notice(const Args& args, const Job& job) {
   CompileNotice notice(progress_mode(args));
-  Model model = compile_model(scene);
+  Model model = prepare_job(job).model;
   notice.done(model.node_count, model.mesh.element_count(), model.time_step);
   return model;
 }
@@ -138,7 +138,7 @@ int resume_run(const Args& args) {
   if (spec::fingerprint(job.spec) != c.fingerprint)
     throw BadInput(dir + "/checkpoint.bin: taken for another spec than " + dir + "/spec.json; cannot resume");
   if (args.threads) job.spec.mutable_solver()->set_threads(static_cast<unsigned>(*args.threads));
-  const Model model = compile_with_notice(args, build_scene(job));
+  const Model model = prepare_with_notice(args, job);
   if (!args.quiet)
     std::cout << "resuming " << dir << " at t = " << c.state.time * units::kSPerTime << " s (frame " << c.frame_index << ")\n";
   return execute(args, job, model, dir, &c);
@@ -150,8 +150,7 @@ int cmd_run(const Args& args) {
   if (args.resume) return resume_run(args);
   const std::string out_dir = require_out(args, "run");
   const Job job = load_job(args, "run");
-  const Scene scene = build_scene(job);
-  const Model model = compile_with_notice(args, scene);
+  const Model model = prepare_with_notice(args, job);
   if (model.stable_time_step > 0 && model.time_step > model.stable_time_step)
     spdlog::warn("warning: solver.time_step_s: {:g} s is above the estimated stability limit {:g} s; "
                  "the run may diverge (0 = automatic)",

@@ -7,7 +7,7 @@
 
 #include "clients/cli/cli.h"
 #include "clients/cli/remote/remote.h"
-#include "core/spec/spec_error.h"
+#include "spec/spec_error.h"
 
 namespace metachron::cli {
 

@@ -2,7 +2,7 @@
 
 #include "core/model/compile.h"
 #include "core/util/errors.h"
-#include "core/spec/validate.h"
+#include "spec/validate.h"
 
 namespace metachron::cli {
 
@@ -43,9 +43,9 @@ Job load_job(const Args& args, const std::string& command) {
 
 Scene build_scene(const Job& job) { return spec::to_scene(job.spec, job.options); }
 
-Model compile_model(const Scene& scene) {
+spec::Prepared prepare_job(const Job& job) {
   try {
-    return compile(scene);
+    return spec::prepare(job.spec, job.options);
   } catch (const ModelError& e) {
     throw BadInput(std::string("cannot build the model: ") + e.what());
   }

@@ -6,8 +6,9 @@
 #include "clients/cli/cli.h"
 #include "core/model/model.h"
 #include "core/scene/scene.h"
-#include "core/spec/spec_io.h"
-#include "core/spec/translate.h"
+#include "spec/prepare.h"
+#include "spec/spec_io.h"
+#include "spec/translate.h"
 
 namespace metachron::cli {
 
@@ -17,7 +18,7 @@ struct Job {
   spec::TranslateOptions options;     // relative paths against the spec file's directory
 };
 
-// A preset's spec (core/spec/presets.h); reference_dir (made absolute) selects the decks'
+// A preset's spec (spec/presets.h); reference_dir (made absolute) selects the decks'
 // meshes. Throws spec::SpecError for an unknown name.
 spec::JobSpec preset_spec(const std::string& name, const std::optional<std::string>& reference_dir);
 
@@ -27,8 +28,9 @@ Job load_job(const Args& args, const std::string& command);
 // to_scene() with the spec file's directory as the base of relative paths.
 Scene build_scene(const Job& job);
 
-// compile(), with its ModelError turned into BadInput ("cannot build the model: ...").
-Model compile_model(const Scene& scene);
+// spec::prepare() (spec/prepare.h) with the job's options, its ModelError turned into BadInput
+// ("cannot build the model: ...").
+spec::Prepared prepare_job(const Job& job);
 
 // --out is required by `command`.
 std::string require_out(const Args& args, const std::string& command);

@@ -6,7 +6,7 @@
 //                    input is at fault (the daemon's BAD_MODEL, the CLI's exit 2).
 //   SimulationError  the state left the model's domain while running: an inverted element,
 //                    non-finite values (the daemon's DIVERGED).
-// Spec-level problems are spec::SpecError (core/spec/spec_error.h), with the field path.
+// Spec-level problems are spec::SpecError (spec/spec_error.h), with the field path.
 #include <stdexcept>
 
 namespace metachron {

@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "core/model/compile.h"
-#include "core/spec/translate.h"
+#include "spec/translate.h"
 #include "server/wire.h"
 
 extern char** environ;

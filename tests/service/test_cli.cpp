@@ -10,7 +10,7 @@
 #include <sstream>
 #include <thread>
 
-#include "core/spec/spec_io.h"
+#include "spec/spec_io.h"
 #include "tests/service/harness.h"
 
 namespace metachron::test {

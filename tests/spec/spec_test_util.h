@@ -7,9 +7,9 @@
 
 #include <gtest/gtest.h>
 
-#include "core/spec/spec_io.h"
-#include "core/spec/translate.h"
-#include "core/spec/validate.h"
+#include "spec/spec_io.h"
+#include "spec/translate.h"
+#include "spec/validate.h"
 #include "tests/common/reference_dir.h"
 
 namespace metachron::spec::testing {

@@ -1,4 +1,4 @@
-// Presets (core/spec/presets.h): the names of the contract, and that every preset carries its
+// Presets (spec/presets.h): the names of the contract, and that every preset carries its
 // reference deck's loads. The expected numbers below are written out from docs/model.md (§7.4
 // patterns, §7.3 loads, §10 decks) and docs/contact.md §9 (contact), independently of the
 // preset code.
@@ -9,7 +9,7 @@
 #include <numbers>
 
 #include "core/model/compile.h"
-#include "core/spec/presets.h"
+#include "spec/presets.h"
 #include "spec_test_util.h"
 
 namespace metachron::spec {

@@ -6,7 +6,7 @@
 #include <numbers>
 
 #include "core/model/magnetic_load.h"
-#include "core/spec/presets.h"
+#include "spec/presets.h"
 #include "spec_test_util.h"
 
 namespace metachron::spec {

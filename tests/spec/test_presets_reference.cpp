@@ -12,8 +12,8 @@
 #include <map>
 
 #include "core/model/compile.h"
-#include "core/spec/file_masses.h"
-#include "core/spec/presets.h"
+#include "spec/file_masses.h"
+#include "spec/presets.h"
 #include "spec_test_util.h"
 
 namespace metachron::spec {

@@ -4,7 +4,7 @@
 
 #include <google/protobuf/util/message_differencer.h>
 
-#include "core/spec/presets.h"
+#include "spec/presets.h"
 #include "tests/spec/spec_test_util.h"
 
 namespace metachron::spec {

@@ -10,7 +10,7 @@
 #include "core/model/compile.h"
 #include "core/simulation.h"
 #include "core/solver/forces.h"
-#include "core/spec/presets.h"
+#include "spec/presets.h"
 #include "tests/spec/spec_test_util.h"
 
 namespace metachron::spec {

@@ -20,7 +20,7 @@
 #include "clients/cli/remote/job_view.h"
 #include "clients/cli/remote/remote_cmds.h"
 #include "core/observe/output.h"
-#include "core/spec/spec_io.h"
+#include "spec/spec_io.h"
 #include "server/frame_log.h"
 #include "server/wire.h"
 

@@ -5,8 +5,9 @@
 #include "clients/cli/remote/remote_cmds.h"
 #include "core/model/compile.h"
 #include "core/observe/vtk.h"
-#include "core/spec/translate.h"
+#include "spec/translate.h"
 #include "server/wire.h"
+#include "spec/prepare.h"
 
 namespace metachron::cli {
 
@@ -19,7 +20,7 @@ void write_results_vtk(const v1::JobSpec& spec, const server::FrameLog& frames, 
     return;
   }
   try {
-    const Model model = compile(spec::to_scene(spec));
+    const Model model = spec::prepare(spec).model;
     VtkWriter vtk(dir + "/vtk", model);
     v1::Frame frame;
     for (std::int64_t i = 0; i < frames.count(); ++i)

@@ -4,9 +4,9 @@
 
 #include <google/protobuf/struct.pb.h>
 
-#include "core/spec/checks.h"
-#include "core/spec/reflect_path.h"
-#include "core/spec/validate.h"
+#include "spec/checks.h"
+#include "spec/reflect_path.h"
+#include "spec/validate.h"
 
 namespace metachron::spec::detail {
 

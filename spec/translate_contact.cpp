@@ -1,7 +1,7 @@
 // Contact laws in core units (mm, mg, ms: modulus kPa, stiffness N/m = mN/mm, rates 1/ms).
 // Unit factors of the model-dependent fields follow the law each model implies (contact_law.h).
-#include "core/spec/defaults.h"
-#include "core/spec/translate.h"
+#include "spec/defaults.h"
+#include "spec/translate.h"
 #include "core/util/units.h"
 
 namespace metachron::spec {

@@ -1,4 +1,4 @@
-#include "core/spec/file_masses.h"
+#include "spec/file_masses.h"
 
 #include <algorithm>
 #include <numbers>

@@ -4,7 +4,7 @@
 // Every failure throws SpecError with the field path concerned.
 #include <string>
 
-#include "core/spec/spec_error.h"
+#include "spec/spec_error.h"
 #include "metachron/v1/jobspec.pb.h"
 
 namespace metachron::spec {

@@ -3,9 +3,9 @@
 // count comes from the generator itself.
 #include <cmath>
 
-#include "core/spec/checks.h"
-#include "core/spec/geometry_params.h"
-#include "core/spec/validate.h"
+#include "spec/checks.h"
+#include "spec/geometry_params.h"
+#include "spec/validate.h"
 
 namespace metachron::spec::detail {
 

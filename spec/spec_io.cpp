@@ -1,4 +1,4 @@
-#include "core/spec/spec_io.h"
+#include "spec/spec_io.h"
 
 #include <filesystem>
 #include <fstream>
@@ -8,7 +8,7 @@
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 #include <google/protobuf/util/json_util.h>
 
-#include "core/spec/reflect_path.h"
+#include "spec/reflect_path.h"
 
 namespace metachron::spec {
 

@@ -5,8 +5,8 @@
 #include <numbers>
 #include <sstream>
 
-#include "core/spec/defaults.h"
-#include "core/spec/preset_decks.h"
+#include "spec/defaults.h"
+#include "spec/preset_decks.h"
 
 namespace metachron::spec::detail {
 

@@ -1,4 +1,4 @@
-#include "core/spec/geometry_params.h"
+#include "spec/geometry_params.h"
 
 #include "core/util/units.h"
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "core/spec/spec_error.h"
+#include "spec/spec_error.h"
 #include "metachron/v1/jobspec.pb.h"
 
 namespace metachron::spec::detail {

@@ -1,13 +1,13 @@
-#include "core/spec/translate.h"
+#include "spec/translate.h"
 
 #include <algorithm>
 #include <numbers>
 
-#include "core/spec/checks.h"
-#include "core/spec/defaults.h"
-#include "core/spec/file_masses.h"
-#include "core/spec/translate_internal.h"
-#include "core/spec/validate.h"
+#include "spec/checks.h"
+#include "spec/defaults.h"
+#include "spec/file_masses.h"
+#include "spec/translate_internal.h"
+#include "spec/validate.h"
 #include "core/util/units.h"
 
 namespace metachron::spec {

@@ -7,7 +7,7 @@
 #include "core/mesh/hex_mesh.h"
 #include "core/mesh/lammps_data.h"
 #include "core/scene/scene.h"
-#include "core/spec/translate.h"
+#include "spec/translate.h"
 
 namespace metachron::spec::detail {
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core/scene/scene.h"
-#include "core/spec/spec_error.h"
+#include "spec/spec_error.h"
 #include "metachron/v1/jobspec.pb.h"
 
 namespace metachron::spec {

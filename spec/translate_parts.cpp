@@ -2,8 +2,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "core/spec/defaults.h"
-#include "core/spec/translate_internal.h"
+#include "spec/defaults.h"
+#include "spec/translate_internal.h"
 #include "core/util/units.h"
 
 namespace metachron::spec::detail {

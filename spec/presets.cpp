@@ -1,9 +1,9 @@
 // The preset table (names are a contract: docs/service.md) and the lookup.
-#include "core/spec/presets.h"
+#include "spec/presets.h"
 
 #include <array>
 
-#include "core/spec/preset_decks.h"
+#include "spec/preset_decks.h"
 
 namespace metachron::spec {
 

@@ -1,9 +1,9 @@
-#include "core/spec/reflect_path.h"
+#include "spec/reflect_path.h"
 
 #include <algorithm>
 #include <cctype>
 
-#include "core/spec/spec_error.h"
+#include "spec/spec_error.h"
 
 namespace metachron::spec::detail {
 

@@ -1,4 +1,4 @@
-#include "core/spec/checks.h"
+#include "spec/checks.h"
 
 #include <cstdio>
 

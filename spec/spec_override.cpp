@@ -8,8 +8,8 @@
 
 #include <google/protobuf/struct.pb.h>
 
-#include "core/spec/reflect_path.h"
-#include "core/spec/spec_io.h"
+#include "spec/reflect_path.h"
+#include "spec/spec_io.h"
 
 namespace metachron::spec {
 

@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "core/spec/spec_error.h"
+#include "spec/spec_error.h"
 #include "metachron/v1/jobspec.pb.h"
 
 namespace metachron::spec {

@@ -1,7 +1,7 @@
 // Contact laws: which parameters each normal/damping/tangential model needs (docs/contact.md §2.1;
 // LAMMPS rejects the same combinations, e.g. a default Mindlin stiffness without a material model).
-#include "core/spec/checks.h"
-#include "core/spec/validate.h"
+#include "spec/checks.h"
+#include "spec/validate.h"
 
 namespace metachron::spec::detail {
 

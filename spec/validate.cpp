@@ -1,6 +1,6 @@
-#include "core/spec/validate.h"
+#include "spec/validate.h"
 
-#include "core/spec/checks.h"
+#include "spec/checks.h"
 
 namespace metachron::spec {
 

@@ -8,9 +8,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "core/spec/defaults.h"
-#include "core/spec/geometry_params.h"
-#include "core/spec/translate_internal.h"
+#include "spec/defaults.h"
+#include "spec/geometry_params.h"
+#include "spec/translate_internal.h"
 #include "core/util/units.h"
 
 namespace metachron::spec::detail {

@@ -1,4 +1,4 @@
-#include "core/spec/spec_error.h"
+#include "spec/spec_error.h"
 
 namespace metachron::spec {
 
