@@ -3,7 +3,8 @@
 // --vtk`), the daemon's runner and the benchmarks: to_scene() (validation and translation;
 // SpecError with every field path), then compile() (ModelError when the scene cannot become a
 // model). Admission runs the first half only (the mesh and its checks, to answer at
-// submission), with the same options.
+// submission), with the same options; the runner does not keep admission's Scene but prepares
+// again, since a queued job may wait for hours or across a restart and a Scene holds the mesh.
 #include <string>
 
 #include "core/model/model.h"
