@@ -60,7 +60,7 @@ TEST(LammpsIo, MalformedFilesNameTheLine) {
   EXPECT_THROW(parse_lammps_data(""), ParseError);
 }
 
-// Found by fuzzing (fuzz/fuzz_lammps_data): the type tables were sized by the header's counts
+// Found with hostile inputs to fuzz/fuzz_lammps_data (its memory limit): the type tables were sized by the header's counts
 // before any section was read, so a six-line header could ask for 8-17 GB; ids and counts past
 // the int range wrapped silently. Needs no reference data.
 TEST(LammpsIo, HeaderCountsAndIdsAreBoundedBeforeAnythingIsAllocated) {
