@@ -3,7 +3,8 @@
 # own (scripts/fuzz.sh): cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DMETACHRON_FUZZ=ON.
 # Everything of ours is compiled with ASan + UBSan + the fuzzer's coverage; the targets link
 # libFuzzer's main. A crash found becomes a regression input in fuzz/regressions/<target>/,
-# which tests/fuzz_regressions.cpp replays in the ordinary (GCC) build.
+# which tests/fuzz/replay_main.cpp replays in the ordinary (GCC) build (FuzzRegressions.*); a
+# LAMMPS data file becomes a string in a unit test instead (no data files in the repository).
 foreach(target fuzz_jobspec fuzz_lammps_data fuzz_frame_log)
   add_executable(${target} ${target}.cpp)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer)

@@ -5,7 +5,8 @@
 # build-fuzz/corpus/<target>/ from run to run. Prints, per target, the inputs executed and the
 # coverage reached; exits 1 when a target crashed, with the input saved under
 # build-fuzz/crashes/<target>/ (copy it into fuzz/regressions/<target>/ once fixed: the ordinary
-# build replays that folder under ctest, tests/CMakeLists.txt "FuzzRegressions").
+# build replays that folder under ctest, tests/CMakeLists.txt "FuzzRegressions"; a LAMMPS data
+# file becomes a string in a unit test instead: the repository holds no data files).
 #   scripts/fuzz.sh [SECONDS] [TARGET...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,7 +23,8 @@ rm -rf "$B/seeds" && "$B/fuzz/make_fuzz_seeds" "$B/seeds"
 failed=0
 for t in "${targets[@]}"; do
   mkdir -p "$B/corpus/$t" "$B/crashes/$t"
-  inputs=("$B/corpus/$t" "$B/seeds/$t" "fuzz/regressions/$t")
+  inputs=("$B/corpus/$t" "$B/seeds/$t")
+  [ -d "fuzz/regressions/$t" ] && inputs+=("fuzz/regressions/$t")
   [ "$t" = fuzz_jobspec ] && inputs+=(examples)
   log="$B/$t.log"
   # -timeout: an input slower than this is a hang; -rss_limit_mb: a parser asking for gigabytes

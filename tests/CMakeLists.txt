@@ -89,18 +89,17 @@ gtest_discover_tests(physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 L
 
 # The fuzz targets (fuzz/, run by scripts/fuzz.sh with clang) replayed in this build on the
 # inputs that once crashed them (fuzz/regressions/<target>/) and, for the spec, the examples.
+# The data-file target's finds are not kept as files (the repository holds no LAMMPS data
+# files): they are the strings of LammpsIo.HeaderCountsAndIdsAreBoundedBeforeAnythingIsAllocated.
 set(_fuzz_dir ${PROJECT_SOURCE_DIR}/fuzz)
 add_executable(fuzz_replay_jobspec ${_fuzz_dir}/fuzz_jobspec.cpp fuzz/replay_main.cpp)
 target_link_libraries(fuzz_replay_jobspec PRIVATE metachron_spec)
-add_executable(fuzz_replay_lammps_data ${_fuzz_dir}/fuzz_lammps_data.cpp fuzz/replay_main.cpp)
-target_link_libraries(fuzz_replay_lammps_data PRIVATE metachron_core)
 add_test(NAME FuzzRegressions.jobspec
   COMMAND fuzz_replay_jobspec ${_fuzz_dir}/regressions/fuzz_jobspec ${PROJECT_SOURCE_DIR}/examples)
-add_test(NAME FuzzRegressions.lammps_data COMMAND fuzz_replay_lammps_data ${_fuzz_dir}/regressions/fuzz_lammps_data)
 if(METACHRON_BUILD_SERVER)
   add_executable(fuzz_replay_frame_log ${_fuzz_dir}/fuzz_frame_log.cpp fuzz/replay_main.cpp)
   target_link_libraries(fuzz_replay_frame_log PRIVATE metachron_wire)
   add_test(NAME FuzzRegressions.frame_log COMMAND fuzz_replay_frame_log ${_fuzz_dir}/regressions/fuzz_frame_log)
 endif()
-set_tests_properties(FuzzRegressions.jobspec FuzzRegressions.lammps_data PROPERTIES TIMEOUT 120
+set_tests_properties(FuzzRegressions.jobspec PROPERTIES TIMEOUT 120
   ENVIRONMENT "${METACHRON_TEST_ENV}")
