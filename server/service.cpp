@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <mutex>
 #include <thread>
+#include <utility>
 
 #include "server/errors.h"
 
@@ -41,11 +42,10 @@ grpc::StatusCode to_grpc(ErrorCode c) {
   return grpc::StatusCode::INTERNAL;
 }
 
-// Authorises, runs the call and maps every exception to a status: nothing a client sends can
-// take the daemon down.
+// Runs the call and maps every exception to a status: nothing a client sends can take the
+// daemon down.
 template <class F>
-grpc::Status handle(const TokenAuth& auth, const grpc::ServerContextBase& ctx, const char* method, F&& body) {
-  if (grpc::Status s = auth.check(ctx); !s.ok()) return s;
+grpc::Status guarded(const char* method, F&& body) {
   try {
     body();
     return grpc::Status::OK;
@@ -60,6 +60,13 @@ grpc::Status handle(const TokenAuth& auth, const grpc::ServerContextBase& ctx, c
   }
 }
 
+// Authorises, then guarded().
+template <class F>
+grpc::Status handle(const TokenAuth& auth, const grpc::ServerContextBase& ctx, const char* method, F&& body) {
+  if (grpc::Status s = auth.check(ctx); !s.ok()) return s;
+  return guarded(method, std::forward<F>(body));
+}
+
 // A request from its bytes; INVALID_ARGUMENT naming the message when they do not parse.
 template <class Req>
 Req parse(const grpc::ByteBuffer& in) {
@@ -72,21 +79,25 @@ Req parse(const grpc::ByteBuffer& in) {
   return req;
 }
 
+// Ends a unary call: the response serialized into `out` when the call succeeded.
+template <class Resp>
+void finish(grpc::ServerUnaryReactor* reactor, grpc::Status s, const Resp& resp, grpc::ByteBuffer* out) {
+  if (s.ok()) {
+    bool own = false;
+    s = grpc::SerializationTraits<Resp>::Serialize(resp, out, &own);
+  }
+  reactor->Finish(s);
+}
+
 // A unary call in the raw callback form: the request parsed here (INVALID_ARGUMENT when it does
 // not parse), `body(request, response)` under handle(), the response serialized back.
 template <class Req, class Resp, class F>
 grpc::ServerUnaryReactor* unary(const TokenAuth& auth, grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
                                 grpc::ByteBuffer* out, const char* method, F&& body) {
   Resp resp;
-  grpc::Status s = handle(auth, *ctx, method, [&] {
-    body(parse<Req>(*in), resp);
-  });
-  if (s.ok()) {
-    bool own = false;
-    s = grpc::SerializationTraits<Resp>::Serialize(resp, out, &own);
-  }
+  const grpc::Status s = handle(auth, *ctx, method, [&] { body(parse<Req>(*in), resp); });
   grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
-  reactor->Finish(s);
+  finish(reactor, s, resp, out);
   return reactor;
 }
 
@@ -103,14 +114,10 @@ grpc::ServerUnaryReactor* SimulatorService::SubmitJob(grpc::CallbackServerContex
     reactor->Finish(s);
     return reactor;
   }
-  const bool queued = admissions_.post([this, ctx, req, out, reactor] {
+  const bool queued = admissions_.post([this, req, out, reactor] {
     v1::Job job;
-    grpc::Status status = handle(auth_, *ctx, "SubmitJob", [&] { job = jobs_.submit(req->spec(), req->request_id()); });
-    if (status.ok()) {
-      bool own = false;
-      status = grpc::SerializationTraits<v1::Job>::Serialize(job, out, &own);
-    }
-    reactor->Finish(status);
+    const grpc::Status status = guarded("SubmitJob", [&] { job = jobs_.submit(req->spec(), req->request_id()); });
+    finish(reactor, status, job, out);
   });
   if (!queued)
     reactor->Finish({grpc::StatusCode::RESOURCE_EXHAUSTED,

@@ -93,55 +93,56 @@ class ValueParser {
   const FD* field_;
 };
 
-void set_scalar(pb::Message& msg, const FD* f, const std::string& text, const std::string& path) {
+// Parses `text` as field f's type and sets it (singular f) or appends it (repeated f).
+void put_scalar(pb::Message& msg, const FD* f, const std::string& text, const std::string& path) {
   const pb::Reflection* r = msg.GetReflection();
   const ValueParser p(path, f);
+  const bool add = f->is_repeated();
   constexpr auto i32 = std::numeric_limits<std::int32_t>::max();
   constexpr auto u32 = std::numeric_limits<std::uint32_t>::max();
   switch (f->cpp_type()) {
-    case FD::CPPTYPE_DOUBLE: r->SetDouble(&msg, f, p.to_double(text)); break;
-    case FD::CPPTYPE_FLOAT: r->SetFloat(&msg, f, static_cast<float>(p.to_double(text))); break;
-    case FD::CPPTYPE_INT32:
-      r->SetInt32(&msg, f, static_cast<std::int32_t>(p.to_int(text, -i32 - 1, i32)));
+    case FD::CPPTYPE_DOUBLE: {
+      const double v = p.to_double(text);
+      add ? r->AddDouble(&msg, f, v) : r->SetDouble(&msg, f, v);
       break;
-    case FD::CPPTYPE_INT64:
-      r->SetInt64(&msg, f, p.to_int(text, std::numeric_limits<std::int64_t>::min(),
-                                    std::numeric_limits<std::int64_t>::max()));
+    }
+    case FD::CPPTYPE_FLOAT: {
+      const auto v = static_cast<float>(p.to_double(text));
+      add ? r->AddFloat(&msg, f, v) : r->SetFloat(&msg, f, v);
       break;
-    case FD::CPPTYPE_UINT32: r->SetUInt32(&msg, f, static_cast<std::uint32_t>(p.to_uint(text, u32))); break;
-    case FD::CPPTYPE_UINT64:
-      r->SetUInt64(&msg, f, p.to_uint(text, std::numeric_limits<std::uint64_t>::max()));
+    }
+    case FD::CPPTYPE_INT32: {
+      const auto v = static_cast<std::int32_t>(p.to_int(text, -i32 - 1, i32));
+      add ? r->AddInt32(&msg, f, v) : r->SetInt32(&msg, f, v);
       break;
-    case FD::CPPTYPE_BOOL: r->SetBool(&msg, f, p.to_bool(text)); break;
-    case FD::CPPTYPE_ENUM: r->SetEnum(&msg, f, p.to_enum(text)); break;
-    case FD::CPPTYPE_STRING: r->SetString(&msg, f, text); break;
+    }
+    case FD::CPPTYPE_INT64: {
+      const auto v = p.to_int(text, std::numeric_limits<std::int64_t>::min(), std::numeric_limits<std::int64_t>::max());
+      add ? r->AddInt64(&msg, f, v) : r->SetInt64(&msg, f, v);
+      break;
+    }
+    case FD::CPPTYPE_UINT32: {
+      const auto v = static_cast<std::uint32_t>(p.to_uint(text, u32));
+      add ? r->AddUInt32(&msg, f, v) : r->SetUInt32(&msg, f, v);
+      break;
+    }
+    case FD::CPPTYPE_UINT64: {
+      const auto v = p.to_uint(text, std::numeric_limits<std::uint64_t>::max());
+      add ? r->AddUInt64(&msg, f, v) : r->SetUInt64(&msg, f, v);
+      break;
+    }
+    case FD::CPPTYPE_BOOL: {
+      const bool v = p.to_bool(text);
+      add ? r->AddBool(&msg, f, v) : r->SetBool(&msg, f, v);
+      break;
+    }
+    case FD::CPPTYPE_ENUM: {
+      const pb::EnumValueDescriptor* v = p.to_enum(text);
+      add ? r->AddEnum(&msg, f, v) : r->SetEnum(&msg, f, v);
+      break;
+    }
+    case FD::CPPTYPE_STRING: add ? r->AddString(&msg, f, text) : r->SetString(&msg, f, text); break;
     case FD::CPPTYPE_MESSAGE: break;  // handled by the caller
-  }
-}
-
-void add_scalar(pb::Message& msg, const FD* f, const std::string& text, const std::string& path) {
-  const pb::Reflection* r = msg.GetReflection();
-  const ValueParser p(path, f);
-  constexpr auto i32 = std::numeric_limits<std::int32_t>::max();
-  constexpr auto u32 = std::numeric_limits<std::uint32_t>::max();
-  switch (f->cpp_type()) {
-    case FD::CPPTYPE_DOUBLE: r->AddDouble(&msg, f, p.to_double(text)); break;
-    case FD::CPPTYPE_FLOAT: r->AddFloat(&msg, f, static_cast<float>(p.to_double(text))); break;
-    case FD::CPPTYPE_INT32:
-      r->AddInt32(&msg, f, static_cast<std::int32_t>(p.to_int(text, -i32 - 1, i32)));
-      break;
-    case FD::CPPTYPE_INT64:
-      r->AddInt64(&msg, f, p.to_int(text, std::numeric_limits<std::int64_t>::min(),
-                                    std::numeric_limits<std::int64_t>::max()));
-      break;
-    case FD::CPPTYPE_UINT32: r->AddUInt32(&msg, f, static_cast<std::uint32_t>(p.to_uint(text, u32))); break;
-    case FD::CPPTYPE_UINT64:
-      r->AddUInt64(&msg, f, p.to_uint(text, std::numeric_limits<std::uint64_t>::max()));
-      break;
-    case FD::CPPTYPE_BOOL: r->AddBool(&msg, f, p.to_bool(text)); break;
-    case FD::CPPTYPE_ENUM: r->AddEnum(&msg, f, p.to_enum(text)); break;
-    case FD::CPPTYPE_STRING: r->AddString(&msg, f, text); break;
-    case FD::CPPTYPE_MESSAGE: break;
   }
 }
 
@@ -149,7 +150,7 @@ void set_repeated_scalar(pb::Message& msg, const FD* f, int i, const std::string
                          const std::string& path) {
   // Parse through a scratch message (one parser for all types), then copy the one value.
   std::unique_ptr<pb::Message> scratch(msg.New());
-  add_scalar(*scratch, f, text, path);
+  put_scalar(*scratch, f, text, path);
   const pb::Reflection* r = msg.GetReflection();
   const pb::Reflection* sr = scratch->GetReflection();
   switch (f->cpp_type()) {
@@ -269,7 +270,7 @@ void apply_override(JobSpec& spec, const std::string& path, const std::string& v
         if (*step.index > size)
           throw SpecError(here, "index " + std::to_string(*step.index) + " is past the end");
         if (*step.index == size) {
-          add_scalar(*msg, f, value, path);
+          put_scalar(*msg, f, value, path);
         } else {
           set_repeated_scalar(*msg, f, *step.index, value, path);
         }
@@ -278,12 +279,12 @@ void apply_override(JobSpec& spec, const std::string& path, const std::string& v
       // Parse into a scratch message first so that a bad item leaves the spec unchanged.
       std::unique_ptr<pb::Message> scratch(msg->New());
       const auto items = split_list(value);
-      for (const auto& item : items) add_scalar(*scratch, f, item, path);
+      for (const auto& item : items) put_scalar(*scratch, f, item, path);
       r->ClearField(msg, f);
-      for (const auto& item : items) add_scalar(*msg, f, item, path);
+      for (const auto& item : items) put_scalar(*msg, f, item, path);
       return;
     }
-    set_scalar(*msg, f, value, path);
+    put_scalar(*msg, f, value, path);
     return;
   }
 }
