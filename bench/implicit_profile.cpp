@@ -99,6 +99,8 @@ int profile(int argc, char** argv) {
     else if (a == "--pair-law-friction") cfg.smooth_pair_friction = false;
     else if (a == "--growth-accepts") cfg.growth_accepts = static_cast<int>(value());
     else if (a == "--growth-factor") cfg.growth_factor = value();
+    else if (a == "--potential-merit") cfg.merit = ImplicitSettings::Merit::kPotential;
+    else if (a == "--settle-rounds") cfg.settle_rounds = static_cast<int>(value());
     else if (a == "--tips" && i + 1 < argc) tips_path = argv[++i];
     else if (a == "--set" && i + 1 < argc) extra_sets.push_back(argv[++i]);
     else if (a == "--threads") threads = static_cast<int>(value());
@@ -108,7 +110,7 @@ int profile(int argc, char** argv) {
       std::fprintf(stderr, "usage: implicit_profile [REF_DIR] [--preset NAME] [--period-s P] [--start-s S] "
                            "[--duration-s D] [--windows K] [--save-at T FILE] [--load FILE] [--max-step-ms H] "
                            "[--max-iterations N] [--refresh-after N] [--stick-mm E] [--krylov N] [--krylov-tol T] "
-                           "[--residual-tol T] [--double-factor] [--no-pair-tangent] [--pair-law-friction] [--native] [--growth-accepts N] [--growth-factor G] [--tips FILE] [--threads N] [--set path=value]...\n");
+                           "[--residual-tol T] [--double-factor] [--no-pair-tangent] [--pair-law-friction] [--native] [--growth-accepts N] [--growth-factor G] [--potential-merit] [--settle-rounds N] [--tips FILE] [--threads N] [--set path=value]...\n");
       return 2;
     }
   }

@@ -136,6 +136,8 @@ struct ImplicitEuler::Impl {
   std::optional<StepRejection> iterate(int max_iterations);
   void newton_direction(bool fresh);  // dx for the current iterate
   bool line_search();                 // x + alpha dx accepted into x (false: no descent)
+  bool potential_decreases(double l2try) const;  // the potential merit's test for x_try
+  double contact_residual(const std::vector<double>& Rs) const;  // ||R||_inf on the contact groups
   std::optional<StepRejection> settle_touch_down();
   bool snaps() const;  // some element deformed by more than the snap limit
   void commit(State& s);

@@ -253,13 +253,26 @@ bool ImplicitEuler::Impl::line_search() {
     try {
       rtry = evaluate(x_try, F_try, R_try);
       if (m.wall.enabled) {
-        eliminate_contact(x_try, R_try, 0.1 * tol);
-        rtry = evaluate(x_try, F_try, R_try);
+        // The potential merit needs the trial's contact equations solved (the local solve's
+        // lattice is linearized): otherwise its next local solve moves the contact nodes by a
+        // finite amount however short the next trial step, and no trial ever decreases.
+        const int rounds = cfg.merit == ImplicitSettings::Merit::kPotential ? 1 + cfg.settle_rounds : 1;
+        for (int round = 0; round < rounds && (round == 0 || contact_residual(R_try) > 0.1 * tol); ++round) {
+          eliminate_contact(x_try, R_try, 0.1 * tol);
+          rtry = evaluate(x_try, F_try, R_try);
+        }
       }
     } catch (const SimulationError&) {
       rtry = INFINITY;
     }
     l2try = std::isfinite(rtry) ? last_l2 : INFINITY;
+    if (cfg.merit == ImplicitSettings::Merit::kPotential) {
+      if (potential_decreases(l2try)) {
+        accepted = true;
+        break;
+      }
+      continue;
+    }
     // The ceiling is growth_factor over the best iterate of the step, not over the last one:
     // accepted growths must not compound (three of 100x each took a lift-off step from
     // ||R|| = 0.45 to 2e3 mN and into an inverted element).
@@ -284,6 +297,31 @@ bool ImplicitEuler::Impl::line_search() {
   best_l2 = std::min(best_l2, l2try);
   converged = rnorm <= tol || dxmax <= cfg.step_tol;
   return true;
+}
+
+// ||R||_inf over the free dofs of the contact groups' nodes (the set and its halo layers).
+double ImplicitEuler::Impl::contact_residual(const std::vector<double>& Rs) const {
+  double worst = 0;
+  for (int i : group_nodes)
+    for (int d = 0; d < 3; ++d)
+      if (!tm.fixed(3 * i + d)) worst = std::max(worst, std::abs(Rs[3 * i + d]));
+  return worst;
+}
+
+// The potential merit's test for the trial x_try (residual R_try, ||R_try||_2 = l2try): the
+// incremental potential's change along the segment x -> x_try, by the trapezoid rule on its
+// gradient R, is a fraction of its first-order prediction R(x)·(x_try - x), which must be a
+// descent (the trial point is off the line where the local contact solve moved it). Under the
+// residual's ceiling over the step's best iterate, so that an accepted step cannot run away.
+bool ImplicitEuler::Impl::potential_decreases(double l2try) const {
+  if (!(l2try < cfg.growth_factor * best_l2)) return false;
+  double slope = 0, change = 0;
+  for (size_t q = 0; q < x.size(); ++q) {
+    const double d = x_try[q] - x[q];
+    slope += R[q] * d;
+    change += 0.5 * (R[q] + R_try[q]) * d;
+  }
+  return slope < 0 && change <= 1e-4 * slope;
 }
 
 std::optional<StepRejection> ImplicitEuler::Impl::iterate(int max_iterations) {

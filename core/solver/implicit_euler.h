@@ -48,6 +48,16 @@ struct ImplicitSettings {
   // Full Newton steps that may raise ||R||_2 (by less than growth_factor) per step.
   int growth_accepts = 3;
   double growth_factor = 100;
+  // Line-search merit. kResidual: ||R||_2 decreases (Armijo), with the growth allowance above.
+  // kPotential: the step's incremental potential (R is its gradient up to the non-conservative
+  // parts: pair damping, the lagged caps) decreases, estimated from the residuals at both ends
+  // of the trial step (trapezoid: dE = (R(x) + R(x'))·(x' - x)/2), so no energy function is
+  // needed; ||R||_2 may grow up to growth_factor over the step's best iterate.
+  enum class Merit { kResidual, kPotential };
+  Merit merit = Merit::kResidual;  // kPotential is not the default: docs/solvers.md, "The merit"
+  // kPotential: further local contact solves at a trial point while its contact nodes' residual
+  // is above a tenth of the tolerance (the local solve's lattice is linearized).
+  int settle_rounds = 3;
   // Floor friction: the stick spring is softened so that the cap is reached after at least this
   // tangential displacement (mm); the law's own spring reaches it after ~1e-6 mm.
   double stick_displacement = 1e-4;

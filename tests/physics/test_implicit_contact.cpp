@@ -10,6 +10,7 @@
 #include "bench/paper_runs.h"
 #include "core/model/compile.h"
 #include "core/solver/implicit_euler.h"
+#include "core/solver/integrator.h"
 
 namespace metachron {
 namespace {
@@ -119,6 +120,82 @@ TEST(ImplicitContact, KeepsLargeStepsWhileCiliaPressOnEachOther) {
   EXPECT_LT(g.rms, 0.15);
   EXPECT_LT(gf.rms, g.rms);
   EXPECT_LT(gf.rms, 0.04);
+}
+
+
+// Tips that lift off and land every stroke: the wall's cohesion at 1/100 of the decks' (issue 18),
+// a 6-cilium crawler (the native mesh) over the first 0.1 s of a 1.2-s field cycle. With the line search on ||R||_2 the steps
+// that lose or gain whole tip faces found no descent even with a fresh factorization and were
+// halved; the merit on the step's incremental potential keeps the steps (docs/solvers.md,
+// "Lift-off and the line search's merit"). Both merits converge to the same backward-Euler
+// steps where both accept them, so the answers stay close to each other and to the explicit
+// solver's.
+struct LiftOffRun {
+  State s;
+  ImplicitEuler::Stats stats;
+  int lift_offs = 0, touch_downs = 0;
+};
+
+spec::JobSpec lifting_crawler(const char* method) {
+  return preset("crawl-anti-6d", {"field.rotation_rate_deg_per_s=299.988", "solver.temperature=0",
+                                  "solver.duration_s=0.15", "output.frame_interval_s=0.005", "field.start_time_s=0.05",
+                                  "geometry.carpet.cilia_count=6", "contact.wall.cohesion_j_per_m2=0.015",
+                                  std::string("solver.method=") + method, "solver.time_step_s=0",
+                                  // explicit: 3x fewer steps, the same floor (docs/solvers.md)
+                                  std::string("solver.multi_rate=") + (method[0] == 'E' ? "true" : "false")});
+}
+
+template <class Advance>
+LiftOffRun run_lifting(const Model& model, Advance&& advance) {
+  LiftOffRun r{initial_state(model), {}, 0, 0};
+  std::vector<std::uint8_t> before;
+  for (double t = 5; t <= 150 + 1e-9; t += 5) {
+    before = r.s.wall.touching;
+    advance(r.s, t);
+    for (size_t i = 0; i < before.size() && i < r.s.wall.touching.size(); ++i) {
+      r.lift_offs += before[i] && !r.s.wall.touching[i];
+      r.touch_downs += !before[i] && r.s.wall.touching[i];
+    }
+  }
+  return r;
+}
+
+double node_rms(const State& a, const State& b) {
+  double sum = 0;
+  for (size_t q = 0; q < a.x.size(); ++q) sum += (a.x[q] - b.x[q]) * (a.x[q] - b.x[q]);
+  return std::sqrt(3 * sum / static_cast<double>(a.x.size()));
+}
+
+TEST(ImplicitContact, KeepsLargeStepsThroughLiftOffAndLanding) {
+  const Model model = compile(spec::to_scene(lifting_crawler("IMPLICIT")));
+  const Model explicit_model = compile(spec::to_scene(lifting_crawler("EXPLICIT")));
+  auto implicit_run = [&](ImplicitSettings::Merit merit) {
+    ImplicitSettings cfg;
+    cfg.merit = merit;
+    ImplicitEuler solver(model, cfg);
+    LiftOffRun r = run_lifting(model, [&](State& s, double t) { solver.advance_to(s, t); });
+    r.stats = solver.stats();
+    return r;
+  };
+  const LiftOffRun potential = implicit_run(ImplicitSettings::Merit::kPotential);
+  const LiftOffRun residual = implicit_run(ImplicitSettings::Merit::kResidual);
+  auto integrator = make_integrator(explicit_model);
+  const LiftOffRun e = run_lifting(explicit_model, [&](State& s, double t) { integrator->advance_to(s, t); });
+  for (const auto* r : {&potential, &residual})
+    std::printf("[ lift-off ] %s merit: %lld steps, %lld rejected (%lld no descent), %lld iterations, "
+                "%d lift-offs, %d touch-downs, nodes %.4f mm RMS from the explicit solver's\n",
+                r == &potential ? "potential" : "residual", (long long)r->stats.steps, (long long)r->stats.rejected,
+                (long long)r->stats.rejections(StepRejection::kNoDescent), (long long)r->stats.iterations, r->lift_offs,
+                r->touch_downs, node_rms(r->s, e.s));
+  std::printf("[ lift-off ] explicit: %d lift-offs, %d touch-downs\n", e.lift_offs, e.touch_downs);
+  EXPECT_GT(e.lift_offs, 0);  // the scenario does lift tips off the floor
+  EXPECT_GT(potential.lift_offs, 0);
+  EXPECT_LT(potential.stats.rejected, residual.stats.rejected);
+  EXPECT_LE(potential.stats.steps + potential.stats.rejected, residual.stats.steps + residual.stats.rejected);
+  // Measured 0.025 mm (0.6 % of the 4-mm cilium) for either merit, 30 steps against 44 (3 of
+  // them rejected: Newton out of iterations).
+  EXPECT_LT(node_rms(potential.s, e.s), 0.05);
+  EXPECT_LT(node_rms(potential.s, residual.s), 0.05);
 }
 
 }  // namespace
