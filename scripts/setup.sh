@@ -10,6 +10,7 @@ PACKAGES=(
   libeigen3-dev libspdlog-dev libgtest-dev libgmock-dev
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc
   libsqlite3-dev
+  libpq-dev postgresql-15  # the pool's shared job store; its tests start a throwaway server
   python3 python3-grpcio python3-protobuf python3-numpy python3-matplotlib
   openssl  # the service tests make throwaway TLS certificates
   python3-vtk9  # the VTK test reads metachron's .vtu files with VTK's own reader

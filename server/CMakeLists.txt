@@ -2,13 +2,20 @@
 #   metachron_wire   core <-> API message conversion and the frame record file (also used by the
 #                    CLI's `results` for its resumable download, and by the tests)
 #   metachrond_lib   store (SQLite index + frame files), job manager, admission, service
+#   metachron_pg_store  the pool's shared job store in PostgreSQL (libpq; issue 20)
 #   metachrond       options, signals, health, reflection
 find_package(gRPC CONFIG REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
 
 add_library(metachron_wire STATIC wire.cpp crc32c.cpp frame_log.cpp)
 target_include_directories(metachron_wire PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(metachron_wire PUBLIC metachron_core metachron_grpc)
+
+add_library(metachron_pg_store STATIC pg_store.cpp)
+target_include_directories(metachron_pg_store PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(metachron_pg_store PUBLIC metachron_grpc PkgConfig::LIBPQ)
 
 add_library(metachrond_lib STATIC
   admission.cpp admission_pool.cpp auth.cpp job_manager.cpp job_runner.cpp job_stream.cpp

@@ -1,0 +1,388 @@
+#include "server/pg_store.h"
+
+#include <libpq-fe.h>
+#include <poll.h>
+
+#include <algorithm>
+#include <cstdlib>
+
+namespace metachron::server {
+
+namespace {
+
+// The advisory lock that serializes migrations among daemons starting together.
+constexpr std::int64_t kMigrationLock = 0x6d6368726f6e;  // "mchron"
+
+// Migration N brings the schema from version N - 1 to N. Append, never edit: a database keeps
+// the versions it was migrated through.
+constexpr const char* kMigrations[] = {
+    // 1: jobs with claims and cancel requests; frames.
+    R"sql(
+CREATE TABLE jobs (
+  seq              bigserial PRIMARY KEY,          -- creation order, for paging and claiming
+  id               text NOT NULL UNIQUE,
+  request_id       text UNIQUE,                    -- NULL when the client gave none
+  state            integer NOT NULL,               -- metachron.v1.JobState
+  spec             bytea NOT NULL,                 -- serialized metachron.v1.JobSpec
+  job              bytea NOT NULL,                 -- serialized metachron.v1.Job, BASIC view
+  owner            text,                           -- the daemon holding the claim
+  claim_no         bigint NOT NULL DEFAULT 0,      -- fencing token: +1 per claim
+  lease_until      timestamptz,                    -- the claim's end unless renewed
+  cancel_requested boolean NOT NULL DEFAULT false
+);
+CREATE INDEX jobs_by_state ON jobs (state, seq);
+CREATE TABLE frames (
+  job_id text NOT NULL REFERENCES jobs (id) ON DELETE CASCADE,
+  idx    bigint NOT NULL,
+  record bytea NOT NULL,
+  PRIMARY KEY (job_id, idx)
+);
+)sql",
+};
+static_assert(std::size(kMigrations) == PgStore::kSchemaVersion, "one migration per schema version");
+
+v1::Job parse_job(const std::string& bytes) {
+  v1::Job j;
+  if (!j.ParseFromString(bytes)) throw std::runtime_error("job store: a job row is damaged");
+  return j;
+}
+
+std::string serialize(const v1::Job& job) {
+  v1::Job copy = job;
+  copy.clear_spec();  // the spec has its own column
+  std::string out;
+  copy.SerializeToString(&out);
+  return out;
+}
+
+// The server's notices ("relation already exists, skipping", a shutdown's warning) are not the
+// daemon's to print: errors reach the caller as exceptions.
+void quiet(PGconn* c) { PQsetNoticeProcessor(c, [](void*, const char*) {}, nullptr); }
+
+}  // namespace
+
+// A PGresult, cleared on scope exit; columns read as text (bytea unescaped).
+class PgStore::Result {
+ public:
+  explicit Result(PGresult* r) : r_(r) {}
+  ~Result() { PQclear(r_); }
+  Result(Result&& o) noexcept : r_(o.r_) { o.r_ = nullptr; }
+  Result(const Result&) = delete;
+  Result& operator=(const Result&) = delete;
+  int rows() const { return PQntuples(r_); }
+  int affected() const { return std::atoi(PQcmdTuples(r_)); }
+  bool null(int row, int col) const { return PQgetisnull(r_, row, col); }
+  std::string text(int row, int col) const { return PQgetvalue(r_, row, col); }
+  std::int64_t integer(int row, int col) const { return std::strtoll(PQgetvalue(r_, row, col), nullptr, 10); }
+  std::string bytes(int row, int col) const {
+    std::size_t n = 0;
+    unsigned char* p = PQunescapeBytea(reinterpret_cast<const unsigned char*>(PQgetvalue(r_, row, col)), &n);
+    if (!p) throw std::runtime_error("job store: out of memory reading a bytea column");
+    std::string out(reinterpret_cast<const char*>(p), n);
+    PQfreemem(p);
+    return out;
+  }
+
+ private:
+  PGresult* r_;
+};
+
+PgStore::PgStore(std::string conninfo) : conninfo_(std::move(conninfo)) {
+  std::lock_guard lock(mu_);
+  connect();
+  migrate();
+}
+
+PgStore::~PgStore() { PQfinish(conn_); }
+
+void PgStore::connect() {
+  PQfinish(conn_);
+  conn_ = PQconnectdb(conninfo_.c_str());
+  if (!conn_ || PQstatus(conn_) != CONNECTION_OK) {
+    const std::string why = conn_ ? PQerrorMessage(conn_) : "out of memory";
+    PQfinish(conn_);
+    conn_ = nullptr;
+    throw std::runtime_error("job store: cannot connect to PostgreSQL: " + why);
+  }
+  quiet(conn_);
+}
+
+PgStore::Result PgStore::run(const char* sql, const std::vector<std::string>& params, unsigned binary_mask) const {
+  std::vector<const char*> values(params.size());
+  std::vector<int> lengths(params.size()), formats(params.size());
+  for (std::size_t i = 0; i < params.size(); ++i) {
+    values[i] = params[i].data();
+    lengths[i] = static_cast<int>(params[i].size());
+    formats[i] = (binary_mask >> i) & 1u;
+  }
+  for (int attempt = 0;; ++attempt) {
+    if (!conn_ || PQstatus(conn_) != CONNECTION_OK) {
+      if (in_transaction_) throw std::runtime_error("job store: the connection was lost within a transaction");
+      const_cast<PgStore*>(this)->connect();
+    }
+    PGresult* r = PQexecParams(conn_, sql, static_cast<int>(params.size()), nullptr, values.data(), lengths.data(),
+                               formats.data(), 0);
+    const ExecStatusType status = PQresultStatus(r);
+    if (status == PGRES_COMMAND_OK || status == PGRES_TUPLES_OK) return Result(r);
+    const char* state = PQresultErrorField(r, PG_DIAG_SQLSTATE);
+    const std::string sqlstate = state ? state : "";
+    const std::string why = PQresultErrorMessage(r);
+    PQclear(r);
+    // A connection the server dropped (a restart): reconnect and run the statement once more.
+    // Only outside a transaction: a statement there is its own transaction, which either
+    // committed before the drop or did not run; inside one the whole transaction has failed.
+    if (attempt == 0 && !in_transaction_ && PQstatus(conn_) != CONNECTION_OK) continue;
+    if (sqlstate == "23505") throw std::runtime_error("unique:" + why);  // unique_violation
+    throw std::runtime_error("job store: " + why);
+  }
+}
+
+void PgStore::migrate() {
+  run("SELECT pg_advisory_lock($1)", {std::to_string(kMigrationLock)});
+  try {
+    run("CREATE TABLE IF NOT EXISTS metachron_schema (version integer NOT NULL)");
+    Result v = run("SELECT coalesce(max(version), 0) FROM metachron_schema");
+    const int have = static_cast<int>(v.integer(0, 0));
+    if (have > kSchemaVersion)
+      throw std::runtime_error("job store: the database's schema is version " + std::to_string(have) +
+                               ", newer than this daemon knows (" + std::to_string(kSchemaVersion) +
+                               "): upgrade the daemon");
+    for (int next = have + 1; next <= kSchemaVersion; ++next) {
+      run("BEGIN");
+      in_transaction_ = true;
+      try {
+        PGresult* r = PQexec(conn_, kMigrations[next - 1]);  // several statements: simple protocol
+        const bool ok = PQresultStatus(r) == PGRES_COMMAND_OK;
+        const std::string why = PQresultErrorMessage(r);
+        PQclear(r);
+        if (!ok) throw std::runtime_error("job store: migration to schema " + std::to_string(next) + ": " + why);
+        run("INSERT INTO metachron_schema (version) VALUES ($1)", {std::to_string(next)});
+        run("COMMIT");
+        in_transaction_ = false;
+      } catch (...) {
+        in_transaction_ = false;
+        if (conn_) PQclear(PQexec(conn_, "ROLLBACK"));
+        throw;
+      }
+    }
+  } catch (...) {
+    if (conn_) PQclear(PQexec(conn_, "SELECT pg_advisory_unlock_all()"));
+    throw;
+  }
+  run("SELECT pg_advisory_unlock($1)", {std::to_string(kMigrationLock)});
+}
+
+int PgStore::schema_version() const {
+  std::lock_guard lock(mu_);
+  return static_cast<int>(run("SELECT coalesce(max(version), 0) FROM metachron_schema").integer(0, 0));
+}
+
+bool PgStore::insert(const std::string& id, const v1::Job& job, const std::string& spec) {
+  std::lock_guard lock(mu_);
+  try {
+    // $2 is NULL when the client gave no request id (text parameters: NULL is a null pointer).
+    const std::string sql = job.request_id().empty()
+                                ? "INSERT INTO jobs (id, request_id, state, spec, job) VALUES ($1, NULL, $2, $3, $4)"
+                                : "INSERT INTO jobs (id, state, spec, job, request_id) VALUES ($1, $2, $3, $4, $5)";
+    std::vector<std::string> params = {id, std::to_string(job.state()), spec, serialize(job)};
+    if (!job.request_id().empty()) params.push_back(job.request_id());
+    run(sql.c_str(), params, 0b1100);
+    return true;
+  } catch (const std::runtime_error& e) {
+    if (std::string(e.what()).rfind("unique:", 0) == 0) return false;
+    throw;
+  }
+}
+
+void PgStore::update(const std::string& id, const v1::Job& job) {
+  std::lock_guard lock(mu_);
+  run("UPDATE jobs SET state = $2, job = $3 WHERE id = $1", {id, std::to_string(job.state()), serialize(job)}, 0b100);
+}
+
+std::optional<v1::Job> PgStore::get(const std::string& id) const {
+  std::lock_guard lock(mu_);
+  Result r = run("SELECT job FROM jobs WHERE id = $1", {id});
+  if (r.rows() == 0) return std::nullopt;
+  return parse_job(r.bytes(0, 0));
+}
+
+std::optional<std::string> PgStore::spec(const std::string& id) const {
+  std::lock_guard lock(mu_);
+  Result r = run("SELECT spec FROM jobs WHERE id = $1", {id});
+  if (r.rows() == 0) return std::nullopt;
+  return r.bytes(0, 0);
+}
+
+std::optional<std::string> PgStore::find_request(const std::string& request_id) const {
+  std::lock_guard lock(mu_);
+  Result r = run("SELECT id FROM jobs WHERE request_id = $1", {request_id});
+  if (r.rows() == 0) return std::nullopt;
+  return r.text(0, 0);
+}
+
+std::vector<std::pair<std::int64_t, v1::Job>> PgStore::list(const std::vector<int>& states, std::int64_t before,
+                                                            int limit) const {
+  std::string in = "{";
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    if (i) in += ',';
+    in += std::to_string(states[i]);
+  }
+  in += "}";
+  std::lock_guard lock(mu_);
+  Result r = run(
+      "SELECT seq, job FROM jobs WHERE ($1::bigint = 0 OR seq < $1::bigint) AND (cardinality($2::int[]) = 0 OR state = ANY($2::int[])) "
+      "ORDER BY seq DESC LIMIT $3",
+      {std::to_string(before), in, std::to_string(std::max(0, limit))});
+  std::vector<std::pair<std::int64_t, v1::Job>> out;
+  for (int i = 0; i < r.rows(); ++i) out.emplace_back(r.integer(i, 0), parse_job(r.bytes(i, 1)));
+  return out;
+}
+
+std::vector<std::string> PgStore::all_ids() const {
+  std::lock_guard lock(mu_);
+  Result r = run("SELECT id FROM jobs ORDER BY seq");
+  std::vector<std::string> out;
+  for (int i = 0; i < r.rows(); ++i) out.push_back(r.text(i, 0));
+  return out;
+}
+
+void PgStore::remove(const std::string& id) {
+  std::lock_guard lock(mu_);
+  run("DELETE FROM jobs WHERE id = $1", {id});  // its frames go with it (ON DELETE CASCADE)
+}
+
+std::optional<Claim> PgStore::claim(const std::string& owner, std::chrono::milliseconds lease) {
+  std::lock_guard lock(mu_);
+  // SKIP LOCKED: a row another daemon is claiming right now is passed over, not waited for.
+  Result r = run(
+      "UPDATE jobs SET owner = $1, claim_no = claim_no + 1, lease_until = now() + $2::double precision * interval '1 millisecond' "
+      "WHERE seq = (SELECT seq FROM jobs WHERE state IN ($3, $4) AND (lease_until IS NULL OR lease_until < now()) "
+      "             ORDER BY seq LIMIT 1 FOR UPDATE SKIP LOCKED) "
+      "RETURNING id, claim_no, job",
+      {owner, std::to_string(lease.count()), std::to_string(v1::QUEUED), std::to_string(v1::RUNNING)});
+  if (r.rows() == 0) return std::nullopt;
+  return Claim{r.text(0, 0), owner, r.integer(0, 1), parse_job(r.bytes(0, 2))};
+}
+
+void PgStore::renew(const Claim& claim, std::chrono::milliseconds lease) {
+  std::lock_guard lock(mu_);
+  Result r = run(
+      "UPDATE jobs SET lease_until = now() + $3::double precision * interval '1 millisecond' "
+      "WHERE id = $1 AND claim_no = $2 AND owner IS NOT NULL",
+      {claim.job_id, std::to_string(claim.number), std::to_string(lease.count())});
+  if (r.affected() != 1) throw LostClaim("job " + claim.job_id + ": claim " + std::to_string(claim.number) + " of " +
+                                         claim.owner + " was taken over");
+}
+
+void PgStore::update_claimed(const Claim& claim, const v1::Job& job) {
+  std::lock_guard lock(mu_);
+  // A job that leaves RUNNING (ended, or interrupted back to QUEUED) is released at once.
+  const char* sql = job.state() == v1::RUNNING
+                        ? "UPDATE jobs SET state = $3, job = $4 WHERE id = $1 AND claim_no = $2 AND owner IS NOT NULL"
+                        : "UPDATE jobs SET state = $3, job = $4, owner = NULL, lease_until = NULL "
+                          "WHERE id = $1 AND claim_no = $2 AND owner IS NOT NULL";
+  Result r = run(sql, {claim.job_id, std::to_string(claim.number), std::to_string(job.state()), serialize(job)}, 0b1000);
+  if (r.affected() != 1) throw LostClaim("job " + claim.job_id + ": claim " + std::to_string(claim.number) + " of " +
+                                         claim.owner + " was taken over");
+}
+
+std::string PgStore::owner(const std::string& id) const {
+  std::lock_guard lock(mu_);
+  Result r = run("SELECT coalesce(owner, '') FROM jobs WHERE id = $1", {id});
+  return r.rows() ? r.text(0, 0) : std::string();
+}
+
+bool PgStore::request_cancel(const std::string& id) {
+  std::lock_guard lock(mu_);
+  return run("UPDATE jobs SET cancel_requested = true WHERE id = $1", {id}).affected() == 1;
+}
+
+bool PgStore::cancel_requested(const std::string& id) const {
+  std::lock_guard lock(mu_);
+  Result r = run("SELECT cancel_requested FROM jobs WHERE id = $1", {id});
+  return r.rows() && r.text(0, 0) == "t";
+}
+
+void PgStore::append_frames(const Claim& claim, std::int64_t first, const std::vector<std::string>& records) {
+  if (records.empty()) return;
+  std::lock_guard lock(mu_);
+  run("BEGIN");
+  in_transaction_ = true;
+  try {
+    // The claim's row locked for the transaction: a takeover waits for it, and after one this
+    // daemon's frames are refused.
+    Result c = run("SELECT 1 FROM jobs WHERE id = $1 AND claim_no = $2 AND owner IS NOT NULL FOR UPDATE",
+                   {claim.job_id, std::to_string(claim.number)});
+    if (c.rows() != 1) throw LostClaim("job " + claim.job_id + ": frames of a claim that was taken over");
+    for (std::size_t k = 0; k < records.size(); ++k) {
+      const std::string idx = std::to_string(first + static_cast<std::int64_t>(k));
+      Result ins = run("INSERT INTO frames (job_id, idx, record) VALUES ($1, $2, $3) ON CONFLICT DO NOTHING",
+                       {claim.job_id, idx, records[k]}, 0b100);
+      if (ins.affected() == 1) continue;
+      // Stored already (a rerun after a takeover): it must be the same frame, bit for bit.
+      Result old = run("SELECT record FROM frames WHERE job_id = $1 AND idx = $2", {claim.job_id, idx});
+      if (old.rows() != 1 || old.bytes(0, 0) != records[k])
+        throw std::runtime_error("job store: job " + claim.job_id + " frame " + idx +
+                                 " differs from the one already stored (the rerun is not reproducible)");
+    }
+    run("SELECT pg_notify('metachron_frames', $1)", {claim.job_id});  // delivered at COMMIT
+    run("COMMIT");
+    in_transaction_ = false;
+  } catch (...) {
+    in_transaction_ = false;
+    if (conn_) PQclear(PQexec(conn_, "ROLLBACK"));
+    throw;
+  }
+}
+
+std::vector<std::string> PgStore::frames(const std::string& id, std::int64_t first, int limit) const {
+  std::lock_guard lock(mu_);
+  // Contiguous from `first`: a gap (impossible under the claim's fencing) ends the answer.
+  Result r = run("SELECT idx, record FROM frames WHERE job_id = $1 AND idx >= $2 ORDER BY idx LIMIT $3",
+                 {id, std::to_string(first), std::to_string(std::max(0, limit))});
+  std::vector<std::string> out;
+  for (int i = 0; i < r.rows() && r.integer(i, 0) == first + i; ++i) out.push_back(r.bytes(i, 1));
+  return out;
+}
+
+std::int64_t PgStore::frame_count(const std::string& id) const {
+  std::lock_guard lock(mu_);
+  return run("SELECT count(*) FROM frames WHERE job_id = $1", {id}).integer(0, 0);
+}
+
+PgStore::FrameListener::FrameListener(const std::string& conninfo) {
+  conn_ = PQconnectdb(conninfo.c_str());
+  if (!conn_ || PQstatus(conn_) != CONNECTION_OK) {
+    const std::string why = conn_ ? PQerrorMessage(conn_) : "out of memory";
+    PQfinish(conn_);
+    conn_ = nullptr;
+    throw std::runtime_error("job store: cannot connect to PostgreSQL: " + why);
+  }
+  quiet(conn_);
+  PGresult* r = PQexec(conn_, "LISTEN metachron_frames");
+  const bool ok = PQresultStatus(r) == PGRES_COMMAND_OK;
+  PQclear(r);
+  if (!ok) throw std::runtime_error(std::string("job store: LISTEN: ") + PQerrorMessage(conn_));
+}
+
+PgStore::FrameListener::~FrameListener() { PQfinish(conn_); }
+
+std::vector<std::string> PgStore::FrameListener::wait(std::chrono::milliseconds timeout) {
+  std::vector<std::string> ids;
+  auto drain = [&] {
+    PQconsumeInput(conn_);
+    while (PGnotify* n = PQnotifies(conn_)) {
+      ids.emplace_back(n->extra);
+      PQfreemem(n);
+    }
+  };
+  drain();
+  if (!ids.empty()) return ids;
+  pollfd fd{PQsocket(conn_), POLLIN, 0};
+  if (fd.fd >= 0 && poll(&fd, 1, static_cast<int>(timeout.count())) > 0) drain();
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  return ids;
+}
+
+}  // namespace metachron::server

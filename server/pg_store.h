@@ -1,0 +1,127 @@
+#pragma once
+// The shared job store of a pool of daemons (issue 20): jobs, their states, their frames and the
+// claims on them in one PostgreSQL database, through libpq. The SQLite Store (store.h) stays the
+// zero-setup store of a single daemon; this one is what several daemons on several hosts share.
+//
+// What it adds to the single daemon's index:
+// - Claims with leases. A daemon takes the oldest claimable job — queued, or running under a
+//   lease that has expired (its daemon died) — with SELECT ... FOR UPDATE SKIP LOCKED, so two
+//   daemons never take the same job, and renews its lease while it runs the job. Every write a
+//   daemon makes for a claimed job names the claim (owner and claim number): a daemon whose
+//   lease expired and whose job was taken over finds its writes refused (LostClaim) instead of
+//   overwriting the new owner's (fencing).
+// - Frames in the database (one row per frame record, keyed by job and index), so any daemon
+//   serves any job's frames; each append notifies channel "metachron_frames" with the job id,
+//   so that streams on other daemons wake within the notification's latency instead of polling.
+// - A cancel request per job, set by whichever daemon receives the Cancel, read by the owner.
+// - Versioned schema migrations (table metachron_schema); a database whose schema is newer than
+//   this build knows is refused with an error naming both versions.
+// Thread-safe: one connection behind a mutex (writes are few and small; frames are batched by
+// the caller's sync interval). A broken connection is reopened once per call before failing.
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "metachron/v1/simulator.pb.h"
+
+struct pg_conn;
+
+namespace metachron::server {
+
+// The claim a daemon holds on a job: refused writes mean another daemon has taken the job over.
+struct Claim {
+  std::string job_id;
+  std::string owner;
+  std::int64_t number = 0;  // increases with every claim of the job: the fencing token
+  v1::Job job;
+};
+
+class LostClaim : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class PgStore {
+ public:
+  static constexpr int kSchemaVersion = 1;
+  // conninfo: a libpq connection string or URI (postgresql://...). Connects, applies the
+  // migrations this build knows (under an advisory lock, so daemons starting together do not
+  // race) and throws std::runtime_error for an unreachable server or a schema it does not know.
+  explicit PgStore(std::string conninfo);
+  ~PgStore();
+  PgStore(const PgStore&) = delete;
+  PgStore& operator=(const PgStore&) = delete;
+
+  int schema_version() const;
+
+  // --- the single daemon's index, the same semantics as Store ---------------------------------
+  bool insert(const std::string& id, const v1::Job& job, const std::string& spec);
+  void update(const std::string& id, const v1::Job& job);
+  std::optional<v1::Job> get(const std::string& id) const;
+  std::optional<std::string> spec(const std::string& id) const;
+  std::optional<std::string> find_request(const std::string& request_id) const;
+  std::vector<std::pair<std::int64_t, v1::Job>> list(const std::vector<int>& states, std::int64_t before,
+                                                     int limit) const;
+  std::vector<std::string> all_ids() const;
+  void remove(const std::string& id);
+
+  // --- claims ---------------------------------------------------------------------------------
+  // The oldest queued job, or a running one whose lease has expired, now held by `owner` for
+  // `lease` (state RUNNING); nullopt when there is none.
+  std::optional<Claim> claim(const std::string& owner, std::chrono::milliseconds lease);
+  // Extends the lease; throws LostClaim when the job was taken over (or removed).
+  void renew(const Claim& claim, std::chrono::milliseconds lease);
+  // The job's row written under the claim (its state may end it: the claim is then released).
+  void update_claimed(const Claim& claim, const v1::Job& job);
+  // Which daemon holds the job's current claim ("" for none).
+  std::string owner(const std::string& id) const;
+
+  // --- cancel requests ------------------------------------------------------------------------
+  // false if there is no such job.
+  bool request_cancel(const std::string& id);
+  bool cancel_requested(const std::string& id) const;
+
+  // --- frames ---------------------------------------------------------------------------------
+  // Frame records (wire.h's serialized Frame) from `first`, in order, under the claim; a record
+  // already stored at an index must be the same bytes (a resumed run's rerun), else LostClaim's
+  // sibling std::runtime_error is thrown: the store never holds two versions of a frame.
+  void append_frames(const Claim& claim, std::int64_t first, const std::vector<std::string>& records);
+  // Records first, first + 1, ... (at most limit), in order.
+  std::vector<std::string> frames(const std::string& id, std::int64_t first, int limit) const;
+  std::int64_t frame_count(const std::string& id) const;
+
+  // Waits up to `timeout` for a frame notification on a listening connection of its own (see
+  // FrameListener); separate from the store's connection so that waiting never blocks writes.
+  class FrameListener {
+   public:
+    explicit FrameListener(const std::string& conninfo);
+    ~FrameListener();
+    FrameListener(const FrameListener&) = delete;
+    FrameListener& operator=(const FrameListener&) = delete;
+    // The job ids notified since the last call (empty on timeout).
+    std::vector<std::string> wait(std::chrono::milliseconds timeout);
+
+   private:
+    pg_conn* conn_ = nullptr;
+  };
+  const std::string& conninfo() const { return conninfo_; }
+
+ private:
+  class Result;
+  void connect();
+  void migrate();
+  // Runs a statement with text parameters (binary where binary_mask has the parameter's bit),
+  // reconnecting once when the connection is found broken. Caller holds mu_.
+  Result run(const char* sql, const std::vector<std::string>& params = {}, unsigned binary_mask = 0) const;
+  std::string conninfo_;
+  mutable pg_conn* conn_ = nullptr;
+  mutable bool in_transaction_ = false;  // no reconnect-and-retry inside one
+  mutable std::mutex mu_;
+};
+
+}  // namespace metachron::server
