@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cstdlib>
 
+#include "server/job_row.h"
+
 namespace metachron::server {
 
 namespace {
@@ -41,23 +43,21 @@ CREATE TABLE frames (
 };
 static_assert(std::size(kMigrations) == PgStore::kSchemaVersion, "one migration per schema version");
 
-v1::Job parse_job(const std::string& bytes) {
-  v1::Job j;
-  if (!j.ParseFromString(bytes)) throw std::runtime_error("job store: a job row is damaged");
-  return j;
-}
+v1::Job parse_job(const std::string& bytes) { return parse_job_row(bytes, "job store"); }
 
-std::string serialize(const v1::Job& job) {
-  v1::Job copy = job;
-  copy.clear_spec();  // the spec has its own column
-  std::string out;
-  copy.SerializeToString(&out);
-  return out;
+// A connection; throws when the server cannot be reached. Its notices ("relation already
+// exists, skipping", a shutdown's warning) are silenced: they are not the daemon's to print,
+// errors reach the caller as exceptions.
+PGconn* open_connection(const std::string& conninfo) {
+  PGconn* c = PQconnectdb(conninfo.c_str());
+  if (!c || PQstatus(c) != CONNECTION_OK) {
+    const std::string why = c ? PQerrorMessage(c) : "out of memory";
+    PQfinish(c);
+    throw std::runtime_error("job store: cannot connect to PostgreSQL: " + why);
+  }
+  PQsetNoticeProcessor(c, [](void*, const char*) {}, nullptr);
+  return c;
 }
-
-// The server's notices ("relation already exists, skipping", a shutdown's warning) are not the
-// daemon's to print: errors reach the caller as exceptions.
-void quiet(PGconn* c) { PQsetNoticeProcessor(c, [](void*, const char*) {}, nullptr); }
 
 }  // namespace
 
@@ -97,14 +97,8 @@ PgStore::~PgStore() { PQfinish(conn_); }
 
 void PgStore::connect() {
   PQfinish(conn_);
-  conn_ = PQconnectdb(conninfo_.c_str());
-  if (!conn_ || PQstatus(conn_) != CONNECTION_OK) {
-    const std::string why = conn_ ? PQerrorMessage(conn_) : "out of memory";
-    PQfinish(conn_);
-    conn_ = nullptr;
-    throw std::runtime_error("job store: cannot connect to PostgreSQL: " + why);
-  }
-  quiet(conn_);
+  conn_ = nullptr;
+  conn_ = open_connection(conninfo_);
 }
 
 PgStore::Result PgStore::run(const char* sql, const std::vector<std::string>& params, unsigned binary_mask) const {
@@ -184,7 +178,7 @@ bool PgStore::insert(const std::string& id, const v1::Job& job, const std::strin
     const std::string sql = job.request_id().empty()
                                 ? "INSERT INTO jobs (id, request_id, state, spec, job) VALUES ($1, NULL, $2, $3, $4)"
                                 : "INSERT INTO jobs (id, state, spec, job, request_id) VALUES ($1, $2, $3, $4, $5)";
-    std::vector<std::string> params = {id, std::to_string(job.state()), spec, serialize(job)};
+    std::vector<std::string> params = {id, std::to_string(job.state()), spec, job_row(job)};
     if (!job.request_id().empty()) params.push_back(job.request_id());
     run(sql.c_str(), params, 0b1100);
     return true;
@@ -196,7 +190,7 @@ bool PgStore::insert(const std::string& id, const v1::Job& job, const std::strin
 
 void PgStore::update(const std::string& id, const v1::Job& job) {
   std::lock_guard lock(mu_);
-  run("UPDATE jobs SET state = $2, job = $3 WHERE id = $1", {id, std::to_string(job.state()), serialize(job)}, 0b100);
+  run("UPDATE jobs SET state = $2, job = $3 WHERE id = $1", {id, std::to_string(job.state()), job_row(job)}, 0b100);
 }
 
 std::optional<v1::Job> PgStore::get(const std::string& id) const {
@@ -281,7 +275,7 @@ void PgStore::update_claimed(const Claim& claim, const v1::Job& job) {
                         ? "UPDATE jobs SET state = $3, job = $4 WHERE id = $1 AND claim_no = $2 AND owner IS NOT NULL"
                         : "UPDATE jobs SET state = $3, job = $4, owner = NULL, lease_until = NULL "
                           "WHERE id = $1 AND claim_no = $2 AND owner IS NOT NULL";
-  Result r = run(sql, {claim.job_id, std::to_string(claim.number), std::to_string(job.state()), serialize(job)}, 0b1000);
+  Result r = run(sql, {claim.job_id, std::to_string(claim.number), std::to_string(job.state()), job_row(job)}, 0b1000);
   if (r.affected() != 1) throw LostClaim("job " + claim.job_id + ": claim " + std::to_string(claim.number) + " of " +
                                          claim.owner + " was taken over");
 }
@@ -350,19 +344,15 @@ std::int64_t PgStore::frame_count(const std::string& id) const {
   return run("SELECT count(*) FROM frames WHERE job_id = $1", {id}).integer(0, 0);
 }
 
-PgStore::FrameListener::FrameListener(const std::string& conninfo) {
-  conn_ = PQconnectdb(conninfo.c_str());
-  if (!conn_ || PQstatus(conn_) != CONNECTION_OK) {
-    const std::string why = conn_ ? PQerrorMessage(conn_) : "out of memory";
-    PQfinish(conn_);
-    conn_ = nullptr;
-    throw std::runtime_error("job store: cannot connect to PostgreSQL: " + why);
-  }
-  quiet(conn_);
+PgStore::FrameListener::FrameListener(const std::string& conninfo) : conn_(open_connection(conninfo)) {
   PGresult* r = PQexec(conn_, "LISTEN metachron_frames");
   const bool ok = PQresultStatus(r) == PGRES_COMMAND_OK;
   PQclear(r);
-  if (!ok) throw std::runtime_error(std::string("job store: LISTEN: ") + PQerrorMessage(conn_));
+  if (!ok) {
+    const std::string why = PQerrorMessage(conn_);
+    PQfinish(conn_);
+    throw std::runtime_error("job store: LISTEN: " + why);
+  }
 }
 
 PgStore::FrameListener::~FrameListener() { PQfinish(conn_); }

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "server/job_row.h"
+
 namespace metachron::server {
 
 namespace {
@@ -62,19 +64,7 @@ class Stmt {
   sqlite3_stmt* s_ = nullptr;
 };
 
-v1::Job parse_job(const std::string& bytes) {
-  v1::Job j;
-  if (!j.ParseFromString(bytes)) throw std::runtime_error("index database: a job row is damaged");
-  return j;
-}
-
-std::string serialize(const v1::Job& job) {
-  v1::Job copy = job;
-  copy.clear_spec();  // the spec has its own column
-  std::string out;
-  copy.SerializeToString(&out);
-  return out;
-}
+v1::Job parse_job(const std::string& bytes) { return parse_job_row(bytes, "index database"); }
 
 }  // namespace
 
@@ -120,7 +110,7 @@ bool Store::insert(const std::string& id, const v1::Job& job, const std::string&
     s.text(2, job.request_id());
   s.integer(3, job.state());
   s.blob(4, spec);
-  s.blob(5, serialize(job));
+  s.blob(5, job_row(job));
   try {
     s.step();
   } catch (const Stmt::ConstraintError&) {
@@ -133,7 +123,7 @@ void Store::update(const std::string& id, const v1::Job& job) {
   std::lock_guard lock(mu_);
   Stmt s(db_, "UPDATE jobs SET state = ?, job = ? WHERE id = ?");
   s.integer(1, job.state());
-  s.blob(2, serialize(job));
+  s.blob(2, job_row(job));
   s.text(3, id);
   s.step();
 }
