@@ -45,6 +45,11 @@ static_assert(std::size(kMigrations) == PgStore::kSchemaVersion, "one migration 
 
 v1::Job parse_job(const std::string& bytes) { return parse_job_row(bytes, "job store"); }
 
+// SQLSTATE 23505: an insert met a UNIQUE constraint.
+struct UniqueViolation : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 // A connection; throws when the server cannot be reached. Its notices ("relation already
 // exists, skipping", a shutdown's warning) are silenced: they are not the daemon's to print,
 // errors reach the caller as exceptions.
@@ -126,7 +131,7 @@ PgStore::Result PgStore::run(const char* sql, const std::vector<std::string>& pa
     // Only outside a transaction: a statement there is its own transaction, which either
     // committed before the drop or did not run; inside one the whole transaction has failed.
     if (attempt == 0 && !in_transaction_ && PQstatus(conn_) != CONNECTION_OK) continue;
-    if (sqlstate == "23505") throw std::runtime_error("unique:" + why);  // unique_violation
+    if (sqlstate == "23505") throw UniqueViolation("job store: " + why);
     throw std::runtime_error("job store: " + why);
   }
 }
@@ -182,9 +187,8 @@ bool PgStore::insert(const std::string& id, const v1::Job& job, const std::strin
     if (!job.request_id().empty()) params.push_back(job.request_id());
     run(sql.c_str(), params, 0b1100);
     return true;
-  } catch (const std::runtime_error& e) {
-    if (std::string(e.what()).rfind("unique:", 0) == 0) return false;
-    throw;
+  } catch (const UniqueViolation&) {
+    return false;  // the id or the request id is taken
   }
 }
 
