@@ -136,6 +136,20 @@ PgStore::Result PgStore::run(const char* sql, const std::vector<std::string>& pa
   }
 }
 
+void PgStore::in_transaction(const std::function<void()>& body) const {
+  run("BEGIN");
+  in_transaction_ = true;
+  try {
+    body();
+    run("COMMIT");
+    in_transaction_ = false;
+  } catch (...) {
+    in_transaction_ = false;
+    if (conn_) PQclear(PQexec(conn_, "ROLLBACK"));
+    throw;
+  }
+}
+
 void PgStore::migrate() {
   run("SELECT pg_advisory_lock($1)", {std::to_string(kMigrationLock)});
   try {
@@ -147,22 +161,14 @@ void PgStore::migrate() {
                                ", newer than this daemon knows (" + std::to_string(kSchemaVersion) +
                                "): upgrade the daemon");
     for (int next = have + 1; next <= kSchemaVersion; ++next) {
-      run("BEGIN");
-      in_transaction_ = true;
-      try {
+      in_transaction([&] {
         PGresult* r = PQexec(conn_, kMigrations[next - 1]);  // several statements: simple protocol
         const bool ok = PQresultStatus(r) == PGRES_COMMAND_OK;
         const std::string why = PQresultErrorMessage(r);
         PQclear(r);
         if (!ok) throw std::runtime_error("job store: migration to schema " + std::to_string(next) + ": " + why);
         run("INSERT INTO metachron_schema (version) VALUES ($1)", {std::to_string(next)});
-        run("COMMIT");
-        in_transaction_ = false;
-      } catch (...) {
-        in_transaction_ = false;
-        if (conn_) PQclear(PQexec(conn_, "ROLLBACK"));
-        throw;
-      }
+      });
     }
   } catch (...) {
     if (conn_) PQclear(PQexec(conn_, "SELECT pg_advisory_unlock_all()"));
@@ -304,9 +310,7 @@ bool PgStore::cancel_requested(const std::string& id) const {
 void PgStore::append_frames(const Claim& claim, std::int64_t first, const std::vector<std::string>& records) {
   if (records.empty()) return;
   std::lock_guard lock(mu_);
-  run("BEGIN");
-  in_transaction_ = true;
-  try {
+  in_transaction([&] {
     // The claim's row locked for the transaction: a takeover waits for it, and after one this
     // daemon's frames are refused.
     Result c = run("SELECT 1 FROM jobs WHERE id = $1 AND claim_no = $2 AND owner IS NOT NULL FOR UPDATE",
@@ -324,13 +328,7 @@ void PgStore::append_frames(const Claim& claim, std::int64_t first, const std::v
                                  " differs from the one already stored (the rerun is not reproducible)");
     }
     run("SELECT pg_notify('metachron_frames', $1)", {claim.job_id});  // delivered at COMMIT
-    run("COMMIT");
-    in_transaction_ = false;
-  } catch (...) {
-    in_transaction_ = false;
-    if (conn_) PQclear(PQexec(conn_, "ROLLBACK"));
-    throw;
-  }
+  });
 }
 
 std::vector<std::string> PgStore::frames(const std::string& id, std::int64_t first, int limit) const {

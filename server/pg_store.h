@@ -20,6 +20,7 @@
 // the caller's sync interval). A broken connection is reopened once per call before failing.
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -118,6 +119,8 @@ class PgStore {
   // Runs a statement with text parameters (binary where binary_mask has the parameter's bit),
   // reconnecting once when the connection is found broken. Caller holds mu_.
   Result run(const char* sql, const std::vector<std::string>& params = {}, unsigned binary_mask = 0) const;
+  // BEGIN, body, COMMIT; ROLLBACK and rethrow when the body throws. Caller holds mu_.
+  void in_transaction(const std::function<void()>& body) const;
   std::string conninfo_;
   mutable pg_conn* conn_ = nullptr;
   mutable bool in_transaction_ = false;  // no reconnect-and-retry inside one
