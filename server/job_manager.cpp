@@ -9,26 +9,13 @@
 #include <set>
 
 #include "server/errors.h"
+#include "server/frame_log.h"
 #include "server/job_live.h"
+#include "server/job_manager.h"
 #include "server/wire.h"
 
 namespace metachron::server {
 
-namespace {
-
-std::string new_id() {
-  // 12 hex digits from the OS's entropy: unguessable enough for a name, short enough to type.
-  static std::mutex mu;
-  static std::mt19937_64 rng{std::random_device{}()};
-  std::lock_guard lock(mu);
-  char b[16];
-  std::snprintf(b, sizeof b, "%012llx", static_cast<unsigned long long>(rng() & 0xFFFFFFFFFFFFull));
-  return b;
-}
-
-constexpr const char* kTokenPrefix = "before:";
-
-}  // namespace
 
 JobManager::JobManager(Store& store, ManagerOptions options) : store_(store), opt_(std::move(options)) {}
 
@@ -37,13 +24,7 @@ JobManager::~JobManager() {
   join();
 }
 
-std::string JobManager::checked_id(const std::string& name) const {
-  const std::string id = wire::parse_job_name(name);
-  if (id.empty())
-    throw ApiError(ErrorCode::kInvalidArgument,
-                   "name: '" + name.substr(0, 80) + "' is not a job name (jobs/ID, ID of a-z, 0-9, -)");
-  return id;
-}
+std::string JobManager::checked_id(const std::string& name) const { return requests::job_id(name); }
 
 std::shared_ptr<JobManager::Live> JobManager::find_live(const std::string& id) const {
   std::lock_guard lock(mu_);
@@ -82,24 +63,18 @@ v1::Job JobManager::submit(const v1::JobSpec& spec, const std::string& request_i
     ++queued_;  // reserved; released below if the insert fails
   }
   auto live = std::make_shared<Live>();
+  live->job = requests::queued_job(spec, admitted.threads, admitted.frames_estimate, request_id);
   v1::Job& job = live->job;
-  job.set_display_name(spec.name());
-  job.set_preset(spec.preset());
-  job.set_state(v1::QUEUED);
-  *job.mutable_create_time() = now_timestamp();
-  job.set_request_id(request_id);
-  job.set_threads(static_cast<std::uint32_t>(admitted.threads));
-  job.mutable_progress()->set_duration_s(spec.solver().duration_s());
-  job.mutable_progress()->set_total_frames(admitted.frames_estimate);
   // As submitted (a retry compares against it); the thread count it runs with is job.threads.
   const std::string spec_bytes = spec.SerializeAsString();
   try {
     for (int attempt = 0;; ++attempt) {
-      live->id = new_id();
+      live->id = requests::new_id();
       job.set_name(wire::job_name(live->id));
       // The frame file first: a crash in between leaves an orphan file (removed at the next
       // start), never a job without its file.
       live->log = std::make_shared<FrameLog>(store_.frames_path(live->id), FrameLog::Mode::kAppend);
+      live->data = std::make_shared<LocalJobData>(live->log, store_.checkpoint_path(live->id));
       if (store_.insert(live->id, job, spec_bytes)) break;
       if (attempt > 8) throw std::runtime_error("cannot allocate a job id");
     }
@@ -139,28 +114,14 @@ v1::Job JobManager::get(const std::string& name, bool with_spec) const {
 }
 
 JobPage JobManager::list(const std::vector<int>& states, int page_size, const std::string& token) const {
-  if (page_size < 0)
-    throw ApiError(ErrorCode::kInvalidArgument, "page_size: must be >= 0, got " + std::to_string(page_size));
-  const int limit = page_size == 0 ? 50 : std::min(page_size, 1000);
-  std::int64_t before = 0;
-  if (!token.empty()) {
-    try {
-      if (!token.starts_with(kTokenPrefix)) throw std::invalid_argument("prefix");
-      std::size_t used = 0;
-      before = std::stoll(token.substr(std::strlen(kTokenPrefix)), &used);
-      if (used + std::strlen(kTokenPrefix) != token.size() || before <= 0) throw std::invalid_argument("rest");
-    } catch (const std::exception&) {
-      throw ApiError(ErrorCode::kInvalidArgument, "page_token: not a next_page_token of ListJobs");
-    }
-  }
-  for (int s : states)
-    if (!v1::JobState_IsValid(s) || s == v1::JOB_STATE_UNSPECIFIED)
-      throw ApiError(ErrorCode::kInvalidArgument, "states: " + std::to_string(s) + " is not a job state");
+  const int limit = requests::page_limit(page_size);
+  const std::int64_t before = requests::page_before(token);
+  requests::check_states(states);
   auto rows = store_.list(states, before, limit + 1);
   JobPage page;
   if (static_cast<int>(rows.size()) > limit) {
     rows.pop_back();
-    page.next_page_token = kTokenPrefix + std::to_string(rows.back().first);
+    page.next_page_token = requests::page_token(rows.back().first);
   }
   for (auto& row : rows) page.jobs.push_back(std::move(row.second));
   for (auto& job : page.jobs)  // the live view has the current progress
@@ -235,6 +196,7 @@ void JobManager::recover() {
     live->job = job;
     try {
       live->log = std::make_shared<FrameLog>(store_.frames_path(id), FrameLog::Mode::kAppend);
+      live->data = std::make_shared<LocalJobData>(live->log, store_.checkpoint_path(id));
     } catch (const std::exception& e) {
       live->job.set_state(v1::FAILED);
       live->job.mutable_error()->set_reason(v1::JobError::INTERNAL);

@@ -24,11 +24,13 @@
 
 #include "metachron/v1/simulator.pb.h"
 #include "server/admission.h"
+#include "server/jobs.h"
 #include "server/store.h"
 
 namespace metachron::server {
 
 class FrameLog;
+struct ActiveJob;
 
 struct ManagerOptions {
   AdmissionOptions admission;
@@ -36,12 +38,7 @@ struct ManagerOptions {
   double sync_interval_s = 1.0;  // fdatasync of a running job's frames at most this often
 };
 
-struct JobPage {
-  std::vector<v1::Job> jobs;
-  std::string next_page_token;
-};
-
-class JobManager {
+class JobManager final : public Jobs {
  public:
   JobManager(Store& store, ManagerOptions options);
   ~JobManager();
@@ -49,30 +46,30 @@ class JobManager {
   JobManager& operator=(const JobManager&) = delete;
 
   // Queues the jobs a previous run left unfinished, then starts the workers.
-  void start();
+  void start() override;
 
   // All of these throw ApiError. Names are "jobs/{id}" or the bare id.
-  v1::Job submit(const v1::JobSpec& spec, const std::string& request_id);
-  v1::Job get(const std::string& name, bool with_spec) const;
-  JobPage list(const std::vector<int>& states, int page_size, const std::string& page_token) const;
-  v1::Job cancel(const std::string& name);
-  void remove(const std::string& name);
+  v1::Job submit(const v1::JobSpec& spec, const std::string& request_id) override;
+  v1::Job get(const std::string& name, bool with_spec) const override;
+  JobPage list(const std::vector<int>& states, int page_size, const std::string& page_token) const override;
+  v1::Job cancel(const std::string& name) override;
+  void remove(const std::string& name) override;
 
   // Hands frames from_frame, from_frame + 1, ... to write(), first the stored ones, then the
   // live job's as they come; returns when the job has ended and all were written, or as soon
   // as write() returns false or gone() returns true (the client left). Throws ApiError
   // (kUnavailable) when the daemon shuts down first.
   void stream(const std::string& name, std::int64_t from_frame, bool omit_positions,
-              const std::function<bool(const v1::Frame&)>& write, const std::function<bool()>& gone) const;
+              const std::function<bool(const v1::Frame&)>& write, const std::function<bool()>& gone) const override;
 
   // Stops taking jobs, interrupts the running ones (they checkpoint: frames synced, state
   // QUEUED, resumed at the next start) and wakes every stream. Then join() waits for the workers.
-  void begin_shutdown();
-  void join();
+  void begin_shutdown() override;
+  void join() override;
   bool stopping() const { return stopping_.load(); }
 
  private:
-  struct Live;
+  using Live = ActiveJob;
   std::string checked_id(const std::string& name) const;
   std::shared_ptr<Live> find_live(const std::string& id) const;
   void recover();

@@ -6,7 +6,9 @@
 #include <spdlog/spdlog.h>
 
 #include "server/errors.h"
+#include "server/frame_log.h"
 #include "server/job_live.h"
+#include "server/job_manager.h"
 #include "server/wire.h"
 
 namespace metachron::server {

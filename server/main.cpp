@@ -84,10 +84,22 @@ void setup_logging(const std::string& level) {
 }
 
 int serve(const ms::DaemonOptions& o, sigset_t signals) {
-  std::filesystem::create_directories(o.data_dir);
-  const int lock_fd = lock_data_dir(o.data_dir);
-  ms::Store store(o.data_dir);
-  ms::JobManager jobs(store, o.manager);
+  // A single daemon owns its data directory; a pool's daemons share the PostgreSQL store and
+  // keep nothing of their own.
+  int lock_fd = -1;
+  std::unique_ptr<ms::Store> local_store;
+  std::unique_ptr<ms::PgStore> pool_store;
+  std::unique_ptr<ms::Jobs> jobs_owner;
+  if (o.pooled()) {
+    pool_store = std::make_unique<ms::PgStore>(o.store);
+    jobs_owner = std::make_unique<ms::PoolManager>(*pool_store, o.manager, o.pool);
+  } else {
+    std::filesystem::create_directories(o.data_dir);
+    lock_fd = lock_data_dir(o.data_dir);
+    local_store = std::make_unique<ms::Store>(o.data_dir);
+    jobs_owner = std::make_unique<ms::JobManager>(*local_store, o.manager);
+  }
+  ms::Jobs& jobs = *jobs_owner;
   jobs.start();
 
   const auto& lim = o.manager.admission.limits;
@@ -125,16 +137,17 @@ int serve(const ms::DaemonOptions& o, sigset_t signals) {
   if (!is_loopback(o.listen) && (o.tls_cert.empty() || !auth.enabled()))
     spdlog::warn("serving on {} {}: anyone who can reach it can submit and delete jobs", o.listen,
                  o.tls_cert.empty() ? "without TLS" : "without a token");
-  spdlog::info("serving metachron.v1.Simulator on {} (port {}{}{}), data in {}, {} worker{}", o.listen, port,
+  spdlog::info("serving metachron.v1.Simulator on {} (port {}{}{}), {}, {} worker{}", o.listen, port,
                o.tls_cert.empty() ? "" : (o.tls_client_ca.empty() ? ", TLS" : ", mTLS"),
-               auth.enabled() ? ", token required" : "", o.data_dir, o.manager.workers,
-               o.manager.workers == 1 ? "" : "s");
+               auth.enabled() ? ", token required" : "",
+               o.pooled() ? "pool store PostgreSQL as daemon " + o.pool.daemon_name : "data in " + o.data_dir,
+               o.manager.workers, o.manager.workers == 1 ? "" : "s");
 
   std::thread signal_thread([&] {
     int sig = 0;
     sigwait(&signals, &sig);
-    spdlog::info("{}: draining (health NOT_SERVING, running jobs checkpoint and resume at the next start)",
-                 sig == SIGTERM ? "SIGTERM" : "SIGINT");
+    spdlog::info("{}: draining (health NOT_SERVING, running jobs checkpoint and resume {})",
+                 sig == SIGTERM ? "SIGTERM" : "SIGINT", o.pooled() ? "on a daemon of the pool" : "at the next start");
     health->SetServingStatus(false);  // every service, "" included
     jobs.begin_shutdown();            // wakes the streams so that Shutdown() does not wait on them
     // In-flight calls get a second to finish. (gRPC also waits this long for idle client
@@ -145,7 +158,7 @@ int serve(const ms::DaemonOptions& o, sigset_t signals) {
   signal_thread.join();
   jobs.join();
   spdlog::info("stopped");
-  ::close(lock_fd);
+  if (lock_fd >= 0) ::close(lock_fd);
   return 0;
 }
 

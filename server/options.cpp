@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <thread>
 
+#include <unistd.h>
+
 namespace metachron::server {
 
 namespace {
@@ -39,6 +41,15 @@ std::string parse_listen(const std::string& text) {
   return text;
 }
 
+// "sqlite", or a PostgreSQL connection string: a URI or libpq's key=value form.
+std::string parse_store(const std::string& text) {
+  if (text == "sqlite" || text.starts_with("postgresql://") || text.starts_with("postgres://") ||
+      text.find('=') != std::string::npos)
+    return text;
+  throw OptionError("--store: '" + text.substr(0, 80) +
+                    "' must be sqlite or a PostgreSQL URI (postgresql://USER@HOST:PORT/DB) or key=value conninfo");
+}
+
 }  // namespace
 
 std::string daemon_usage() {
@@ -48,6 +59,15 @@ Usage: metachrond [options]
   --listen ADDR              address to serve on (default 127.0.0.1:50051; port 0 = pick a free one)
   --port-file FILE           write the port actually bound to FILE once serving
   --data-dir DIR             jobs and frames (default ./metachrond-data); survives restarts
+  --store STORE              where jobs live: "sqlite" (default: an index and frame files in
+                             --data-dir, this daemon's alone) or a PostgreSQL URI
+                             (postgresql://USER@HOST:PORT/DB, or libpq's key=value form) that a
+                             pool of daemons shares: any daemon takes submissions, reads and
+                             cancels for any job, and runs queued jobs it claims
+  --daemon-name NAME         this daemon's name in a pool (Job.daemon; default: the host name)
+  --lease-s S                a pool's claim on a running job lasts S s unless renewed
+                             (default 10, 1..3600): a daemon killed outright loses its jobs to
+                             the others after at most S s
   --workers N                jobs run in parallel (default 1)
   --threads-per-job N        threads of a job whose spec leaves solver.threads at 0 (default 1)
   --max-threads-per-job N    cap on solver.threads (default: the number of cores)
@@ -112,6 +132,16 @@ DaemonOptions parse_options(int argc, const char* const* argv) {
       o.port_file = path();
     } else if (arg == "--data-dir") {
       o.data_dir = path();
+    } else if (arg == "--store") {
+      o.store = parse_store(value());
+    } else if (arg == "--daemon-name") {
+      o.pool.daemon_name = value();
+      if (o.pool.daemon_name.empty() || o.pool.daemon_name.size() > 64 ||
+          o.pool.daemon_name.find_first_of(" /\t\n") != std::string::npos)
+        throw OptionError("--daemon-name: '" + o.pool.daemon_name.substr(0, 80) +
+                          "' must be 1..64 characters without spaces or '/'");
+    } else if (arg == "--lease-s") {
+      o.pool.lease = std::chrono::milliseconds(std::llround(parse_double(arg, value(), 1, 3600) * 1000));
     } else if (arg == "--workers") {
       o.manager.workers = int(parse_int(arg, value(), 1, 256));
     } else if (arg == "--threads-per-job") {
@@ -158,7 +188,13 @@ DaemonOptions parse_options(int argc, const char* const* argv) {
       throw OptionError("unknown option '" + arg + "'");
     }
   }
-  o.manager.admission.data_dir = o.data_dir;  // a job must fit in its free space
+  // A job must fit in the free space of the directory that keeps its frames (a pool's are in
+  // the database, whose server's disk this daemon cannot see).
+  if (!o.pooled()) o.manager.admission.data_dir = o.data_dir;
+  if (o.pool.daemon_name.empty()) {
+    char host[256] = {};
+    o.pool.daemon_name = ::gethostname(host, sizeof host - 1) == 0 && host[0] ? host : "metachrond";
+  }
   if (o.tls_cert.empty() != o.tls_key.empty()) throw OptionError("--tls-cert and --tls-key go together");
   if (!o.tls_client_ca.empty() && o.tls_cert.empty())
     throw OptionError("--tls-client-ca needs --tls-cert and --tls-key");

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "server/job_manager.h"
+#include "server/pool_manager.h"
 
 namespace metachron::server {
 
@@ -15,10 +16,13 @@ struct DaemonOptions {
   std::string tls_cert, tls_key, tls_client_ca;  // TLS; a client CA turns on mTLS
   std::string token_file;                        // bearer token required by every Simulator call
   std::string log_level = "info";
+  std::string store = "sqlite";  // or a PostgreSQL connection string: a pool (pool_manager.h)
+  PoolOptions pool;
   ManagerOptions manager;
   int admission_threads = 2;       // threads that admit submissions (admission_pool.h)
   int max_admitting = 32;          // submissions waiting for them; more are refused
   bool help = false, version = false;
+  bool pooled() const { return store != "sqlite"; }
 };
 
 class OptionError : public std::runtime_error {

@@ -40,10 +40,39 @@ CREATE TABLE frames (
   PRIMARY KEY (job_id, idx)
 );
 )sql",
+    // 2: the latest checkpoint of each unfinished job, so that a takeover resumes from it.
+    R"sql(
+CREATE TABLE checkpoints (
+  job_id text PRIMARY KEY REFERENCES jobs (id) ON DELETE CASCADE,
+  record bytea NOT NULL                            -- core/checkpoint.h's serialized form
+);
+)sql",
 };
 static_assert(std::size(kMigrations) == PgStore::kSchemaVersion, "one migration per schema version");
 
+// A PostgreSQL int[] literal: {1,2,3}.
+std::string int_array(const std::vector<int>& values) {
+  std::string out = "{";
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (i) out += ',';
+    out += std::to_string(values[i]);
+  }
+  return out + "}";
+}
+
 v1::Job parse_job(const std::string& bytes) { return parse_job_row(bytes, "job store"); }
+
+// libpq's messages end in a newline and may span lines ("DETAIL: ..."): one line for a log.
+std::string one_line(const char* message) {
+  std::string out;
+  for (const char* p = message ? message : ""; *p; ++p) {
+    const char c = (*p == '\n' || *p == '\t') ? ' ' : *p;
+    if (c == ' ' && (out.empty() || out.back() == ' ')) continue;
+    out += c;
+  }
+  while (!out.empty() && out.back() == ' ') out.pop_back();
+  return out;
+}
 
 // SQLSTATE 23505: an insert met a UNIQUE constraint.
 struct UniqueViolation : std::runtime_error {
@@ -56,7 +85,7 @@ struct UniqueViolation : std::runtime_error {
 PGconn* open_connection(const std::string& conninfo) {
   PGconn* c = PQconnectdb(conninfo.c_str());
   if (!c || PQstatus(c) != CONNECTION_OK) {
-    const std::string why = c ? PQerrorMessage(c) : "out of memory";
+    const std::string why = c ? one_line(PQerrorMessage(c)) : "out of memory";
     PQfinish(c);
     throw std::runtime_error("job store: cannot connect to PostgreSQL: " + why);
   }
@@ -125,7 +154,7 @@ PgStore::Result PgStore::run(const char* sql, const std::vector<std::string>& pa
     if (status == PGRES_COMMAND_OK || status == PGRES_TUPLES_OK) return Result(r);
     const char* state = PQresultErrorField(r, PG_DIAG_SQLSTATE);
     const std::string sqlstate = state ? state : "";
-    const std::string why = PQresultErrorMessage(r);
+    const std::string why = one_line(PQresultErrorMessage(r));
     PQclear(r);
     // A connection the server dropped (a restart): reconnect and run the statement once more.
     // Only outside a transaction: a statement there is its own transaction, which either
@@ -164,7 +193,7 @@ void PgStore::migrate() {
       in_transaction([&] {
         PGresult* r = PQexec(conn_, kMigrations[next - 1]);  // several statements: simple protocol
         const bool ok = PQresultStatus(r) == PGRES_COMMAND_OK;
-        const std::string why = PQresultErrorMessage(r);
+        const std::string why = one_line(PQresultErrorMessage(r));
         PQclear(r);
         if (!ok) throw std::runtime_error("job store: migration to schema " + std::to_string(next) + ": " + why);
         run("INSERT INTO metachron_schema (version) VALUES ($1)", {std::to_string(next)});
@@ -226,12 +255,7 @@ std::optional<std::string> PgStore::find_request(const std::string& request_id) 
 
 std::vector<std::pair<std::int64_t, v1::Job>> PgStore::list(const std::vector<int>& states, std::int64_t before,
                                                             int limit) const {
-  std::string in = "{";
-  for (std::size_t i = 0; i < states.size(); ++i) {
-    if (i) in += ',';
-    in += std::to_string(states[i]);
-  }
-  in += "}";
+  const std::string in = int_array(states);
   std::lock_guard lock(mu_);
   Result r = run(
       "SELECT seq, job FROM jobs WHERE ($1::bigint = 0 OR seq < $1::bigint) AND (cardinality($2::int[]) = 0 OR state = ANY($2::int[])) "
@@ -288,6 +312,45 @@ void PgStore::update_claimed(const Claim& claim, const v1::Job& job) {
   Result r = run(sql, {claim.job_id, std::to_string(claim.number), std::to_string(job.state()), job_row(job)}, 0b1000);
   if (r.affected() != 1) throw LostClaim("job " + claim.job_id + ": claim " + std::to_string(claim.number) + " of " +
                                          claim.owner + " was taken over");
+  // Streams on other daemons wake for the end as they do for frames.
+  if (job.state() != v1::RUNNING) run("SELECT pg_notify('metachron_frames', $1)", {claim.job_id});
+}
+
+bool PgStore::cancel_queued(const std::string& id, const v1::Job& cancelled) {
+  std::lock_guard lock(mu_);
+  Result r = run("UPDATE jobs SET state = $2, job = $3 WHERE id = $1 AND state = $4 AND owner IS NULL",
+                 {id, std::to_string(cancelled.state()), job_row(cancelled), std::to_string(v1::QUEUED)}, 0b100);
+  if (r.affected() != 1) return false;
+  run("SELECT pg_notify('metachron_frames', $1)", {id});
+  return true;
+}
+
+std::int64_t PgStore::count(const std::vector<int>& states) const {
+  const std::string in = int_array(states);
+  std::lock_guard lock(mu_);
+  return run("SELECT count(*) FROM jobs WHERE state = ANY($1::int[])", {in}).integer(0, 0);
+}
+
+void PgStore::save_checkpoint(const Claim& claim, const std::string& record) {
+  std::lock_guard lock(mu_);
+  // Fenced like the frames: the claim's row must still be this daemon's.
+  Result r = run(
+      "INSERT INTO checkpoints (job_id, record) SELECT id, $3 FROM jobs WHERE id = $1 AND claim_no = $2 AND owner IS NOT NULL "
+      "ON CONFLICT (job_id) DO UPDATE SET record = excluded.record",
+      {claim.job_id, std::to_string(claim.number), record}, 0b100);
+  if (r.affected() != 1) throw LostClaim("job " + claim.job_id + ": a checkpoint of a claim that was taken over");
+}
+
+std::optional<std::string> PgStore::checkpoint(const std::string& id) const {
+  std::lock_guard lock(mu_);
+  Result r = run("SELECT record FROM checkpoints WHERE job_id = $1", {id});
+  if (r.rows() == 0) return std::nullopt;
+  return r.bytes(0, 0);
+}
+
+void PgStore::drop_checkpoint(const std::string& id) {
+  std::lock_guard lock(mu_);
+  run("DELETE FROM checkpoints WHERE job_id = $1", {id});
 }
 
 std::string PgStore::owner(const std::string& id) const {
@@ -351,7 +414,7 @@ PgStore::FrameListener::FrameListener(const std::string& conninfo) : conn_(open_
   const bool ok = PQresultStatus(r) == PGRES_COMMAND_OK;
   PQclear(r);
   if (!ok) {
-    const std::string why = PQerrorMessage(conn_);
+    const std::string why = one_line(PQerrorMessage(conn_));
     PQfinish(conn_);
     throw std::runtime_error("job store: LISTEN: " + why);
   }
@@ -359,8 +422,11 @@ PgStore::FrameListener::FrameListener(const std::string& conninfo) : conn_(open_
 
 PgStore::FrameListener::~FrameListener() { PQfinish(conn_); }
 
+bool PgStore::FrameListener::healthy() const { return conn_ && PQstatus(conn_) == CONNECTION_OK; }
+
 std::vector<std::string> PgStore::FrameListener::wait(std::chrono::milliseconds timeout) {
   std::vector<std::string> ids;
+  if (!conn_) return ids;
   auto drain = [&] {
     PQconsumeInput(conn_);
     while (PGnotify* n = PQnotifies(conn_)) {
@@ -371,7 +437,16 @@ std::vector<std::string> PgStore::FrameListener::wait(std::chrono::milliseconds 
   drain();
   if (!ids.empty()) return ids;
   pollfd fd{PQsocket(conn_), POLLIN, 0};
-  if (fd.fd >= 0 && poll(&fd, 1, static_cast<int>(timeout.count())) > 0) drain();
+  if (fd.fd >= 0 && poll(&fd, 1, static_cast<int>(timeout.count())) > 0) {
+    // A readable socket with nothing to consume is a closed connection (a server restart):
+    // healthy() turns false and the caller opens a new listener.
+    if (!PQconsumeInput(conn_)) {
+      PQfinish(conn_);
+      conn_ = nullptr;
+      return ids;
+    }
+    drain();
+  }
   std::sort(ids.begin(), ids.end());
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
   return ids;

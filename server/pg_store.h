@@ -49,7 +49,7 @@ class LostClaim : public std::runtime_error {
 
 class PgStore {
  public:
-  static constexpr int kSchemaVersion = 1;
+  static constexpr int kSchemaVersion = 2;
   // conninfo: a libpq connection string or URI (postgresql://...). Connects, applies the
   // migrations this build knows (under an advisory lock, so daemons starting together do not
   // race) and throws std::runtime_error for an unreachable server or a schema it does not know.
@@ -79,6 +79,11 @@ class PgStore {
   void renew(const Claim& claim, std::chrono::milliseconds lease);
   // The job's row written under the claim (its state may end it: the claim is then released).
   void update_claimed(const Claim& claim, const v1::Job& job);
+  // A queued job no daemon holds, written as `cancelled` (its state CANCELLED) in one statement:
+  // false when it is not queued and unclaimed any more (a daemon took it: request_cancel then).
+  bool cancel_queued(const std::string& id, const v1::Job& cancelled);
+  // Jobs in these states, pool-wide.
+  std::int64_t count(const std::vector<int>& states) const;
   // Which daemon holds the job's current claim ("" for none).
   std::string owner(const std::string& id) const;
 
@@ -86,6 +91,12 @@ class PgStore {
   // false if there is no such job.
   bool request_cancel(const std::string& id);
   bool cancel_requested(const std::string& id) const;
+
+  // --- checkpoints (core/checkpoint.h's serialized form), one per unfinished job ---------------
+  // Under the claim; throws LostClaim after a takeover.
+  void save_checkpoint(const Claim& claim, const std::string& record);
+  std::optional<std::string> checkpoint(const std::string& id) const;
+  void drop_checkpoint(const std::string& id);
 
   // --- frames ---------------------------------------------------------------------------------
   // Frame records (wire.h's serialized Frame) from `first`, in order, under the claim; a record
@@ -104,8 +115,10 @@ class PgStore {
     ~FrameListener();
     FrameListener(const FrameListener&) = delete;
     FrameListener& operator=(const FrameListener&) = delete;
-    // The job ids notified since the last call (empty on timeout).
+    // The job ids notified since the last call (empty on timeout or a lost connection).
     std::vector<std::string> wait(std::chrono::milliseconds timeout);
+    // false once the connection is lost (the server restarted): open a new listener.
+    bool healthy() const;
 
    private:
     pg_conn* conn_ = nullptr;

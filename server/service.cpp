@@ -165,7 +165,7 @@ namespace {
 // Finish(); gRPC then calls OnDone, which frees it.
 class FrameStream final : public grpc::ServerWriteReactor<grpc::ByteBuffer> {
  public:
-  FrameStream(JobManager& jobs, const TokenAuth& auth, grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in)
+  FrameStream(Jobs& jobs, const TokenAuth& auth, grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in)
       : jobs_(jobs), auth_(auth), ctx_(ctx), request_(*in) {
     std::thread([this] { run(); }).detach();
   }
@@ -199,7 +199,7 @@ class FrameStream final : public grpc::ServerWriteReactor<grpc::ByteBuffer> {
     return write_ok_;
   }
 
-  JobManager& jobs_;
+  Jobs& jobs_;
   const TokenAuth& auth_;
   grpc::CallbackServerContext* ctx_;
   grpc::ByteBuffer request_;

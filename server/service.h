@@ -4,7 +4,7 @@
 #include "metachron/v1/simulator.grpc.pb.h"
 #include "server/admission_pool.h"
 #include "server/auth.h"
-#include "server/job_manager.h"
+#include "server/jobs.h"
 
 namespace metachron::server {
 
@@ -22,7 +22,7 @@ class SimulatorService final : public SimulatorBase {
  public:
   // Submissions are admitted on `admission_threads` threads of their own, at most
   // `admission_backlog` waiting (admission_pool.h).
-  SimulatorService(JobManager& jobs, TokenAuth auth, int admission_threads = 2, std::size_t admission_backlog = 32)
+  SimulatorService(Jobs& jobs, TokenAuth auth, int admission_threads = 2, std::size_t admission_backlog = 32)
       : jobs_(jobs), auth_(std::move(auth)), admissions_(admission_threads, admission_backlog) {}
 
   grpc::ServerUnaryReactor* SubmitJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* req,
@@ -39,7 +39,7 @@ class SimulatorService final : public SimulatorBase {
                                                            const grpc::ByteBuffer* req) override;
 
  private:
-  JobManager& jobs_;
+  Jobs& jobs_;
   TokenAuth auth_;
   AdmissionPool admissions_;  // last: destroyed (drained, joined) first
 };

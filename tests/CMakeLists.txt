@@ -55,6 +55,19 @@ if(METACHRON_BUILD_SERVER)
   add_dependencies(service_tests metachrond metachron)
   gtest_discover_tests(service_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120 ENVIRONMENT "${METACHRON_TEST_ENV}")
 
+  # A pool of daemons on one throwaway PostgreSQL store (tests/pool/daemons/; issue 20).
+  file(GLOB POOL_DAEMON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pool/daemons/*.cpp)
+  add_executable(pool_daemon_tests ${POOL_DAEMON_TEST_SOURCES} service/harness.cpp)
+  target_link_libraries(pool_daemon_tests PRIVATE metachron_wire metachron_spec metachron_pg_store GTest::gtest_main)
+  target_include_directories(pool_daemon_tests PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(pool_daemon_tests PRIVATE
+    METACHROND_PATH="$<TARGET_FILE:metachrond>"
+    METACHRON_CLI_PATH="$<TARGET_FILE:metachron>"
+    METACHRON_REFERENCE_DIR="${METACHRON_REFERENCE_DIR}")
+  add_dependencies(pool_daemon_tests metachrond)
+  gtest_discover_tests(pool_daemon_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS pool
+    ENVIRONMENT "${METACHRON_TEST_ENV}")
+
   # Python client (tests/python/): two daemons, a sweep of three jobs; Debian's /usr/bin/python3
   # with python3-grpcio and python3-protobuf.
   add_test(NAME PythonSweepOverTwoDaemons

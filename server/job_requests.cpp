@@ -1,0 +1,96 @@
+// The request checks the single daemon and the pool share (jobs.h, namespace requests).
+#include <cstring>
+#include <mutex>
+#include <random>
+
+#include "server/errors.h"
+#include "server/job_live.h"
+#include "server/jobs.h"
+#include "server/wire.h"
+
+namespace metachron::server::requests {
+
+namespace {
+constexpr const char* kTokenPrefix = "before:";
+}
+
+std::string job_id(const std::string& name) {
+  const std::string id = wire::parse_job_name(name);
+  if (id.empty())
+    throw ApiError(ErrorCode::kInvalidArgument,
+                   "name: '" + name.substr(0, 80) + "' is not a job name (jobs/ID, ID of a-z, 0-9, -)");
+  return id;
+}
+
+int page_limit(int page_size) {
+  if (page_size < 0)
+    throw ApiError(ErrorCode::kInvalidArgument, "page_size: must be >= 0, got " + std::to_string(page_size));
+  return page_size == 0 ? 50 : std::min(page_size, 1000);
+}
+
+std::int64_t page_before(const std::string& token) {
+  if (token.empty()) return 0;
+  try {
+    if (!token.starts_with(kTokenPrefix)) throw std::invalid_argument("prefix");
+    std::size_t used = 0;
+    const std::int64_t before = std::stoll(token.substr(std::strlen(kTokenPrefix)), &used);
+    if (used + std::strlen(kTokenPrefix) != token.size() || before <= 0) throw std::invalid_argument("rest");
+    return before;
+  } catch (const std::exception&) {
+    throw ApiError(ErrorCode::kInvalidArgument, "page_token: not a next_page_token of ListJobs");
+  }
+}
+
+std::string page_token(std::int64_t seq) { return kTokenPrefix + std::to_string(seq); }
+
+void check_states(const std::vector<int>& states) {
+  for (int s : states)
+    if (!v1::JobState_IsValid(s) || s == v1::JOB_STATE_UNSPECIFIED)
+      throw ApiError(ErrorCode::kInvalidArgument, "states: " + std::to_string(s) + " is not a job state");
+}
+
+std::string new_id() {
+  // Unguessable enough for a name, short enough to type.
+  static std::mutex mu;
+  static std::mt19937_64 rng{std::random_device{}()};
+  std::lock_guard lock(mu);
+  char b[16];
+  std::snprintf(b, sizeof b, "%012llx", static_cast<unsigned long long>(rng() & 0xFFFFFFFFFFFFull));
+  return b;
+}
+
+v1::Job queued_job(const v1::JobSpec& spec, int threads, std::int64_t frames_estimate, const std::string& request_id) {
+  v1::Job job;
+  job.set_display_name(spec.name());
+  job.set_preset(spec.preset());
+  job.set_state(v1::QUEUED);
+  *job.mutable_create_time() = now_timestamp();
+  job.set_request_id(request_id);
+  job.set_threads(static_cast<std::uint32_t>(threads));
+  job.mutable_progress()->set_duration_s(spec.solver().duration_s());
+  job.mutable_progress()->set_total_frames(frames_estimate);
+  return job;
+}
+
+void close_attempt(v1::Job& job, v1::JobState state, const v1::JobError* error, std::int64_t frames) {
+  job.set_state(state);
+  auto* p = job.mutable_progress();
+  p->set_frames(frames);
+  p->set_eta_s(0);
+  p->clear_phase();  // not running any more
+  if (state == v1::SUCCEEDED) {
+    p->set_fraction(1);
+    if (p->total_steps() > 0) p->set_steps(p->total_steps());
+    p->set_simulated_time_s(p->duration_s());
+  }
+  if (error)
+    *job.mutable_error() = *error;
+  else
+    job.clear_error();
+  if (state == v1::QUEUED)
+    job.clear_summary();
+  else
+    *job.mutable_end_time() = now_timestamp();
+}
+
+}  // namespace metachron::server::requests

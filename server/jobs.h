@@ -1,0 +1,65 @@
+#pragma once
+// What the gRPC service asks of a daemon's jobs, whichever store holds them: a single daemon's
+// own (JobManager over store.h) or a pool's shared one (PoolManager over pg_store.h). Every
+// method throws ApiError; names are "jobs/{id}" or the bare id.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "metachron/v1/simulator.pb.h"
+
+namespace metachron::server {
+
+struct JobPage {
+  std::vector<v1::Job> jobs;
+  std::string next_page_token;
+};
+
+class Jobs {
+ public:
+  virtual ~Jobs() = default;
+  // Starts the workers (after recovering what a previous run left unfinished, where that is the
+  // daemon's to do).
+  virtual void start() = 0;
+
+  virtual v1::Job submit(const v1::JobSpec& spec, const std::string& request_id) = 0;
+  virtual v1::Job get(const std::string& name, bool with_spec) const = 0;
+  virtual JobPage list(const std::vector<int>& states, int page_size, const std::string& page_token) const = 0;
+  virtual v1::Job cancel(const std::string& name) = 0;
+  virtual void remove(const std::string& name) = 0;
+
+  // Hands frames from_frame, from_frame + 1, ... to write(), first the stored ones, then the
+  // live job's as they come; returns when the job has ended and all were written, or as soon
+  // as write() returns false or gone() returns true (the client left). Throws ApiError
+  // (kUnavailable) when the daemon shuts down first.
+  virtual void stream(const std::string& name, std::int64_t from_frame, bool omit_positions,
+                      const std::function<bool(const v1::Frame&)>& write,
+                      const std::function<bool()>& gone) const = 0;
+
+  // Stops taking jobs, interrupts the running ones (they checkpoint and resume later: at the
+  // next start, or on another daemon of the pool) and wakes every stream. Then join() waits.
+  virtual void begin_shutdown() = 0;
+  virtual void join() = 0;
+};
+
+// The pieces of a request both kinds check and build the same way (job_requests.cpp).
+namespace requests {
+// The id in a job name; kInvalidArgument naming the field when it is not one.
+std::string job_id(const std::string& name);
+// ListJobs: page size (0 = 50, at most 1000), the seq a page token continues before (0 =
+// from the newest), the states filter; kInvalidArgument for bad ones.
+int page_limit(int page_size);
+std::int64_t page_before(const std::string& token);
+std::string page_token(std::int64_t seq);
+void check_states(const std::vector<int>& states);
+// A fresh job id: 12 hex digits from the OS's entropy.
+std::string new_id();
+// The record of a job just admitted (state QUEUED), before its id is chosen.
+v1::Job queued_job(const v1::JobSpec& spec, int threads, std::int64_t frames_estimate, const std::string& request_id);
+// A job's record at the end of an attempt: `state` with its error (or none), the progress closed
+// (QUEUED, an interrupted attempt, resumes later and keeps no summary).
+void close_attempt(v1::Job& job, v1::JobState state, const v1::JobError* error, std::int64_t frames);
+}  // namespace requests
+
+}  // namespace metachron::server

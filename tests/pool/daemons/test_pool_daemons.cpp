@@ -1,0 +1,214 @@
+// A pool of metachrond processes sharing one throwaway PostgreSQL store (issue 20): jobs
+// submitted through a round-robin channel all finish exactly once with the frames of an
+// in-process run; a daemon killed with SIGKILL loses its job to another within the lease; a
+// stream on one daemon follows a job running on another; a cancel made on one daemon stops the
+// run on another; a restart of PostgreSQL under load loses and duplicates nothing.
+#include <gtest/gtest.h>
+#include <libpq-fe.h>
+
+#include <map>
+#include <set>
+#include <thread>
+
+#include "tests/common/pg_server.h"
+#include "tests/service/harness.h"
+
+namespace metachron::test {
+namespace {
+using namespace std::chrono_literals;
+
+// A database of its own for each test on the shared throwaway server.
+std::string fresh_database(const std::string& name) {
+  const std::string base = testing::pg_server().conninfo();
+  PGconn* c = PQconnectdb(base.c_str());
+  EXPECT_EQ(PQstatus(c), CONNECTION_OK) << PQerrorMessage(c);
+  PQsetNoticeProcessor(c, [](void*, const char*) {}, nullptr);
+  PQclear(PQexec(c, ("DROP DATABASE IF EXISTS " + name + " WITH (FORCE)").c_str()));
+  PGresult* r = PQexec(c, ("CREATE DATABASE " + name).c_str());
+  EXPECT_EQ(PQresultStatus(r), PGRES_COMMAND_OK) << PQerrorMessage(c);
+  PQclear(r);
+  PQfinish(c);
+  std::string info = base;
+  const std::string key = "dbname=postgres";
+  info.replace(info.find(key), key.size(), "dbname=" + name);
+  return info;
+}
+
+// A daemon of the pool: its own (unused) data directory, the shared store, a short lease.
+std::unique_ptr<Daemon> pool_daemon(const TempDir& dir, const std::string& db, const std::string& name,
+                                    std::vector<std::string> extra = {}) {
+  std::vector<std::string> args = {"--store", db, "--daemon-name", name, "--lease-s", "2"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return std::make_unique<Daemon>(dir / name, args);
+}
+
+// One channel over all the daemons, balanced by gRPC's round_robin policy.
+std::unique_ptr<v1::Simulator::Stub> round_robin(const std::vector<const Daemon*>& daemons) {
+  std::string target = "ipv4:";
+  for (std::size_t i = 0; i < daemons.size(); ++i) {
+    if (i) target += ',';
+    target += daemons[i]->address();
+  }
+  grpc::ChannelArguments args;
+  args.SetLoadBalancingPolicyName("round_robin");
+  return v1::Simulator::NewStub(grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), args));
+}
+
+TEST(PoolDaemons, ThirtyJobsThroughARoundRobinChannelFinishOnceAsInProcess) {
+  METACHRON_NEED_POSTGRES();
+  const std::string db = fresh_database("pool_thirty");
+  TempDir dir;
+  auto a = pool_daemon(dir, db, "a"), b = pool_daemon(dir, db, "b"), c = pool_daemon(dir, db, "c");
+  auto stub = round_robin({a.get(), b.get(), c.get()});
+  std::vector<std::string> names;
+  for (int i = 0; i < 30; ++i) names.push_back(submit(*stub, tiny_spec(0.01, 0.002, 100 + i)).name());
+  std::set<std::string> ran_on;
+  auto a_stub = a->stub();
+  for (int i = 0; i < 30; ++i) {
+    const v1::Job job = wait_ended(*a_stub, names[i], 120s);  // through one daemon: any job
+    ASSERT_EQ(job.state(), v1::SUCCEEDED) << job.name() << ": " << job.error().message();
+    EXPECT_EQ(job.attempts(), 1u) << job.name() << " ran more than once";
+    ran_on.insert(job.daemon());
+  }
+  EXPECT_GE(ran_on.size(), 2u) << "one daemon ran every job";
+  // The pool's view: 30 jobs, none lost, none twice.
+  v1::ListJobsRequest req;
+  req.set_page_size(100);
+  v1::ListJobsResponse resp;
+  grpc::ClientContext ctx;
+  ASSERT_TRUE(c->stub()->ListJobs(&ctx, req, &resp).ok());
+  EXPECT_EQ(resp.jobs_size(), 30);
+  // Results through another daemon than the one that ran them, byte for byte as in-process.
+  for (int i : {0, 7, 29}) {
+    const LocalRun local = run_local(tiny_spec(0.01, 0.002, 100 + i));
+    grpc::Status status;
+    expect_same_frames(stream_all(*b->stub(), names[i], 0, &status), local.frames);
+    EXPECT_TRUE(status.ok()) << status.error_message();
+    expect_same_summary(get_job(*c->stub(), names[i]).summary(), local.summary);
+  }
+}
+
+TEST(PoolDaemons, AJobOfADaemonKilledOutrightIsFinishedByAnotherWithTheSameFrames) {
+  METACHRON_NEED_POSTGRES();
+  const std::string db = fresh_database("pool_kill");
+  TempDir dir;
+  std::map<std::string, std::unique_ptr<Daemon>> pool;
+  pool["a"] = pool_daemon(dir, db, "a");
+  pool["b"] = pool_daemon(dir, db, "b");
+  const v1::JobSpec spec = tiny_spec(0.4, 0.004, 11);  // ~100 frames, several seconds
+  const std::string name = submit(*pool["a"]->stub(), spec).name();
+  v1::Job job = wait_frames(*pool["a"]->stub(), name, 20);
+  const std::string first_owner = job.daemon();
+  ASSERT_TRUE(pool.count(first_owner)) << "Job.daemon '" << first_owner << "'";
+  const std::string other = first_owner == "a" ? "b" : "a";
+  // Frames streamed before the crash, through the survivor.
+  std::vector<v1::Frame> before;
+  {
+    grpc::ClientContext ctx;
+    v1::StreamFramesRequest req;
+    req.set_name(name);
+    auto reader = pool[other]->stub()->StreamFrames(&ctx, req);
+    v1::Frame f;
+    while (before.size() < 15 && reader->Read(&f)) before.push_back(f);
+    ctx.TryCancel();
+  }
+  ASSERT_EQ(before.size(), 15u);
+  pool[first_owner]->kill9();
+  const auto killed_at = std::chrono::steady_clock::now();
+  job = wait_ended(*pool[other]->stub(), name, 120s);
+  ASSERT_EQ(job.state(), v1::SUCCEEDED) << job.error().message();
+  EXPECT_EQ(job.daemon(), other);
+  EXPECT_EQ(job.attempts(), 2u);
+  // Taken over within the lease (2 s) plus a few seconds, then run to its end.
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - killed_at).count();
+  EXPECT_LT(took, 2.0 + 5.0 + job.progress().wall_time_s()) << "taken over late";
+  const LocalRun local = run_local(spec);
+  const auto after = stream_all(*pool[other]->stub(), name);
+  expect_same_frames(after, local.frames);
+  ASSERT_GE(after.size(), before.size());
+  expect_same_frames(std::vector<v1::Frame>(after.begin(), after.begin() + before.size()), before);
+  expect_same_summary(job.summary(), local.summary);
+}
+
+TEST(PoolDaemons, AStreamOnOneDaemonReceivesEveryFrameOfAJobRunningOnAnother) {
+  METACHRON_NEED_POSTGRES();
+  const std::string db = fresh_database("pool_stream");
+  TempDir dir;
+  auto runner = pool_daemon(dir, db, "runner");
+  const v1::JobSpec spec = tiny_spec(0.3, 0.003, 12);
+  const std::string name = submit(*runner->stub(), spec).name();
+  wait_frames(*runner->stub(), name, 1);  // running on `runner`: the other daemon starts only now
+  auto reader = pool_daemon(dir, db, "reader");
+  grpc::Status status;
+  const auto frames = stream_all(*reader->stub(), name, 0, &status);
+  EXPECT_TRUE(status.ok()) << status.error_message();
+  expect_same_frames(frames, run_local(spec).frames);
+  EXPECT_EQ(get_job(*reader->stub(), name).daemon(), "runner");
+}
+
+TEST(PoolDaemons, ACancelMadeOnOneDaemonStopsTheRunOnAnother) {
+  METACHRON_NEED_POSTGRES();
+  const std::string db = fresh_database("pool_cancel");
+  TempDir dir;
+  auto runner = pool_daemon(dir, db, "runner");
+  const std::string name = submit(*runner->stub(), tiny_spec(5.0, 0.01, 13)).name();  // over a minute
+  wait_frames(*runner->stub(), name, 2);
+  auto other = pool_daemon(dir, db, "other");
+  grpc::ClientContext ctx;
+  v1::CancelJobRequest req;
+  req.set_name(name);
+  v1::Job resp;
+  ASSERT_TRUE(other->stub()->CancelJob(&ctx, req, &resp).ok());
+  const v1::Job job = wait_ended(*other->stub(), name, 20s);
+  EXPECT_EQ(job.state(), v1::CANCELLED);
+  EXPECT_EQ(job.error().reason(), v1::JobError::CANCELLED_BY_USER);
+  EXPECT_EQ(job.daemon(), "runner");
+}
+
+TEST(PoolDaemons, APostgresRestartUnderLoadLosesAndDuplicatesNothing) {
+  METACHRON_NEED_POSTGRES();
+  const std::string db = fresh_database("pool_restart");
+  TempDir dir;
+  auto a = pool_daemon(dir, db, "a"), b = pool_daemon(dir, db, "b");
+  auto stub = round_robin({a.get(), b.get()});
+  std::vector<std::string> names;
+  for (int i = 0; i < 6; ++i) names.push_back(submit(*stub, tiny_spec(0.15, 0.003, 200 + i)).name());
+  wait_frames(*a->stub(), names[0], 5);
+  ASSERT_TRUE(testing::pg_server().restart());
+  for (int i = 0; i < 6; ++i) {
+    // Reads are UNAVAILABLE while the server is down; the helpers retry until the deadline.
+    v1::Job job;
+    for (auto deadline = std::chrono::steady_clock::now() + 120s;;) {
+      grpc::ClientContext ctx;
+      v1::GetJobRequest req;
+      req.set_name(names[i]);
+      const grpc::Status s = a->stub()->GetJob(&ctx, req, &job);
+      if (s.ok() && ended(job)) break;
+      ASSERT_LT(std::chrono::steady_clock::now(), deadline) << names[i] << " did not end";
+      std::this_thread::sleep_for(100ms);
+    }
+    ASSERT_EQ(job.state(), v1::SUCCEEDED) << job.name() << ": " << job.error().message();
+    const LocalRun local = run_local(tiny_spec(0.15, 0.003, 200 + i));
+    expect_same_frames(stream_all(*b->stub(), names[i]), local.frames);
+    expect_same_summary(job.summary(), local.summary);
+  }
+}
+
+TEST(PoolDaemons, ADaemonRefusesAStoreWhoseSchemaIsNewerThanItKnows) {
+  METACHRON_NEED_POSTGRES();
+  const std::string db = fresh_database("pool_schema");
+  TempDir dir;
+  { auto first = pool_daemon(dir, db, "first"); }  // creates the schema
+  PGconn* c = PQconnectdb(db.c_str());
+  PQclear(PQexec(c, "INSERT INTO metachron_schema VALUES (999)"));
+  PQfinish(c);
+  try {
+    pool_daemon(dir, db, "second");
+    FAIL() << "a daemon started on a schema it does not know";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("version 999"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace metachron::test
