@@ -90,7 +90,9 @@ Usage: metachrond [options]
                              with LIMIT_EXCEEDED and keeps its frames; 0 = no limit
   --allowed-data-dir DIR     geometry.lammps_data.path may name files under DIR (default: none,
                              only inline content is accepted)
-  --sync-interval-s S        fdatasync a running job's frames at most every S s (default 1)
+  --sync-interval-s S        fdatasync a running job's frames at most every S s (default 1); in a
+                             pool, write them to the store every S s (default 0.5): the delay
+                             before streams on any daemon see them
   --tls-cert FILE --tls-key FILE   serve TLS with this PEM certificate chain and key
   --tls-client-ca FILE       also require client certificates signed by this CA (mTLS)
   --token-file FILE          require "authorization: Bearer TOKEN" (the file's first line)
@@ -103,6 +105,7 @@ synced and resume at the next start on the same --data-dir, the process exits 0.
 
 DaemonOptions parse_options(int argc, const char* const* argv) {
   DaemonOptions o;
+  bool sync_given = false;
   Limits& lim = o.manager.admission.limits;
   lim.max_threads_per_job = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   for (int i = 1; i < argc; ++i) {
@@ -174,6 +177,7 @@ DaemonOptions parse_options(int argc, const char* const* argv) {
       o.manager.admission.allowed_data_dir = path();
     } else if (arg == "--sync-interval-s") {
       o.manager.sync_interval_s = parse_double(arg, value(), 0, 3600);
+      sync_given = true;
     } else if (arg == "--tls-cert") {
       o.tls_cert = path();
     } else if (arg == "--tls-key") {
@@ -191,6 +195,9 @@ DaemonOptions parse_options(int argc, const char* const* argv) {
   // A job must fit in the free space of the directory that keeps its frames (a pool's are in
   // the database, whose server's disk this daemon cannot see).
   if (!o.pooled()) o.manager.admission.data_dir = o.data_dir;
+  // A pool's streams see a frame once it is in the store: a shorter default keeps that under a
+  // second.
+  if (o.pooled() && !sync_given) o.manager.sync_interval_s = 0.5;
   if (o.pool.daemon_name.empty()) {
     char host[256] = {};
     o.pool.daemon_name = ::gethostname(host, sizeof host - 1) == 0 && host[0] ? host : "metachrond";

@@ -373,6 +373,10 @@ void PoolManager::run_claimed(const Claim& claim) {
     *live.job.mutable_start_time() = now_timestamp();
     live.job.clear_end_time();
     live.job.set_daemon(pool_.daemon_name);
+    // Admitted by whichever daemon took the submission: run with at most this daemon's threads
+    // (the results do not depend on the thread count).
+    const auto cap = static_cast<std::uint32_t>(std::max(1, opt_.admission.limits.max_threads_per_job));
+    live.job.set_threads(std::clamp<std::uint32_t>(live.job.threads(), 1, cap));
     live.job.mutable_progress()->set_frames(live.data->count());
     store_.update_claimed(claim, live.job);
   } catch (const std::exception& e) {  // the store went away (or the claim with it): its lease expires

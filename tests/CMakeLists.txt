@@ -64,7 +64,7 @@ if(METACHRON_BUILD_SERVER)
     METACHROND_PATH="$<TARGET_FILE:metachrond>"
     METACHRON_CLI_PATH="$<TARGET_FILE:metachron>"
     METACHRON_REFERENCE_DIR="${METACHRON_REFERENCE_DIR}")
-  add_dependencies(pool_daemon_tests metachrond)
+  add_dependencies(pool_daemon_tests metachrond metachron)
   gtest_discover_tests(pool_daemon_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS pool
     ENVIRONMENT "${METACHRON_TEST_ENV}")
 
@@ -73,6 +73,11 @@ if(METACHRON_BUILD_SERVER)
   add_test(NAME PythonSweepOverTwoDaemons
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_sweep.py)
   set_tests_properties(PythonSweepOverTwoDaemons PROPERTIES TIMEOUT 120
+    ENVIRONMENT "PYTHONPATH=${METACHRON_PYTHON_DIR};METACHROND=$<TARGET_FILE:metachrond>")
+  # The same sweep submitted to a pool of three daemons on one throwaway PostgreSQL (issue 20).
+  add_test(NAME PythonSweepOverAPool
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_pool_sweep.py)
+  set_tests_properties(PythonSweepOverAPool PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77 LABELS pool
     ENVIRONMENT "PYTHONPATH=${METACHRON_PYTHON_DIR};METACHROND=$<TARGET_FILE:metachrond>")
 endif()
 

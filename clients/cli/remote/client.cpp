@@ -1,5 +1,6 @@
 #include "clients/cli/remote/client.h"
 
+#include <cctype>
 #include <cstdlib>
 #include <fstream>
 
@@ -50,9 +51,34 @@ int RpcError::exit_code() const {
   }
 }
 
+namespace {
+
+// --server: one HOST:PORT, any gRPC target (dns:///NAME:PORT, which resolves to every daemon of
+// a pool behind one name), or a comma-separated list of IP:PORT addresses (the daemons of a pool).
+std::string channel_target(const std::string& server) {
+  if (server.find(',') == std::string::npos || server.find(':') == std::string::npos) return server;
+  if (server.starts_with("ipv4:") || server.starts_with("ipv6:")) return server;
+  const bool v6 = server.front() == '[';
+  std::size_t start = 0;
+  while (start <= server.size()) {
+    const std::size_t end = std::min(server.find(',', start), server.size());
+    const std::string one = server.substr(start, end - start);
+    const bool ip = !one.empty() && (v6 ? one.front() == '[' : std::isdigit(static_cast<unsigned char>(one.front())));
+    if (!ip)
+      throw UsageError("--server: '" + one.substr(0, 80) +
+                       "' in a list must be an IP:PORT address (all IPv4 or all [IPv6]); for host names use one "
+                       "name that resolves to every daemon, dns:///NAME:PORT");
+    start = end + 1;
+  }
+  return (v6 ? "ipv6:" : "ipv4:") + server;
+}
+
+}  // namespace
+
 Remote::Remote(const RemoteArgs& a) {
   address_ = a.server.value_or(env("METACHRON_SERVER"));
   if (address_.empty()) address_ = "127.0.0.1:50051";
+  const std::string target = channel_target(address_);
   token_ = token_from(a);
   std::shared_ptr<grpc::ChannelCredentials> creds;
   tls_ = a.tls || a.tls_cert;
@@ -72,7 +98,10 @@ Remote::Remote(const RemoteArgs& a) {
   // Frames are small but a FULL job view carries the spec (inline mesh content included).
   args.SetMaxReceiveMessageSize(128 << 20);
   args.SetMaxSendMessageSize(128 << 20);
-  channel_ = grpc::CreateCustomChannel(address_, creds, args);
+  // Calls spread over every address the target resolves to (a pool's daemons); one address is
+  // one daemon as before.
+  args.SetLoadBalancingPolicyName("round_robin");
+  channel_ = grpc::CreateCustomChannel(target, creds, args);
   stub_ = v1::Simulator::NewStub(channel_);
 }
 

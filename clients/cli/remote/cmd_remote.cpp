@@ -36,7 +36,8 @@ constexpr const char* kResults =
     "  every 10 s and one at the end.\n";
 constexpr const char* kDaemonOptions =
     "Daemon options:\n"
-    "  --server ADDR     metachrond address (default $METACHRON_SERVER or 127.0.0.1:50051)\n"
+    "  --server ADDR     metachrond address (default $METACHRON_SERVER or 127.0.0.1:50051); for a pool\n"
+    "                    of daemons, IP:PORT,IP:PORT,... or dns:///NAME:PORT (calls go round robin)\n"
     "  --token-file F    bearer token (default $METACHRON_TOKEN_FILE, or $METACHRON_TOKEN itself)\n"
     "  --tls             TLS with the system's roots; --tls-ca FILE with this CA instead\n"
     "  --tls-cert F --tls-key F   client certificate for mTLS\n"

@@ -56,7 +56,8 @@ std::string job_block(const v1::Job& j) {
   if (j.state() == v1::RUNNING)
     o += "  wall       " + format_duration(p.wall_time_s()) + ", ETA " + format_duration(p.eta_s()) + "\n";
   o += "  runs       " + std::to_string(j.attempts()) + " attempt" + (j.attempts() == 1 ? "" : "s") + ", " +
-       std::to_string(j.threads()) + " thread" + (j.threads() == 1 ? "" : "s") + "\n";
+       std::to_string(j.threads()) + " thread" + (j.threads() == 1 ? "" : "s") +
+       (j.daemon().empty() ? "" : ", on daemon " + j.daemon()) + "\n";
   o += "  created    " + when(j.create_time()) + "  started " + when(j.start_time()) + "  ended " + when(j.end_time()) +
        "\n";
   if (!j.request_id().empty()) o += "  request    " + j.request_id() + "\n";
@@ -77,15 +78,18 @@ std::string job_block(const v1::Job& j) {
 
 std::string list_header() {
   char b[128];
-  std::snprintf(b, sizeof b, "%-18s %-10s %8s %13s  %s\n", "NAME", "STATE", "PROGRESS", "FRAMES", "DISPLAY NAME");
+  std::snprintf(b, sizeof b, "%-18s %-10s %8s %13s  %-12s %s\n", "NAME", "STATE", "PROGRESS", "FRAMES", "DAEMON",
+                "DISPLAY NAME");
   return b;
 }
 
 std::string list_row(const v1::Job& j) {
   const std::string frames = std::to_string(j.progress().frames()) + "/" + std::to_string(j.progress().total_frames());
   char b[512];
-  std::snprintf(b, sizeof b, "%-18s %-10s %8s %13s  %s\n", j.name().c_str(), state_name(j).c_str(), percent(j).c_str(),
-                frames.c_str(), j.display_name().substr(0, 200).c_str());
+  // DAEMON: which daemon of a pool runs (or ran) the job; "-" for a single daemon's jobs.
+  const std::string daemon = j.daemon().empty() ? "-" : j.daemon().substr(0, 64);
+  std::snprintf(b, sizeof b, "%-18s %-10s %8s %13s  %-12s %s\n", j.name().c_str(), state_name(j).c_str(),
+                percent(j).c_str(), frames.c_str(), daemon.c_str(), j.display_name().substr(0, 200).c_str());
   return b;
 }
 

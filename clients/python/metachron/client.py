@@ -45,18 +45,35 @@ def summary(job):
     return json.loads(job.summary.summary_json) if job.summary.summary_json else None
 
 
+def _target(address):
+    """A gRPC target for one address, a list of "ip:port" addresses (a pool), or a target as is."""
+    if isinstance(address, (list, tuple)):
+        if not address:
+            raise ValueError("address: an empty list of daemons")
+        if len(address) == 1:
+            return address[0]
+        if any(not a or not (a[0].isdigit() or a[0] == "[") for a in address):
+            raise ValueError("address: a list takes ip:port addresses; for host names use one name that "
+                             "resolves to every daemon, dns:///NAME:PORT")
+        return ("ipv6:" if address[0].startswith("[") else "ipv4:") + ",".join(address)
+    return address
+
+
 class Client:
     def __init__(self, address=None, token=None, root_certificates=None, certificate_chain=None,
                  private_key=None, timeout=60.0):
-        """address: "host:port" (default $METACHRON_SERVER or 127.0.0.1:50051); token: bearer
+        """address: "host:port" (default $METACHRON_SERVER or 127.0.0.1:50051), or for a pool of
+        daemons sharing one store a list of "ip:port" addresses or one gRPC target such as
+        "dns:///name:port" (calls are spread with gRPC's round_robin policy); token: bearer
         token (default: the file $METACHRON_TOKEN_FILE names, as the CLI's --token-file, else
         $METACHRON_TOKEN itself); root_certificates (PEM bytes) turns on TLS, with
         certificate_chain/private_key for mTLS."""
-        self.address = address or os.environ.get("METACHRON_SERVER") or "127.0.0.1:50051"
+        self.address = _target(address or os.environ.get("METACHRON_SERVER") or "127.0.0.1:50051")
         token = token if token is not None else default_token()
         self._metadata = (("authorization", f"Bearer {token}"),) if token else ()
         self._timeout = timeout
-        options = [("grpc.max_receive_message_length", 128 << 20), ("grpc.max_send_message_length", 128 << 20)]
+        options = [("grpc.max_receive_message_length", 128 << 20), ("grpc.max_send_message_length", 128 << 20),
+                   ("grpc.lb_policy_name", "round_robin")]
         if root_certificates is not None:
             creds = grpc.ssl_channel_credentials(root_certificates, private_key, certificate_chain)
             self._channel = grpc.secure_channel(self.address, creds, options)

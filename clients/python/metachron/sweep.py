@@ -9,25 +9,30 @@ from metachron.v1 import simulator_pb2
 
 @dataclass
 class SweepResult:
-    address: str             # the daemon that ran it
+    address: str             # the daemon that ran it (its --daemon-name in a pool)
     name: str                # jobs/ID
     state: str               # SUCCEEDED, FAILED, CANCELLED
     summary: Optional[dict]  # summary.json as a dict (None if the job has none)
     error: str = ""
 
 
-def sweep(specs, addresses, overrides=None, timeout=None, on_progress=None, **client_options):
+def sweep(specs, addresses, overrides=None, timeout=None, on_progress=None, pool=False, **client_options):
     """Submits every spec (JobSpec, dict or JSON path; overrides[i] = {path: value} for spec i)
     and waits for all of them; returns one SweepResult per spec, in order.
 
-    Jobs go to the daemons in turn (spec i to addresses[i % len(addresses)]), all submitted
-    before any is waited for, so every daemon works through its queue in parallel with the
-    others: several daemons are how a sweep scales past one machine."""
+    pool=False: independent daemons. Jobs go to them in turn (spec i to
+    addresses[i % len(addresses)]), all submitted before any is waited for, so every daemon works
+    through its queue in parallel with the others.
+
+    pool=True: the daemons share one job store (metachrond --store postgresql://...). One client
+    over all the addresses (or one "dns:///name:port" target) submits to the pool, any idle
+    daemon runs any job, a job whose daemon dies is finished by another, and each result names
+    the daemon that ran it."""
     if isinstance(addresses, str):
         addresses = [addresses]
     if not addresses:
         raise ValueError("sweep: no daemon addresses")
-    clients = [Client(a, **client_options) for a in addresses]
+    clients = [Client(list(addresses), **client_options)] if pool else [Client(a, **client_options) for a in addresses]
     try:
         placed = []
         for i, spec in enumerate(specs):
@@ -37,7 +42,7 @@ def sweep(specs, addresses, overrides=None, timeout=None, on_progress=None, **cl
         def wait(item):
             client, name = item
             job = client.wait(name, timeout=timeout, on_progress=on_progress)
-            return SweepResult(client.address, name, simulator_pb2.JobState.Name(job.state), summary(job),
+            return SweepResult(job.daemon if pool and job.daemon else client.address, name, simulator_pb2.JobState.Name(job.state), summary(job),
                                job.error.message)
 
         with ThreadPoolExecutor(max_workers=max(1, min(32, len(placed)))) as pool:

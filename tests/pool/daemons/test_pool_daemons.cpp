@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <libpq-fe.h>
 
+#include <cstdio>
 #include <map>
 #include <set>
 #include <thread>
@@ -78,6 +79,17 @@ TEST(PoolDaemons, ThirtyJobsThroughARoundRobinChannelFinishOnceAsInProcess) {
   grpc::ClientContext ctx;
   ASSERT_TRUE(c->stub()->ListJobs(&ctx, req, &resp).ok());
   EXPECT_EQ(resp.jobs_size(), 30);
+  // The same view from the CLI through the pool's addresses: which daemon ran what.
+  const std::string cli = std::string(METACHRON_CLI_PATH) + " list --server " + a->address() + "," + b->address() +
+                          "," + c->address() + " 2>&1";
+  std::string out;
+  if (FILE* p = ::popen(cli.c_str(), "r")) {
+    char buf[4096];
+    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+    EXPECT_EQ(::pclose(p), 0) << out;
+  }
+  EXPECT_NE(out.find("DAEMON"), std::string::npos) << out;
+  for (const auto& d : ran_on) EXPECT_NE(out.find(" " + d + " "), std::string::npos) << d << " missing in:\n" << out;
   // Results through another daemon than the one that ran them, byte for byte as in-process.
   for (int i : {0, 7, 29}) {
     const LocalRun local = run_local(tiny_spec(0.01, 0.002, 100 + i));
