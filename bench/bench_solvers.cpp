@@ -3,7 +3,7 @@
 // apart (docs/solvers.md records the figures).
 //   build/bench/bench_solvers [REF_DIR] [--preset NAME] [--case deck|low-adhesion|no-adhesion]
 //                             [--period-s P] [--start-s S] [--threads N] [--only EXPLICIT|IMPLICIT]
-//                             [--set path=value]...
+//                             [--set path=value]... [--implicit-set path=value]...
 // REF_DIR (default ../shared/reference) selects the decks' meshes (the reference form of the
 // preset). --period-s sets the field period (default the decks' 12.0005 s; the explicit solver
 // needs about 4.5 h for that cycle on this 2-core machine, so the measured figures use 1.2 s);
@@ -11,7 +11,8 @@
 // lands within 20 ms). Thermal noise is off in both runs so that they are comparable.
 // --case picks the floor: the decks' adhesive wall (default; the tips stay on the floor), the
 // wall's cohesion at 1/100 (0.015 J/m^2: the tips lift and land every stroke) or no adhesion
-// at all with friction 0.5. --set adds any other override to both runs.
+// at all with friction 0.5. --set adds any other override to both runs, --implicit-set to the
+// implicit one only (e.g. solver.implicit_order=2).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -69,7 +70,7 @@ Result run_one(const std::string& preset_name, const std::string& ref, const std
 
 int main(int argc, char** argv) {
   std::string ref = "../shared/reference", preset_name = "crawl-anti-6d", only, floor_case = "deck";
-  std::vector<std::string> extra;
+  std::vector<std::string> extra, implicit_extra;
   double period_s = 12.0005, start_s = 0.05;
   int threads = 1;
   for (int i = 1; i < argc; ++i) {
@@ -88,10 +89,11 @@ int main(int argc, char** argv) {
     else if (a == "--only") only = value();
     else if (a == "--case") floor_case = value();
     else if (a == "--set") extra.push_back(value());
+    else if (a == "--implicit-set") implicit_extra.push_back(value());
     else if (!a.empty() && a[0] != '-') ref = a;
     else {
       std::fprintf(stderr, "usage: bench_solvers [REF_DIR] [--preset NAME] [--case deck|low-adhesion|no-adhesion] "
-                           "[--period-s P] [--start-s S] [--threads N] [--only EXPLICIT|IMPLICIT] [--set path=value]...\n");
+                           "[--period-s P] [--start-s S] [--threads N] [--only EXPLICIT|IMPLICIT] [--set path=value]... [--implicit-set path=value]...\n");
       return 2;
     }
   }
@@ -113,7 +115,9 @@ int main(int argc, char** argv) {
   for (int k = 0; k < 2; ++k) {
     if (!only.empty() && only != methods[k]) continue;
     try {
-      res[k] = run_one(preset_name, ref, methods[k], period_s, start_s, threads, extra);
+      std::vector<std::string> sets = extra;
+      if (k == 0) sets.insert(sets.end(), implicit_extra.begin(), implicit_extra.end());
+      res[k] = run_one(preset_name, ref, methods[k], period_s, start_s, threads, sets);
     } catch (const std::exception& e) {
       std::printf("  %-8s failed: %s\n", methods[k], e.what());
       return 1;

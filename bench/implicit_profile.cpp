@@ -6,7 +6,7 @@
 //                                [--max-step-ms H] [--max-iterations N] [--refresh-after N] [--stick-mm E]
 //                                [--krylov N] [--krylov-tol T] [--residual-tol T] [--double-factor]
 //                                [--no-pair-tangent] [--pair-law-friction] [--native]
-//                                [--growth-accepts N] [--growth-factor G]
+//                                [--growth-accepts N] [--growth-factor G] [--potential-merit] [--bdf2]
 //                                [--tips FILE] [--threads N] [--set path=value]...
 // The settings flags override ImplicitSettings (--krylov 0: modified Newton without GMRES).
 // --save-at writes the state at T s to FILE (raw, this build only); --load starts from it.
@@ -101,6 +101,7 @@ int profile(int argc, char** argv) {
     else if (a == "--growth-factor") cfg.growth_factor = value();
     else if (a == "--potential-merit") cfg.merit = ImplicitSettings::Merit::kPotential;
     else if (a == "--settle-rounds") cfg.settle_rounds = static_cast<int>(value());
+    else if (a == "--bdf2") cfg.order = 2;
     else if (a == "--tips" && i + 1 < argc) tips_path = argv[++i];
     else if (a == "--set" && i + 1 < argc) extra_sets.push_back(argv[++i]);
     else if (a == "--threads") threads = static_cast<int>(value());

@@ -66,6 +66,7 @@ struct SolverSettings {
   std::uint64_t seed = 1;
   int threads = 1;
   bool multi_rate = false;    // EXPLICIT: sub-steps for the nodes near the floor (Model::substeps)
+  int implicit_order = 1;     // IMPLICIT: 1 backward Euler, 2 BDF2 (ImplicitSettings::order)
 };
 
 struct OutputSettings {

@@ -58,7 +58,7 @@ int ImplicitEuler::Impl::touch_down() {
 // Floor force on node i at position y with the step's set, cap and step-start history.
 void ImplicitEuler::Impl::node_wall_force(int i, const double* y, double* f) const {
   double vi[3];
-  for (int d = 0; d < 3; ++d) vi[d] = (y[d] - x_n[3 * i + d]) * inv_h;
+  for (int d = 0; d < 3; ++d) vi[d] = velocity(3 * i + d, y[d]);
   contact::TangentialHistory hist = wall_start.history[i];
   wall_force_smoothed(m.wall, y[2], vi, m.mass[i], h, wall_set[i] != 0, wall_cap[i], wall_eps[i], hist, f);
 }
@@ -93,7 +93,7 @@ void ImplicitEuler::Impl::pair_tangents() {
       const int q = 3 * p.i + c;
       const double keep_x = x[q], keep_v = v[q];
       x[q] += eps;
-      v[q] = (x[q] - x_n[q]) * inv_h;
+      v[q] = velocity(q, x[q]);
       hist = p.history;
       double f1[3];
       pair_contact_force(m.self, p.i, p.j, x.data(), v.data(), m.mass.data(), h, false, p.touching != 0, hist, f1,
@@ -131,7 +131,7 @@ void ImplicitEuler::Impl::contact_blocks() {
   const int n = m.node_count;
   std::fill(blocks.begin(), blocks.end(), 0.0);
   std::fill(tangent_blocks.begin(), tangent_blocks.end(), 0.0);
-  for (int q = 0; q < 3 * n; ++q) v[q] = (x[q] - x_n[q]) * inv_h;  // the pair law reads v at x
+  for (int q = 0; q < 3 * n; ++q) v[q] = velocity(q, x[q]);  // the pair law reads v at x
   pair_tangents();
   for (const PairBlock& b : pair_blocks)
     for (int k = 0; k < 9; ++k) {

@@ -68,6 +68,17 @@ struct ImplicitEuler::Impl {
 
   // --- the step being solved ------------------------------------------------------------------
   double h = 0, t1 = 0, inv_h = 0, inv_h2 = 0;
+  // The step's velocity v(x) = c_v (x - x_v) (begin_step): backward Euler c_v = 1/h, x_v = x_n;
+  // BDF2 (ImplicitSettings::order 2, once a previous step exists) with w = h/h_prev,
+  // c_v = (1+2w)/((1+w)h), x_v = ((1+w)^2 x_n - w^2 x_prev)/(1+2w), and the acceleration
+  // c_v (v - v_v) with v_v formed from v_n, v_prev alike. bdf2 says which.
+  bool bdf2 = false;
+  double c_v = 0;
+  std::vector<double> x_v, v_v;
+  // The accepted step before this one (order 2): its start state and length.
+  std::vector<double> x_prev, v_prev;
+  double h_prev = 0;
+  double velocity(int q, double xq) const { return bdf2 ? (xq - x_v[q]) * c_v : (xq - x_n[q]) * inv_h; }
   double mass_coeff = 0;  // M's coefficient in the tangent: 1/h^2 + 1/(h tau_drag)
   double rounding = 0;    // residual floor of the inertial term's rounding (see begin_step)
   std::int64_t step1 = 0;

@@ -58,7 +58,9 @@ ImplicitEuler::Impl::Impl(const Model& model, const ImplicitSettings& settings, 
 }
 
 ImplicitEuler::ImplicitEuler(const Model& model, ImplicitSettings settings)
-    : model_(model), cfg_(settings), impl_(std::make_unique<Impl>(model, cfg_, stats_)) {
+    : model_(model), cfg_(settings), impl_(nullptr) {
+  if (cfg_.order == 0) cfg_.order = model.solver.implicit_order;
+  impl_ = std::make_unique<Impl>(model, cfg_, stats_);
   const double period = model.field.rate_rad_per_ms > 0 ? 2 * std::numbers::pi / model.field.rate_rad_per_ms : 0;
   // 1.5 degrees of field per step: 50 ms at the decks' 12-s period (two steps per 0.1-s frame).
   // Against 1/400 the crawl moves by <= 0.02 mm/cycle (the step-sequence spread) and the tips
@@ -76,6 +78,11 @@ std::string ImplicitEuler::save_state() const {
   w.put(h_);
   w.put(streak_);
   w.put(stats_);
+  if (cfg_.order == 2) {  // BDF2's previous step: a resumed run goes on exactly as it would have
+    w.put(impl_->h_prev);
+    w.put_vector(impl_->x_prev);
+    w.put_vector(impl_->v_prev);
+  }
   return w.bytes();
 }
 
@@ -85,6 +92,11 @@ void ImplicitEuler::load_state(const std::string& bytes) {
   r.get(h_);
   r.get(streak_);
   r.get(stats_);
+  if (cfg_.order == 2) {
+    r.get(impl_->h_prev);
+    r.get_vector(impl_->x_prev);
+    r.get_vector(impl_->v_prev);
+  }
   impl_->refresh = true;
 }
 
@@ -102,9 +114,22 @@ void ImplicitEuler::Impl::begin_step(const State& s, double step) {
   step1 = s.step + 1;
   inv_h = 1.0 / h;
   inv_h2 = inv_h * inv_h;
-  mass_coeff = inv_h2 + (m.solver.drag_time > 0 ? inv_h / m.solver.drag_time : 0.0);
   x_n = s.x;
   v_n = s.v;
+  bdf2 = cfg.order == 2 && h_prev > 0;
+  if (bdf2) {
+    const double w = h / h_prev, a = (1 + w) * (1 + w), b = w * w, c = 1 + 2 * w;
+    c_v = c / ((1 + w) * h);
+    x_v.resize(x_n.size());
+    v_v.resize(v_n.size());
+    for (std::size_t q = 0; q < x_n.size(); ++q) {
+      x_v[q] = (a * x_n[q] - b * x_prev[q]) / c;
+      v_v[q] = (a * v_n[q] - b * v_prev[q]) / c;
+    }
+    mass_coeff = c_v * c_v + (m.solver.drag_time > 0 ? c_v / m.solver.drag_time : 0.0);
+  } else {
+    mass_coeff = inv_h2 + (m.solver.drag_time > 0 ? inv_h / m.solver.drag_time : 0.0);
+  }
   wall_start = s.wall;
   self_start = s.self;
   // Tiny steps: the inertial term M (x - x_n)/h^2 carries a rounding error of ~eps |x| m/h^2,
@@ -124,7 +149,7 @@ double ImplicitEuler::Impl::evaluate(const std::vector<double>& xs, std::vector<
   const PhaseClock tick(stats.eval_seconds);
   ++stats.evaluations;
   const int n3 = 3 * m.node_count;
-  for (int q = 0; q < n3; ++q) v[q] = (xs[q] - x_n[q]) * inv_h;
+  for (int q = 0; q < n3; ++q) v[q] = velocity(q, xs[q]);
   work.wall = wall_start;
   // A pair list rebuilt for a trial position is kept for the rest of the step (it carries the
   // step-start histories, so the forces are those of a list rebuilt at every evaluation);
@@ -139,8 +164,11 @@ double ImplicitEuler::Impl::evaluate(const std::vector<double>& xs, std::vector<
   }
   in.pair_smoothing = pair_law();
   compute_forces(m, ws, in, Fs.data());
-  for (int q = 0; q < n3; ++q)
-    Rs[q] = tm.fixed(q) ? 0.0 : m.mass[q / 3] * (xs[q] - x_n[q] - h * v_n[q]) * inv_h2 - Fs[q];
+  if (bdf2)  // M c_v (v(x) - v_v)
+    for (int q = 0; q < n3; ++q) Rs[q] = tm.fixed(q) ? 0.0 : m.mass[q / 3] * c_v * (v[q] - v_v[q]) - Fs[q];
+  else
+    for (int q = 0; q < n3; ++q)
+      Rs[q] = tm.fixed(q) ? 0.0 : m.mass[q / 3] * (xs[q] - x_n[q] - h * v_n[q]) * inv_h2 - Fs[q];
   double two = 0;
   for (int q = 0; q < n3; ++q) two += Rs[q] * Rs[q];
   last_l2 = std::sqrt(two);
@@ -384,7 +412,12 @@ bool ImplicitEuler::Impl::snaps() const {
 void ImplicitEuler::Impl::commit(State& s) {
   evaluate(x, F, R);
   s.x = x;
-  for (int q = 0; q < 3 * m.node_count; ++q) s.v[q] = (x[q] - x_n[q]) * inv_h;
+  for (int q = 0; q < 3 * m.node_count; ++q) s.v[q] = velocity(q, x[q]);
+  if (cfg.order == 2) {  // the next step's BDF2 history
+    x_prev = x_n;
+    v_prev = v_n;
+    h_prev = h;
+  }
   s.f = F;
   s.wall = work.wall;
   s.self = work.self;

@@ -58,6 +58,11 @@ struct ImplicitSettings {
   // kPotential: further local contact solves at a trial point while its contact nodes' residual
   // is above a tenth of the tolerance (the local solve's lattice is linearized).
   int settle_rounds = 3;
+  // 1: backward Euler. 2: variable-step BDF2 (second order, still L-stable) from the second step
+  // on: the same Newton system with the velocity and acceleration of BDF2 (implicit_context.h).
+  // 0: the model's (solver.implicit_order, 1 unless the spec asks for 2). Not the default:
+  // docs/solvers.md, "BDF2".
+  int order = 0;
   // Floor friction: the stick spring is softened so that the cap is reached after at least this
   // tangential displacement (mm); the law's own spring reaches it after ~1e-6 mm.
   double stick_displacement = 1e-4;

@@ -103,6 +103,14 @@ TEST(Checkpoint, ImplicitResumedRunIsBitIdentical) {
   expect_same(run_with_stops(m, 20, {}), run_with_stops(m, 20, {5, 9}));
 }
 
+// BDF2 carries the previous step in the integrator's saved state.
+TEST(Checkpoint, ImplicitBdf2ResumedRunIsBitIdentical) {
+  const Model m = crawler({"solver.duration_s=0.08", "solver.method=IMPLICIT", "solver.temperature=0",
+                           "output.frame_interval_s=0.005", "solver.implicit_order=2"});
+  ASSERT_EQ(m.solver.implicit_order, 2);
+  expect_same(run_with_stops(m, 20, {}), run_with_stops(m, 20, {5, 9}));
+}
+
 TEST(Checkpoint, DamagedOrTruncatedIsRefused) {
   const Model m = crawler({"solver.duration_s=0.006"});
   std::string bytes;

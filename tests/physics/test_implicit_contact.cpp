@@ -169,9 +169,10 @@ double node_rms(const State& a, const State& b) {
 TEST(ImplicitContact, KeepsLargeStepsThroughLiftOffAndLanding) {
   const Model model = compile(spec::to_scene(lifting_crawler("IMPLICIT")));
   const Model explicit_model = compile(spec::to_scene(lifting_crawler("EXPLICIT")));
-  auto implicit_run = [&](ImplicitSettings::Merit merit) {
+  auto implicit_run = [&](ImplicitSettings::Merit merit, int order = 1) {
     ImplicitSettings cfg;
     cfg.merit = merit;
+    cfg.order = order;
     ImplicitEuler solver(model, cfg);
     LiftOffRun r = run_lifting(model, [&](State& s, double t) { solver.advance_to(s, t); });
     r.stats = solver.stats();
@@ -179,12 +180,13 @@ TEST(ImplicitContact, KeepsLargeStepsThroughLiftOffAndLanding) {
   };
   const LiftOffRun potential = implicit_run(ImplicitSettings::Merit::kPotential);
   const LiftOffRun residual = implicit_run(ImplicitSettings::Merit::kResidual);
+  const LiftOffRun bdf2 = implicit_run(ImplicitSettings::Merit::kPotential, 2);
   auto integrator = make_integrator(explicit_model);
   const LiftOffRun e = run_lifting(explicit_model, [&](State& s, double t) { integrator->advance_to(s, t); });
-  for (const auto* r : {&potential, &residual})
-    std::printf("[ lift-off ] %s merit: %lld steps, %lld rejected (%lld no descent), %lld iterations, "
+  for (const auto* r : {&potential, &residual, &bdf2})
+    std::printf("[ lift-off ] %s: %lld steps, %lld rejected (%lld no descent), %lld iterations, "
                 "%d lift-offs, %d touch-downs, nodes %.4f mm RMS from the explicit solver's\n",
-                r == &potential ? "potential" : "residual", (long long)r->stats.steps, (long long)r->stats.rejected,
+                r == &potential ? "potential merit" : r == &residual ? "residual merit" : "BDF2, potential merit", (long long)r->stats.steps, (long long)r->stats.rejected,
                 (long long)r->stats.rejections(StepRejection::kNoDescent), (long long)r->stats.iterations, r->lift_offs,
                 r->touch_downs, node_rms(r->s, e.s));
   std::printf("[ lift-off ] explicit: %d lift-offs, %d touch-downs\n", e.lift_offs, e.touch_downs);

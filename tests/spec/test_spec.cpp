@@ -250,6 +250,12 @@ TEST(SpecValidate, MalformedSpecsReportTheFieldPath) {
          s.mutable_solver()->set_multi_rate(true);
          s.mutable_solver()->set_method(v1::Solver::IMPLICIT);
        }, "solver.multi_rate", "allowed false with IMPLICIT"},
+      {"no such order", [](JobSpec& s) {
+         s.mutable_solver()->set_implicit_order(3);
+         s.mutable_solver()->set_method(v1::Solver::IMPLICIT);
+       }, "solver.implicit_order", "allowed 0 or 1: backward Euler, 2: BDF2"},
+      {"an order with the explicit solver", [](JobSpec& s) { s.mutable_solver()->set_implicit_order(2); },
+       "solver.implicit_order", "allowed 0 with EXPLICIT"},
       {"field too strong", [](JobSpec& s) { s.mutable_field()->set_magnitude_t(100); }, "field.magnitude_t", "<= 10"},
       {"negative rate", [](JobSpec& s) { s.mutable_field()->set_rotation_rate_deg_per_s(-30); },
        "field.rotation_rate_deg_per_s", ">= 0"},
