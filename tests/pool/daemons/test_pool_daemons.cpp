@@ -142,6 +142,25 @@ TEST(PoolDaemons, AJobOfADaemonKilledOutrightIsFinishedByAnotherWithTheSameFrame
   expect_same_summary(job.summary(), local.summary);
 }
 
+TEST(PoolDaemons, ADaemonStoppedWithSigtermReleasesItsJobToAnotherAtOnce) {
+  METACHRON_NEED_POSTGRES();
+  const std::string db = fresh_database("pool_drain");
+  TempDir dir;
+  auto runner = pool_daemon(dir, db, "runner", {"--lease-s", "60"});  // a takeover may not wait for it
+  const v1::JobSpec spec = tiny_spec(0.4, 0.004, 14);
+  const std::string name = submit(*runner->stub(), spec).name();
+  wait_frames(*runner->stub(), name, 10);
+  auto heir = pool_daemon(dir, db, "heir");
+  EXPECT_EQ(runner->terminate(), 0);
+  const v1::Job job = wait_ended(*heir->stub(), name, 40s);  // well inside the 60-s lease
+  ASSERT_EQ(job.state(), v1::SUCCEEDED) << job.error().message();
+  EXPECT_EQ(job.daemon(), "heir");
+  EXPECT_EQ(job.attempts(), 2u);
+  const LocalRun local = run_local(spec);
+  expect_same_frames(stream_all(*heir->stub(), name), local.frames);
+  expect_same_summary(job.summary(), local.summary);
+}
+
 TEST(PoolDaemons, AStreamOnOneDaemonReceivesEveryFrameOfAJobRunningOnAnother) {
   METACHRON_NEED_POSTGRES();
   const std::string db = fresh_database("pool_stream");
