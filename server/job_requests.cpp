@@ -1,4 +1,6 @@
 // The request checks the single daemon and the pool share (jobs.h, namespace requests).
+#include <spdlog/spdlog.h>
+
 #include <cstring>
 #include <mutex>
 #include <random>
@@ -91,6 +93,23 @@ void close_attempt(v1::Job& job, v1::JobState state, const v1::JobError* error, 
     job.clear_summary();
   else
     *job.mutable_end_time() = now_timestamp();
+}
+
+void log_attempt_end(const v1::Job& done, const char* interrupted) {
+  const auto& p = done.progress();
+  switch (done.state()) {
+    case v1::SUCCEEDED:
+      spdlog::info("{}: succeeded, {} frames in {:.3g} s", describe(done), p.frames(), p.wall_time_s());
+      break;
+    case v1::CANCELLED:
+      spdlog::info("{}: cancelled at t = {:.6g} s, {} frames kept", describe(done), p.simulated_time_s(), p.frames());
+      break;
+    case v1::FAILED:
+      spdlog::warn("{}: failed: {}", describe(done), done.error().message());
+      break;
+    default:
+      spdlog::info("{}: {} after {} frames", describe(done), interrupted, p.frames());
+  }
 }
 
 }  // namespace metachron::server::requests

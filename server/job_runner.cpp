@@ -84,22 +84,7 @@ void JobManager::finish(Live& live, v1::JobState state, const v1::JobError* erro
     std::lock_guard lock(mu_);
     live_.erase(live.id);
   }
-  const auto wall = done.progress().wall_time_s();
-  switch (state) {
-    case v1::SUCCEEDED:
-      spdlog::info("{}: succeeded, {} frames in {:.3g} s", describe(done), done.progress().frames(), wall);
-      break;
-    case v1::CANCELLED:
-      spdlog::info("{}: cancelled at t = {:.6g} s, {} frames kept", describe(done), done.progress().simulated_time_s(),
-                   done.progress().frames());
-      break;
-    case v1::FAILED:
-      spdlog::warn("{}: failed: {}", describe(done), done.error().message());
-      break;
-    default:
-      spdlog::info("{}: interrupted by shutdown after {} frames; resumes at the next start", describe(done),
-                   done.progress().frames());
-  }
+  requests::log_attempt_end(done, "interrupted by shutdown; resumes at the next start");
 }
 
 }  // namespace metachron::server

@@ -60,6 +60,8 @@ v1::Job queued_job(const v1::JobSpec& spec, int threads, std::int64_t frames_est
 // A job's record at the end of an attempt: `state` with its error (or none), the progress closed
 // (QUEUED, an interrupted attempt, resumes later and keeps no summary).
 void close_attempt(v1::Job& job, v1::JobState state, const v1::JobError* error, std::int64_t frames);
+// The log line of an attempt's end; `interrupted` says what happens to a job put back to QUEUED.
+void log_attempt_end(const v1::Job& done, const char* interrupted);
 }  // namespace requests
 
 }  // namespace metachron::server

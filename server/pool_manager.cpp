@@ -441,21 +441,7 @@ void PoolManager::finish(Running& r, v1::JobState state, const v1::JobError* err
     std::lock_guard lock(live.mu);
     live.cv.notify_all();
   }
-  switch (state) {
-    case v1::SUCCEEDED:
-      spdlog::info("{}: succeeded, {} frames in {:.3g} s", describe(done), done.progress().frames(),
-                   done.progress().wall_time_s());
-      break;
-    case v1::CANCELLED:
-      spdlog::info("{}: cancelled at t = {:.6g} s, {} frames kept", describe(done), done.progress().simulated_time_s(),
-                   done.progress().frames());
-      break;
-    case v1::FAILED:
-      spdlog::warn("{}: failed: {}", describe(done), done.error().message());
-      break;
-    default:
-      spdlog::info("{}: interrupted after {} frames; released to the pool", describe(done), done.progress().frames());
-  }
+  requests::log_attempt_end(done, "interrupted; released to the pool");
 }
 
 void PoolManager::keeper_loop() {
