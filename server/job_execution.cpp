@@ -85,8 +85,9 @@ JobEnd ended(v1::JobState state, v1::JobError::Reason reason = v1::JobError::REA
 
 }  // namespace
 
-JobEnd execute_job(ActiveJob& live, const std::string& spec_bytes, const ManagerOptions& opt,
+JobEnd execute_job(ActiveJob& live, const std::optional<std::string>& spec_bytes, const ManagerOptions& opt,
                    const std::function<bool()>& interrupted) {
+  if (!spec_bytes) return ended(v1::FAILED, v1::JobError::INTERNAL, "the stored spec is missing");
   const v1::Job start = [&] {
     std::lock_guard lock(live.mu);
     return live.job;
@@ -110,7 +111,7 @@ JobEnd execute_job(ActiveJob& live, const std::string& spec_bytes, const Manager
   RunResult result;
   try {
     v1::JobSpec spec;
-    if (!spec.ParseFromString(spec_bytes)) throw std::runtime_error("the stored spec is unreadable");
+    if (!spec.ParseFromString(*spec_bytes)) throw std::runtime_error("the stored spec is unreadable");
     spec.mutable_solver()->set_threads(start.threads());
     set_phase(v1::JobProgress::COMPILING, 0);
     const auto compile_start = Clock::now();

@@ -28,7 +28,8 @@ struct JobEnd {
 
 // `interrupted` says the run must stop now without ending the job (shutdown, a lost claim); the
 // job's own cancel flag ends it CANCELLED. On success the summary is in live.job. Never throws.
-JobEnd execute_job(ActiveJob& live, const std::string& spec_bytes, const ManagerOptions& opt,
+// spec_bytes: the stored spec (nullopt when the store has none: the job FAILS, INTERNAL).
+JobEnd execute_job(ActiveJob& live, const std::optional<std::string>& spec_bytes, const ManagerOptions& opt,
                    const std::function<bool()>& interrupted);
 
 }  // namespace metachron::server

@@ -1,11 +1,8 @@
 // Job manager: submit, get, list, cancel, delete, recovery at start (job_runner.cpp runs the
 // jobs, job_stream.cpp serves the frames).
-#include <google/protobuf/util/message_differencer.h>
 #include <spdlog/spdlog.h>
 
-#include <cstring>
 #include <filesystem>
-#include <random>
 #include <set>
 
 #include "server/errors.h"
@@ -16,15 +13,12 @@
 
 namespace metachron::server {
 
-
 JobManager::JobManager(Store& store, ManagerOptions options) : store_(store), opt_(std::move(options)) {}
 
 JobManager::~JobManager() {
   begin_shutdown();
   join();
 }
-
-std::string JobManager::checked_id(const std::string& name) const { return requests::job_id(name); }
 
 std::shared_ptr<JobManager::Live> JobManager::find_live(const std::string& id) const {
   std::lock_guard lock(mu_);
@@ -33,20 +27,10 @@ std::shared_ptr<JobManager::Live> JobManager::find_live(const std::string& id) c
 }
 
 v1::Job JobManager::submit(const v1::JobSpec& spec, const std::string& request_id) {
-  if (stopping_)
-    throw ApiError(ErrorCode::kUnavailable, "the daemon is shutting down; submit to another one or retry later");
-  if (const std::string why = check_request_id(request_id); !why.empty())
-    throw ApiError(ErrorCode::kInvalidArgument, "request_id: " + why);
-  auto replay = [&]() -> std::optional<v1::Job> {
-    if (request_id.empty()) return std::nullopt;
-    const auto existing = store_.find_request(request_id);
-    if (!existing) return std::nullopt;
-    v1::Job job = get(*existing, true);
-    if (!google::protobuf::util::MessageDifferencer::Equals(job.spec(), spec))
-      throw ApiError(ErrorCode::kAlreadyExists,
-                     "request_id: '" + request_id + "' was already used for " + job.name() + " with a different spec");
-    job.clear_spec();
-    return job;
+  requests::check_submission(stopping_, request_id);
+  auto replay = [&] {
+    return requests::replay(*this, request_id.empty() ? std::nullopt : store_.find_request(request_id), spec,
+                            request_id);
   };
   if (auto job = replay()) return *job;  // a retry: the first answer again, no new job
 
@@ -95,7 +79,7 @@ v1::Job JobManager::submit(const v1::JobSpec& spec, const std::string& request_i
 }
 
 v1::Job JobManager::get(const std::string& name, bool with_spec) const {
-  const std::string id = checked_id(name);
+  const std::string id = requests::job_id(name);
   v1::Job job;
   if (auto live = find_live(id)) {
     std::lock_guard lock(live->mu);
@@ -133,7 +117,7 @@ JobPage JobManager::list(const std::vector<int>& states, int page_size, const st
 }
 
 v1::Job JobManager::cancel(const std::string& name) {
-  const std::string id = checked_id(name);
+  const std::string id = requests::job_id(name);
   std::unique_lock lock(mu_);
   auto it = live_.find(id);
   if (it == live_.end()) {
@@ -165,7 +149,7 @@ v1::Job JobManager::cancel(const std::string& name) {
 }
 
 void JobManager::remove(const std::string& name) {
-  const std::string id = checked_id(name);
+  const std::string id = requests::job_id(name);
   if (auto live = find_live(id)) {
     std::lock_guard lock(live->mu);
     throw ApiError(ErrorCode::kFailedPrecondition,

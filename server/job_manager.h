@@ -70,7 +70,6 @@ class JobManager final : public Jobs {
 
  private:
   using Live = ActiveJob;
-  std::string checked_id(const std::string& name) const;
   std::shared_ptr<Live> find_live(const std::string& id) const;
   void recover();
   void worker_loop();

@@ -1,10 +1,12 @@
 // The request checks the single daemon and the pool share (jobs.h, namespace requests).
+#include <google/protobuf/util/message_differencer.h>
 #include <spdlog/spdlog.h>
 
 #include <cstring>
 #include <mutex>
 #include <random>
 
+#include "server/admission.h"
 #include "server/errors.h"
 #include "server/job_live.h"
 #include "server/jobs.h"
@@ -22,6 +24,24 @@ std::string job_id(const std::string& name) {
     throw ApiError(ErrorCode::kInvalidArgument,
                    "name: '" + name.substr(0, 80) + "' is not a job name (jobs/ID, ID of a-z, 0-9, -)");
   return id;
+}
+
+void check_submission(bool stopping, const std::string& request_id) {
+  if (stopping)
+    throw ApiError(ErrorCode::kUnavailable, "the daemon is shutting down; submit to another one or retry later");
+  if (const std::string why = check_request_id(request_id); !why.empty())
+    throw ApiError(ErrorCode::kInvalidArgument, "request_id: " + why);
+}
+
+std::optional<v1::Job> replay(const Jobs& jobs, const std::optional<std::string>& existing, const v1::JobSpec& spec,
+                              const std::string& request_id) {
+  if (!existing) return std::nullopt;
+  v1::Job job = jobs.get(*existing, true);
+  if (!google::protobuf::util::MessageDifferencer::Equals(job.spec(), spec))
+    throw ApiError(ErrorCode::kAlreadyExists,
+                   "request_id: '" + request_id + "' was already used for " + job.name() + " with a different spec");
+  job.clear_spec();
+  return job;
 }
 
 int page_limit(int page_size) {

@@ -42,15 +42,7 @@ void JobManager::worker_loop() {
 }
 
 void JobManager::run_job(Live& live) {
-  const auto spec = store_.spec(live.id);
-  JobEnd end;
-  if (!spec) {
-    end.error.emplace();
-    end.error->set_reason(v1::JobError::INTERNAL);
-    end.error->set_message("the stored spec is missing");
-  } else {
-    end = execute_job(live, *spec, opt_, [this] { return stopping_.load(); });
-  }
+  const JobEnd end = execute_job(live, store_.spec(live.id), opt_, [this] { return stopping_.load(); });
   finish(live, end.state, end.error ? &*end.error : nullptr);
 }
 

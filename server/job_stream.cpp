@@ -15,7 +15,7 @@ namespace metachron::server {
 
 void JobManager::stream(const std::string& name, std::int64_t from_frame, bool omit_positions,
                         const std::function<bool(const v1::Frame&)>& write, const std::function<bool()>& gone) const {
-  const std::string id = checked_id(name);
+  const std::string id = requests::job_id(name);
   if (from_frame < 0)
     throw ApiError(ErrorCode::kInvalidArgument, "from_frame: must be >= 0, got " + std::to_string(from_frame));
   std::shared_ptr<Live> live = find_live(id);

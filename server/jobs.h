@@ -4,6 +4,7 @@
 // method throws ApiError; names are "jobs/{id}" or the bare id.
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,12 @@ class Jobs {
 
 // The pieces of a request both kinds check and build the same way (job_requests.cpp).
 namespace requests {
+// SubmitJob's own checks: the daemon is not draining, the request id is well formed.
+void check_submission(bool stopping, const std::string& request_id);
+// A retried submission: the job its request id made first (`existing`, from the store's index
+// of request ids; nullopt for none), without its spec, or kAlreadyExists when the spec differs.
+std::optional<v1::Job> replay(const Jobs& jobs, const std::optional<std::string>& existing, const v1::JobSpec& spec,
+                              const std::string& request_id);
 // The id in a job name; kInvalidArgument naming the field when it is not one.
 std::string job_id(const std::string& name);
 // ListJobs: page size (0 = 50, at most 1000), the seq a page token continues before (0 =

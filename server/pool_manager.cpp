@@ -1,7 +1,6 @@
 // A daemon's jobs in a pool sharing one PostgreSQL store (pool_manager.h).
 #include "server/pool_manager.h"
 
-#include <google/protobuf/util/message_differencer.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -161,20 +160,11 @@ std::optional<v1::Job> PoolManager::overlay(const std::string& id) const {
 }
 
 v1::Job PoolManager::submit(const v1::JobSpec& spec, const std::string& request_id) {
-  if (stopping_)
-    throw ApiError(ErrorCode::kUnavailable, "the daemon is shutting down; submit to another one or retry later");
-  if (const std::string why = check_request_id(request_id); !why.empty())
-    throw ApiError(ErrorCode::kInvalidArgument, "request_id: " + why);
-  auto replay = [&]() -> std::optional<v1::Job> {
-    if (request_id.empty()) return std::nullopt;
-    const auto existing = through_store([&] { return store_.find_request(request_id); });
-    if (!existing) return std::nullopt;
-    v1::Job job = get(*existing, true);
-    if (!google::protobuf::util::MessageDifferencer::Equals(job.spec(), spec))
-      throw ApiError(ErrorCode::kAlreadyExists,
-                     "request_id: '" + request_id + "' was already used for " + job.name() + " with a different spec");
-    job.clear_spec();
-    return job;
+  requests::check_submission(stopping_, request_id);
+  auto replay = [&] {
+    return requests::replay(
+        *this, request_id.empty() ? std::nullopt : through_store([&] { return store_.find_request(request_id); }),
+        spec, request_id);
   };
   if (auto job = replay()) return *job;  // a retry (on this daemon or another): the first answer again
 
@@ -387,14 +377,7 @@ void PoolManager::run_claimed(const Claim& claim) {
     std::lock_guard lock(mu_);
     running_[claim.job_id] = r;
   }
-  JobEnd end;
-  if (!spec) {
-    end.error.emplace();
-    end.error->set_reason(v1::JobError::INTERNAL);
-    end.error->set_message("the stored spec is missing");
-  } else {
-    end = execute_job(live, *spec, opt_, [&] { return stopping_.load() || r->lost.load(); });
-  }
+  const JobEnd end = execute_job(live, spec, opt_, [&] { return stopping_.load() || r->lost.load(); });
   if (r->lost) {
     spdlog::warn("{}: taken over by another daemon of the pool; stopped here", describe(live.job));
   } else {
