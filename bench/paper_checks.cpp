@@ -29,7 +29,9 @@
 //                    same spec instead of running them again (bench/run_store.h), and go on
 //                    with an unfinished one from its last checkpoint (DIR/<run>/checkpoint.bin,
 //                    every 1/20 of the run), so a study grows across sittings and a run of
-//                    hours survives the end of one: the same command again (more --seeds)
+//                    hours survives the end of one: the same command again (more --seeds);
+//                    with more --cycles, a run of fewer cycles there is extended from its last
+//                    checkpoint instead of being run again from t = 0
 // The crawling and rolling decks need many field cycles of a robot with contact, which the
 // explicit solver cannot do in reasonable time (hours per cycle): `crawl` and `rolling` refuse
 // EXPLICIT at full duration unless --force. Exit status: 0 when every check passes.
@@ -50,6 +52,7 @@
 #include "bench/run_store.h"
 #include "bench/seed_scatter.h"
 #include "core/observe/output.h"
+#include "core/util/units.h"
 
 using namespace metachron;
 using namespace metachron::paper;
@@ -172,25 +175,34 @@ Run execute(const Options& o, const spec::JobSpec& s, std::string dir = "") {
   const std::string path = o.out + "/" + (dir.empty() ? s.preset() : dir), checkpoint = path + "/checkpoint.bin";
   const std::string print = spec::fingerprint(s);
   std::optional<Checkpoint> resume;
+  bool extend = false;  // the checkpoint is of this run over another duration
   if (o.resume && std::filesystem::exists(checkpoint)) {
     try {
       Checkpoint c = read_checkpoint(checkpoint);
-      if (c.fingerprint == print) resume = std::move(c);
+      const spec::Continuation how = spec::continuation(s, c.fingerprint);
+      if (how != spec::Continuation::kNone && c.state.time * units::kSPerTime < s.solver().duration_s()) {
+        extend = how == spec::Continuation::kOtherDuration;
+        resume = std::move(c);
+      }
     } catch (const CheckpointError& e) {
       std::lock_guard<std::mutex> lock(print_lock);
       std::printf("  %s; starting that run again\n", e.what());
     }
   }
-  print_start(o, s, resume ? "resuming" : "running");
+  print_start(o, s, !resume ? "running" : extend ? "extending" : "resuming");
   Run r;
   r.model = spec::prepare(s).model;
   r.period_ms = 2 * std::numbers::pi / r.model.field.rate_rad_per_ms;
   std::optional<ResultWriter> w;
+  // summary.json goes first and comes last: it is what marks the directory as a finished run
+  // (--resume), so a stale one must not outlive a write that fails half way.
   if (resume) {
+    if (extend) {
+      std::filesystem::remove(path + "/summary.json");
+      spec::save_spec_file(s, path + "/spec.json");
+    }
     w.emplace(path, resume->files);
   } else {
-    // summary.json last: it is what marks the directory as a finished run (--resume), so a
-    // stale one must not outlive a write that fails half way.
     w.emplace(path);
     std::filesystem::remove(path + "/summary.json");
     std::filesystem::remove(checkpoint);
@@ -280,6 +292,7 @@ void rolling(const Options& o) {
     const StoredRun stored = find_stored_run(o.out + "/rolling", spec);
     if (stored.state == StoredRun::kOtherSpec || stored.state == StoredRun::kUnknownSpec)
       throw std::runtime_error(o.out + "/rolling holds a finished run of another (or unknown) spec: use another --out");
+    // kShorterRun: extended from its checkpoint below.
     if (stored.state == StoredRun::kSameSpec) {
       const StoredSummary& t = stored.summary;
       std::printf("rolling (reused): body rotation %.1f deg (max |.| %.1f), rolled %s, displacement %.3f mm per "
@@ -315,7 +328,8 @@ bool reuse(const Options& o, const spec::JobSpec& s, const std::string& dir, Cra
   const std::string path = o.out + "/" + dir;
   const StoredRun stored = find_stored_run(path, s);
   switch (stored.state) {
-    case StoredRun::kAbsent: return false;
+    case StoredRun::kAbsent:
+    case StoredRun::kShorterRun: return false;  // run: execute() resumes or extends it
     case StoredRun::kOtherSpec:
       throw std::runtime_error(path + " holds a finished run of another spec (its spec.json differs from this "
                                "run's): --resume reuses only the same spec; use another --out");

@@ -2,9 +2,10 @@
 // paper_checks crawl --resume: a seed study (hours per run) outgrows one sitting, so a run that
 // already finished in --out is read back instead of run again. A run directory counts as done
 // for a spec only when it holds summary.json (paper_checks writes it last) and its spec.json is
-// that very spec: same preset, seed, overrides, reference deck. Anything else is not reused, and
-// not overwritten either (the caller refuses it): a finished run of another spec is somebody's
-// result. Used by bench/paper_checks.cpp, tested in tests/physics/test_run_store.cpp.
+// that very spec: same preset, seed, overrides, reference deck. The same run over a shorter (or
+// longer) duration is extended from its last checkpoint (--cycles 4 after --cycles 1). Anything
+// else is not reused, and not overwritten either (the caller refuses it): a finished run of
+// another spec is somebody's result. Used by bench/paper_checks.cpp, tested in tests/physics/test_run_store.cpp.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -35,6 +36,7 @@ struct StoredRun {
     kAbsent,       // no summary.json: not finished (or never started) - run it
     kSameSpec,     // finished, same spec: reuse `summary`
     kOtherSpec,    // finished, spec.json differs
+    kShorterRun,   // finished, the same run over another solver.duration_s: extend it (--resume)
     kUnknownSpec,  // finished, but no spec.json to tell which spec it ran
   } state = kAbsent;
   StoredSummary summary;
@@ -95,7 +97,9 @@ inline StoredRun find_stored_run(const std::filesystem::path& dir, const spec::J
   stored.mutable_solver()->clear_threads();
   wanted.mutable_solver()->clear_threads();
   if (!google::protobuf::util::MessageDifferencer::Equals(stored, wanted)) {
-    r.state = StoredRun::kOtherSpec;
+    stored.mutable_solver()->set_duration_s(wanted.solver().duration_s());
+    r.state = google::protobuf::util::MessageDifferencer::Equals(stored, wanted) ? StoredRun::kShorterRun
+                                                                                   : StoredRun::kOtherSpec;
     return r;
   }
   r.summary = read_stored_summary(dir / "summary.json");

@@ -179,10 +179,19 @@ std::string to_json(const JobSpec& spec) {
   return out;
 }
 
+// Through a temporary file and a rename: a run directory's spec.json is what a resume reads, so
+// a write cut short must leave the old one, not half of the new one.
 void save_spec_file(const JobSpec& spec, const std::string& path) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << to_json(spec);
-  if (!out) throw std::runtime_error("cannot write spec file '" + path + "'");
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << to_json(spec);
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write spec file '" + path + "'");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw std::runtime_error("cannot write spec file '" + path + "': " + ec.message());
 }
 
 std::string fingerprint(const JobSpec& spec) {
@@ -198,6 +207,16 @@ std::string fingerprint(const JobSpec& spec) {
     s.SerializeToCodedStream(&coded);
   }
   return out;
+}
+
+Continuation continuation(const JobSpec& spec, const std::string& print) {
+  if (fingerprint(spec) == print) return Continuation::kSame;
+  // A fingerprint is the spec's own bytes (above), so the checkpoint's spec can be read back.
+  JobSpec taken;
+  if (!taken.ParseFromString(print)) return Continuation::kNone;
+  JobSpec longer = spec;
+  longer.mutable_solver()->set_duration_s(taken.solver().duration_s());
+  return fingerprint(longer) == print ? Continuation::kOtherDuration : Continuation::kNone;
 }
 
 }  // namespace metachron::spec

@@ -32,6 +32,15 @@ void save_spec_file(const JobSpec& spec, const std::string& path);
 // fingerprint is refused.
 std::string fingerprint(const JobSpec& spec);
 
+// How a checkpoint taken for the spec with fingerprint `print` may go on as a run of `spec`:
+// kSame, the same spec; kOtherDuration, the same but for solver.duration_s — the run extended
+// (or ended earlier). Nothing but the loop's end depends on the duration, so such a run passes
+// through the same states: an extension from the shorter run's checkpoint is the longer run,
+// as long as it lies before the new end (docs/architecture.md, "Checkpoints"); the callers
+// check that.
+enum class Continuation { kNone, kSame, kOtherDuration };
+Continuation continuation(const JobSpec& spec, const std::string& print);
+
 // Applies one "path=value" assignment (the CLI's --set):
 //   scalars        field.magnitude_t=0.04, solver.seed=7, name=sweep-3
 //   enums by name  solver.method=IMPLICIT            bools  field.clockwise=true (or 1/0)

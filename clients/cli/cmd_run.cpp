@@ -16,6 +16,7 @@
 #include "core/observe/vtk.h"
 #include "core/simulation.h"
 #include "core/util/units.h"
+#include "spec/validate.h"
 
 namespace metachron::cli {
 
@@ -115,13 +116,31 @@ bool summary_complete(const std::string& path) {
   return f && text.find("\"complete\": true") != std::string::npos;
 }
 
+// `--resume DIR --set solver.duration_s=S`: DIR's spec with that one field changed, validated.
+spec::JobSpec longer_spec(const Args& args, spec::JobSpec spec) {
+  constexpr const char* kPath = "solver.duration_s";
+  for (const auto& s : args.sets) {
+    if (s.rfind(std::string(kPath) + "=", 0) != 0)
+      throw UsageError("run --resume DIR: --set may change only " + std::string(kPath) + " (to extend the run), not '" + s + "'");
+    spec::apply_override(spec, s);
+  }
+  if (auto errors = spec::validate(spec); !errors.empty()) throw spec::SpecError(std::move(errors));
+  return spec;
+}
+
 int resume_run(const Args& args) {
   const std::string dir = *args.resume;
-  if (args.preset || !args.positional.empty() || !args.sets.empty() || args.out || args.checkpoint_every)
-    throw UsageError("run --resume DIR takes only --threads and --quiet: the spec and the output are DIR's");
+  if (args.preset || !args.positional.empty() || args.out || args.checkpoint_every)
+    throw UsageError("run --resume DIR takes only --set solver.duration_s=S, --threads and --quiet: the spec and "
+                     "the output are DIR's");
   namespace fs = std::filesystem;
   if (!fs::exists(dir + "/spec.json")) throw BadInput(dir + ": not a run directory (no spec.json)");
-  if (summary_complete(dir + "/summary.json")) {
+  Job job;
+  job.spec_path = dir + "/spec.json";
+  const spec::JobSpec stored = spec::load_spec_file(job.spec_path);
+  job.spec = longer_spec(args, stored);
+  const bool extend = job.spec.solver().duration_s() != stored.solver().duration_s();
+  if (!extend && summary_complete(dir + "/summary.json")) {
     std::cout << dir << ": the run has finished already (summary.json); nothing to resume\n";
     return kExitOk;
   }
@@ -131,16 +150,27 @@ int resume_run(const Args& args) {
   } catch (const CheckpointError& e) {
     throw BadInput(std::string(e.what()) + " (a run stopped before its first checkpoint must be started again)");
   }
-  Job job;
-  job.spec_path = dir + "/spec.json";
-  job.spec = spec::load_spec_file(job.spec_path);
   job.options.base_dir = c.base_dir;
-  if (spec::fingerprint(job.spec) != c.fingerprint)
+  // kOtherDuration without --set: an extension stopped after it rewrote spec.json.
+  if (spec::continuation(job.spec, c.fingerprint) == spec::Continuation::kNone)
     throw BadInput(dir + "/checkpoint.bin: taken for another spec than " + dir + "/spec.json; cannot resume");
+  const double checkpoint_s = c.state.time * units::kSPerTime;
+  if (!(job.spec.solver().duration_s() > checkpoint_s * (1 + 1e-12)))
+    throw BadInput("solver.duration_s: " + std::to_string(job.spec.solver().duration_s()) + " s must be after the " +
+                   dir + "/checkpoint.bin's t = " + std::to_string(checkpoint_s) + " s, where the run goes on from");
+  if (extend) {
+    // The shorter run's end marker first: a stop in between leaves a run to resume, not a
+    // finished run with the longer spec.
+    fs::remove(dir + "/summary.json");
+    spec::save_spec_file(job.spec, job.spec_path);
+  }
   if (args.threads) job.spec.mutable_solver()->set_threads(static_cast<unsigned>(*args.threads));
   const Model model = prepare_with_notice(args, job);
-  if (!args.quiet)
-    std::cout << "resuming " << dir << " at t = " << c.state.time * units::kSPerTime << " s (frame " << c.frame_index << ")\n";
+  if (!args.quiet) {
+    std::cout << "resuming " << dir << " at t = " << checkpoint_s << " s (frame " << c.frame_index << ")";
+    if (extend) std::cout << ", extended from " << stored.solver().duration_s() << " to " << job.spec.solver().duration_s() << " s";
+    std::cout << "\n";
+  }
   return execute(args, job, model, dir, &c);
 }
 

@@ -8,7 +8,7 @@ namespace {
 constexpr const char* kRun =
     "metachron run SPEC.json|--preset NAME [--reference-dir DIR] --out DIR [--set path=value ...]\n"
     "              [--threads N] [--quiet] [--checkpoint-every S] [--plot] [--progress MODE]\n"
-    "metachron run --resume DIR [--threads N] [--quiet]\n"
+    "metachron run --resume DIR [--set solver.duration_s=S] [--threads N] [--quiet]\n"
     "  Runs the job in this process and writes DIR/tips.csv, friction.csv, centroid.csv,\n"
     "  summary.json and spec.json (the spec as run, overrides applied). A progress bar is\n"
     "  shown on a terminal; a short summary is printed at the end. Ctrl-C stops the run\n"
@@ -17,7 +17,10 @@ constexpr const char* kRun =
     "  preset (see `metachron presets`) instead of a spec file.\n"
     "  Every 1/20 of the simulated duration (--checkpoint-every S simulated seconds; 0 = none)\n"
     "  it writes DIR/checkpoint.bin; after a stop or a crash, --resume DIR goes on from the\n"
-    "  last one and ends with the same files as a run never stopped.\n"
+    "  last one and ends with the same files as a run never stopped. With\n"
+    "  --set solver.duration_s=S it extends the run in DIR, finished or not, to S simulated\n"
+    "  seconds: it goes on from the last checkpoint and ends with the files of a run of S\n"
+    "  seconds (DIR's spec.json and summary.json become the longer run's).\n"
     "  --plot draws the figures into DIR/plots at the end (metachron plot DIR).\n"
     "  --progress auto|bar|log|none: the bar (auto: on a terminal only) or, for logs, a line at\n"
     "  the start, every 10 s and at the end.\n";

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <tuple>
 
 #include "bench/paper_runs.h"
 #include "core/checkpoint.h"
@@ -109,6 +110,50 @@ TEST(Checkpoint, ImplicitBdf2ResumedRunIsBitIdentical) {
                            "output.frame_interval_s=0.005", "solver.implicit_order=2"});
   ASSERT_EQ(m.solver.implicit_order, 2);
   expect_same(run_with_stops(m, 20, {}), run_with_stops(m, 20, {5, 9}));
+}
+
+// A finished run extended to a longer duration from its last checkpoint (`run --resume DIR --set
+// solver.duration_s=S`, paper_checks --cycles) is the longer run: same frames, state, summary.
+Outcome extended(const Model& shorter, const Model& longer, double every_ms) {
+  Outcome o = run_with_stops(shorter, every_ms, {});
+  std::string last;
+  RunHooks h;
+  h.checkpoint_interval = every_ms;
+  h.on_checkpoint = [&](Checkpoint& c) { last = checkpoint_bytes(c); };
+  run(shorter, h);
+  EXPECT_FALSE(last.empty());
+  const Checkpoint c = checkpoint_from_bytes(last);
+  EXPECT_LT(c.state.time, shorter.solver.duration);
+  EXPECT_GT(c.state.time, 0.5 * shorter.solver.duration);
+  h.on_checkpoint = nullptr;
+  std::int64_t first_index = -1;  // the resumed run's first frame: after the checkpoint, not 0
+  h.on_frame = [&](const Frame& f) {
+    if (first_index < 0) first_index = f.index;
+    while (!o.frames.empty() && o.frames.back().index >= f.index) o.frames.pop_back();
+    o.frames.push_back(f);
+  };
+  o.result = run(longer, h, &c);
+  EXPECT_EQ(o.result.status, RunStatus::kCompleted);
+  EXPECT_GT(first_index, c.frame_index);
+  return o;
+}
+
+TEST(Checkpoint, ExtendedRunIsTheLongerRun) {
+  const std::vector<std::string> multi = {"solver.multi_rate=true"};
+  const std::vector<std::string> implicit = {"solver.method=IMPLICIT", "solver.temperature=0",
+                                             "output.frame_interval_s=0.005"};
+  for (const auto& [sets, shorter_s, longer_s, every_ms] :
+       {std::tuple{std::vector<std::string>{}, "0.021", "0.03", 4.0}, std::tuple{multi, "0.021", "0.03", 4.0},
+        std::tuple{implicit, "0.05", "0.08", 20.0}}) {
+    auto with = [&](const char* duration) {
+      std::vector<std::string> v = sets;
+      v.push_back(std::string("solver.duration_s=") + duration);
+      return crawler(v);
+    };
+    SCOPED_TRACE(sets.empty() ? "single-rate" : sets.front());
+    const Model longer = with(longer_s);
+    expect_same(run_with_stops(longer, every_ms, {}), extended(with(shorter_s), longer, every_ms));
+  }
 }
 
 TEST(Checkpoint, DamagedOrTruncatedIsRefused) {

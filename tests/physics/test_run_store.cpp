@@ -77,6 +77,17 @@ TEST_F(RunStore, AnotherSpecIsNotReused) {
   EXPECT_EQ(find_stored_run(dir_, field).state, StoredRun::kOtherSpec);
 }
 
+// More cycles of the same run: extended from its checkpoint (paper_checks), not refused; a
+// duration and another field changed at once is another spec.
+TEST_F(RunStore, TheSameRunOverAnotherDurationIsExtended) {
+  write_run(crawl_summary());
+  spec::JobSpec longer = spec_;
+  longer.mutable_solver()->set_duration_s(spec_.solver().duration_s() * 4);
+  EXPECT_EQ(find_stored_run(dir_, longer).state, StoredRun::kShorterRun);
+  longer.mutable_solver()->set_seed(8);
+  EXPECT_EQ(find_stored_run(dir_, longer).state, StoredRun::kOtherSpec);
+}
+
 TEST_F(RunStore, AFinishedRunWithoutItsSpecIsUnknown) {
   write_run(crawl_summary(), /*with_spec=*/false);
   EXPECT_EQ(find_stored_run(dir_, spec_).state, StoredRun::kUnknownSpec);

@@ -135,6 +135,40 @@ TEST(ServiceCli, RunResumesFromItsLastCheckpoint) {
   EXPECT_NE(damaged.err.find("checkpoint.bin"), std::string::npos) << damaged.err;
 }
 
+// `run --resume DIR --set solver.duration_s=S` extends a finished run from its last checkpoint:
+// the files of a run of S seconds from the start. Any other --set, or an end before the
+// checkpoint, is refused naming the field.
+TEST(ServiceCli, RunResumeExtendsAFinishedRun) {
+  TempDir tmp;
+  const std::string spec_path = tmp / "spec.json";
+  spec::save_spec_file(tiny_spec(0.3, 0.001), spec_path);
+  const std::string common = "run " + quote(spec_path) + " --checkpoint-every 0.01 --quiet ";
+  Cli longer = cli(tmp, common + "--set solver.duration_s=0.45 --out " + quote(tmp / "longer"));
+  ASSERT_EQ(longer.code, 0) << longer.err;
+  const std::string dir = tmp / "extended";
+  Cli shorter = cli(tmp, common + "--out " + quote(dir));
+  ASSERT_EQ(shorter.code, 0) << shorter.err;
+  Cli other = cli(tmp, "run --resume " + quote(dir) + " --set field.magnitude_t=0.01");
+  EXPECT_EQ(other.code, 2);
+  EXPECT_NE(other.err.find("solver.duration_s"), std::string::npos) << other.err;
+  Cli before = cli(tmp, "run --resume " + quote(dir) + " --set solver.duration_s=0.1");
+  EXPECT_EQ(before.code, 2);
+  EXPECT_NE(before.err.find("solver.duration_s"), std::string::npos) << before.err;
+  EXPECT_NE(before.err.find("checkpoint"), std::string::npos) << before.err;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/summary.json")) << "a refused extension must leave the run as it was";
+
+  Cli extended = cli(tmp, "run --resume " + quote(dir) + " --set solver.duration_s=0.45");
+  ASSERT_EQ(extended.code, 0) << extended.err;
+  EXPECT_NE(extended.out.find("extended from 0.3 to 0.45 s"), std::string::npos) << extended.out;
+  const auto at = extended.out.find("at t = ");  // from the shorter run's last checkpoint, not from 0
+  ASSERT_NE(at, std::string::npos) << extended.out;
+  EXPECT_GT(std::atof(extended.out.c_str() + at + 7), 0.25) << extended.out;
+  for (const char* f : {"tips.csv", "friction.csv", "centroid.csv", "spec.json"})
+    EXPECT_TRUE(slurp(tmp / ("longer/" + std::string(f))) == slurp(dir + "/" + f)) << f << " differs after the extension";
+  EXPECT_EQ(without_timing(slurp(tmp / "longer/summary.json")), without_timing(slurp(dir + "/summary.json")));
+  EXPECT_NE(cli(tmp, "run --resume " + quote(dir)).out.find("finished already"), std::string::npos);
+}
+
 TEST(ServiceCli, ResultsResumesAKilledDownload) {
   TempDir tmp;
   Daemon daemon(tmp / "data");

@@ -42,6 +42,25 @@ TEST(SpecJson, NegativeZeroReadsBackWithTheSameFingerprint) {
   EXPECT_EQ(fingerprint(c), fingerprint(d));
 }
 
+// Which checkpoints a spec may go on from: its own (any thread count), the same run's over
+// another duration (an extension), nothing else.
+TEST(SpecJson, ACheckpointContinuesTheSameRunOverAnyDuration) {
+  const JobSpec a = make_preset("crawl-anti-6d");
+  const std::string print = fingerprint(a);
+  JobSpec threads = a, longer = a, seed = a;
+  threads.mutable_solver()->set_threads(2);
+  EXPECT_EQ(continuation(threads, print), Continuation::kSame);
+  longer.mutable_solver()->set_duration_s(a.solver().duration_s() * 4);
+  EXPECT_EQ(continuation(longer, print), Continuation::kOtherDuration);
+  longer.mutable_solver()->set_threads(2);
+  EXPECT_EQ(continuation(longer, print), Continuation::kOtherDuration);
+  seed.mutable_solver()->set_seed(a.solver().seed() + 1);
+  EXPECT_EQ(continuation(seed, print), Continuation::kNone);
+  longer.mutable_field()->set_magnitude_t(a.field().magnitude_t() * 2);
+  EXPECT_EQ(continuation(longer, print), Continuation::kNone);
+  EXPECT_EQ(continuation(a, "not a fingerprint"), Continuation::kNone);
+}
+
 TEST(SpecJson, RoundTripThroughAFile) {
   JobSpec a = load_spec_file(example("single_cilium_reference.json"));
   const auto path = std::filesystem::temp_directory_path() / "metachron_roundtrip.json";
