@@ -26,3 +26,8 @@ target_link_libraries(tangent_factor PRIVATE metachron_spec)
 # (docs/solvers.md): build/bench/bench_noisy [REF_DIR] [--window-ms W] [--settle-ms S]
 add_executable(bench_noisy bench_noisy.cpp)
 target_link_libraries(bench_noisy PRIVATE metachron_spec)
+
+# One cilium's tip face letting go of the adhesive floor, node by node, explicit against
+# implicit (docs/solvers.md): build/bench/tip_peel [REF_DIR] [--cilium C] [--max-step-ms H] ...
+add_executable(tip_peel tip_peel.cpp)
+target_link_libraries(tip_peel PRIVATE metachron_spec)
