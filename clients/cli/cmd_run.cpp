@@ -158,14 +158,14 @@ int resume_run(const Args& args) {
   if (!(job.spec.solver().duration_s() > checkpoint_s * (1 + 1e-12)))
     throw BadInput("solver.duration_s: " + std::to_string(job.spec.solver().duration_s()) + " s must be after the " +
                    dir + "/checkpoint.bin's t = " + std::to_string(checkpoint_s) + " s, where the run goes on from");
+  if (args.threads) job.spec.mutable_solver()->set_threads(static_cast<unsigned>(*args.threads));
+  const Model model = prepare_with_notice(args, job);  // before DIR changes: a model that fails leaves it as it was
   if (extend) {
     // The shorter run's end marker first: a stop in between leaves a run to resume, not a
     // finished run with the longer spec.
     fs::remove(dir + "/summary.json");
     spec::save_spec_file(job.spec, job.spec_path);
   }
-  if (args.threads) job.spec.mutable_solver()->set_threads(static_cast<unsigned>(*args.threads));
-  const Model model = prepare_with_notice(args, job);
   if (!args.quiet) {
     std::cout << "resuming " << dir << " at t = " << checkpoint_s << " s (frame " << c.frame_index << ")";
     if (extend) std::cout << ", extended from " << stored.solver().duration_s() << " to " << job.spec.solver().duration_s() << " s";
