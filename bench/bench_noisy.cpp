@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "bench/bench_args.h"
 #include "bench/paper_runs.h"
 #include "core/solver/integrator.h"
 
@@ -53,12 +54,8 @@ int main(int argc, char** argv) {
   double window_ms = 3, settle_ms = 30;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "bench_noisy: %s needs a value\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
+    auto value = [&] {
+      return bench::flag_value(argc, argv, i, [](const std::string& why) { std::fprintf(stderr, "bench_noisy: %s\n", why.c_str()); });
     };
     if (a == "--window-ms") window_ms = std::stod(value());
     else if (a == "--settle-ms") settle_ms = std::stod(value());

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_args.h"
 #include "bench/paper_runs.h"
 
 using namespace metachron;
@@ -75,12 +76,8 @@ int main(int argc, char** argv) {
   int threads = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "bench_solvers: %s needs a value\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
+    auto value = [&] {
+      return bench::flag_value(argc, argv, i, [](const std::string& why) { std::fprintf(stderr, "bench_solvers: %s\n", why.c_str()); });
     };
     if (a == "--preset") preset_name = value();
     else if (a == "--period-s") period_s = std::atof(value().c_str());

@@ -47,6 +47,7 @@
 #include <string>
 #include <thread>
 
+#include "bench/bench_args.h"
 #include "bench/gait.h"
 #include "bench/paper_runs.h"
 #include "bench/run_store.h"
@@ -92,10 +93,7 @@ Options parse(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage(a + " needs a value");
-      return argv[++i];
-    };
+    auto value = [&] { return bench::flag_value(argc, argv, i, usage); };
     if (a == "--method") o.method = value();
     else if (a == "--reference-dir") o.reference_dir = value();
     else if (a == "--out") o.out = value();

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bench_args.h"
 #include "bench/paper_runs.h"
 #include "core/solver/implicit_euler.h"
 #include "core/solver/integrator.h"
@@ -41,10 +42,7 @@ Options parse(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto value = [&]() -> std::string {
-      if (i + 1 >= argc) usage(a + " needs a value");
-      return argv[++i];
-    };
+    auto value = [&] { return bench::flag_value(argc, argv, i, usage); };
     if (a == "--preset") o.preset = value();
     else if (a == "--cilium") o.cilium = std::atoi(value().c_str());
     else if (a == "--from-ms") o.from_ms = std::atof(value().c_str());
