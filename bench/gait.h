@@ -1,7 +1,8 @@
 #pragma once
 // The paper's statements about the crawling gait (Fig. 6-7) as numbers, from a run's result
 // files (docs/results.md): how many separate groups of neighbouring cilia touch the floor at a
-// time, each cilium's mean x friction, each tip's x range against twice the cilium length, and
+// time, each cilium's mean x friction, each tip's x range against twice the cilium length (in
+// the lab frame, as the paper's figure, and relative to the centroid), and
 // how the centroid's crawl splits between the first and second half of the field cycle. Used by
 // `paper_checks gait --out DIR`; tested in tests/physics/test_gait.cpp.
 #include <cmath>
@@ -40,6 +41,9 @@ struct Gait {
   double mean_groups = 0;
   std::vector<double> mean_fx_n;     // per cilium, over the window
   std::vector<double> tip_x_range_m; // per cilium: max - min of the tip's x over the window
+  // The same relative to the body (tip x minus centroid x): the stroke without the crawl, which
+  // over several cycles the lab-frame range also holds.
+  std::vector<double> tip_x_body_range_m;
   // The centroid's x displacement in the first and in the second half of each whole field cycle
   // in the window, summed over those cycles (m).
   double first_half_m = 0, second_half_m = 0;
@@ -52,7 +56,7 @@ inline Gait analyse_gait(const std::vector<GaitFrame>& frames, double field_star
   Gait g;
   g.from_s = from_s, g.to_s = to_s;
   const double eps = 1e-9;
-  std::vector<double> lo, hi;
+  std::vector<double> lo, hi, body_lo, body_hi;
   for (const auto& f : frames) {
     if (f.time_s < from_s - eps || f.time_s > to_s + eps) continue;
     const size_t n = f.contact_nodes.size();
@@ -60,6 +64,7 @@ inline Gait analyse_gait(const std::vector<GaitFrame>& frames, double field_star
       g.mean_fx_n.assign(n, 0.0);
       lo.assign(n, INFINITY);
       hi.assign(n, -INFINITY);
+      body_lo = lo, body_hi = hi;
     }
     ++g.frames;
     const int k = contact_groups(f.contact_nodes);
@@ -69,12 +74,17 @@ inline Gait analyse_gait(const std::vector<GaitFrame>& frames, double field_star
       g.mean_fx_n[c] += f.fx_n[c];
       lo[c] = std::min(lo[c], f.tip_x_m[c]);
       hi[c] = std::max(hi[c], f.tip_x_m[c]);
+      body_lo[c] = std::min(body_lo[c], f.tip_x_m[c] - f.centroid_x_m);
+      body_hi[c] = std::max(body_hi[c], f.tip_x_m[c] - f.centroid_x_m);
     }
   }
   if (g.frames == 0) return g;
   g.mean_groups /= g.frames;
   for (auto& v : g.mean_fx_n) v /= g.frames;
-  for (size_t c = 0; c < lo.size(); ++c) g.tip_x_range_m.push_back(hi[c] - lo[c]);
+  for (size_t c = 0; c < lo.size(); ++c) {
+    g.tip_x_range_m.push_back(hi[c] - lo[c]);
+    g.tip_x_body_range_m.push_back(body_hi[c] - body_lo[c]);
+  }
   // Centroid x at a time: the frame nearest to it (frames are much denser than half cycles).
   auto centroid_at = [&](double t) {
     const GaitFrame* best = &frames.front();

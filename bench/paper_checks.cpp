@@ -480,15 +480,18 @@ void gait(const Options& o) {
       std::printf("  groups of neighbouring cilia on the floor (paper: two):");
       for (const auto& [k, n] : g.groups) std::printf(" %d: %.0f%%", k, 100.0 * n / g.frames);
       std::printf("; mean %.2f\n", g.mean_groups);
-      int wide = 0;
-      std::printf("  cilium  mean x friction (mN)  tip x range (mm)  / 2L\n");
+      int wide = 0, wide_body = 0;
+      std::printf("  cilium  mean x friction (mN)  tip x range (mm)  / 2L  relative to the centroid (mm)  / 2L\n");
       for (size_t c = 0; c < g.mean_fx_n.size(); ++c) {
-        const double range = g.tip_x_range_m[c] * 1e3;
+        const double range = g.tip_x_range_m[c] * 1e3, body = g.tip_x_body_range_m[c] * 1e3;
         wide += range > 2 * length;
-        std::printf("  %6zu  %20.4f  %16.3f  %5.2f\n", c + 1, g.mean_fx_n[c] * 1e3, range, range / (2 * length));
+        wide_body += body > 2 * length;
+        std::printf("  %6zu  %20.4f  %16.3f  %5.2f  %29.3f  %5.2f\n", c + 1, g.mean_fx_n[c] * 1e3, range,
+                    range / (2 * length), body, body / (2 * length));
       }
-      std::printf("  tips sweeping more than twice the cilium length: %d of %zu (paper: all but the four end cilia)\n",
-                  wide, g.mean_fx_n.size());
+      std::printf("  tips sweeping more than twice the cilium length: %d of %zu, relative to the centroid %d "
+                  "(paper: all but the four end cilia)\n",
+                  wide, g.mean_fx_n.size(), wide_body);
       std::printf("  centroid: %+.3f mm in the first halves, %+.3f mm in the second halves of %d cycles "
                   "(paper: crawls in the first half, stalls in the second)\n",
                   g.first_half_m * 1e3, g.second_half_m * 1e3, g.cycles);

@@ -45,6 +45,9 @@ TEST(Gait, WindowStatistics) {
   EXPECT_NEAR(g.mean_fx_n[1], -1e-3 * 10 / 21, 1e-15);
   EXPECT_NEAR(g.tip_x_range_m[0], 0.0009, 1e-12);
   EXPECT_NEAR(g.tip_x_range_m[1], 0.0018, 1e-12);
+  // Relative to the centroid, which moves 2 mm over the two cycles while the tips do not follow.
+  EXPECT_NEAR(g.tip_x_body_range_m[0], 0.0020, 1e-12);
+  EXPECT_NEAR(g.tip_x_body_range_m[1], 0.0028, 1e-12);
   EXPECT_EQ(g.cycles, 2);
   EXPECT_NEAR(g.first_half_m, 2e-3, 1e-12);
   EXPECT_NEAR(g.second_half_m, 0.0, 1e-12);
