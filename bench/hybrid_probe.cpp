@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "bench/bench_args.h"
+#include "bench/lift_off_deck.h"
 #include "bench/paper_runs.h"
 #include "core/solver/implicit_euler.h"
 #include "core/solver/integrator.h"
@@ -73,14 +74,7 @@ Options parse(int argc, char** argv) {
 }
 
 Model model(const Options& o, const char* method) {
-  std::vector<std::string> sets = {"solver.temperature=0", "solver.time_step_s=0",
-                                   "contact.wall.cohesion_j_per_m2=0.015",
-                                   "field.rotation_rate_deg_per_s=" + std::to_string(360 / o.period_s),
-                                   "field.start_time_s=" + std::to_string(o.start_s),
-                                   "solver.duration_s=" + std::to_string(o.duration_s),
-                                   std::string("solver.method=") + method};
-  sets.insert(sets.end(), o.sets.begin(), o.sets.end());
-  return spec::prepare(paper::preset(o.preset, sets, o.ref)).model;
+  return bench::lift_off_model(o.preset, o.ref, o.period_s, o.start_s, o.duration_s, method, o.sets);
 }
 
 // The floor law at node i's state: its parts (cap, elastic normal force, contact radius).
@@ -113,14 +107,13 @@ void convert_history(const Model& m, State& s, double stick_displacement, bool t
 
 // Nodes near pull-off: touching, with the law's elastic normal force (Hertz minus the adhesion)
 // below -(1 - frac) of the pull-off, i.e. pulled with more than (1 - frac) of the adhesion.
-std::vector<std::uint8_t> near_pulloff(const Model& m, const State& s, double frac) {
-  std::vector<std::uint8_t> out(m.node_count, 0);
-  if (frac <= 0) return out;
+void near_pulloff(const Model& m, const State& s, double frac, std::vector<std::uint8_t>& out) {
+  out.assign(m.node_count, 0);
+  if (frac <= 0) return;
   const double pull = contact::pulloff_force(m.wall.law, m.wall.radius);
   for (int i = 0; i < m.node_count; ++i)
     if (s.wall.touching[i] && m.wall.radius - std::abs(s.x[3 * i + 2] - m.wall.height) > 0)
       out[i] = floor_parts(m, s, i).normal_elastic + pull < frac * pull;
-  return out;
 }
 
 // Floor-contact events of a step from `before` to `after`: nodes whose contact changed by the
@@ -148,14 +141,15 @@ struct Probe {
   State s;
   bool in_explicit = false;
   double window_from = 0, window_until = 0, last_change = 0;
-  std::vector<std::uint8_t> touching, near;
+  State step_start;  // the implicit step's start, kept to undo it (reused: no allocation per step)
+  std::vector<std::uint8_t> touching, near, now;
   double explicit_ms = 0, implicit_wall = 0, explicit_wall = 0;
   long windows_run = 0, explicit_steps = 0;
 
   Probe(const Options& opt, const Model& e, const Model& i, ImplicitSettings c)
       : o(opt), em(e), im(i), cfg(c), implicit(i, c), verlet(make_integrator(e)), s(initial_state(i)) {
     implicit.setup(s);
-    near = near_pulloff(im, s, o.marginal);
+    near_pulloff(im, s, o.marginal, near);
   }
 
   void enter_explicit(double until) {
@@ -168,7 +162,7 @@ struct Probe {
     window_from = last_change = s.time;
     window_until = until;
     touching = s.wall.touching;
-    near = near_pulloff(em, s, o.marginal);
+    near_pulloff(em, s, o.marginal, near);
     ++windows_run;
   }
 
@@ -180,9 +174,9 @@ struct Probe {
       ++explicit_steps;
       bool changed = touching != s.wall.touching;
       if (o.marginal > 0 && explicit_steps % 8 == 0) {
-        auto now = near_pulloff(em, s, o.marginal);
+        near_pulloff(em, s, o.marginal, now);
         changed = changed || now != near;
-        near = std::move(now);
+        near.swap(now);
       }
       if (changed) {
         last_change = s.time;
@@ -207,15 +201,16 @@ struct Probe {
       enter_explicit(field_on + o.onset_ms);
       return;
     }
-    const State s0 = s;
+    step_start = s;
+    const State& s0 = step_start;
     double to = std::min(target, s.time + implicit.step_toward(target - s.time));
     if (o.onset_ms > 0 && s.time < field_on - 1e-9) to = std::min(to, field_on);
     const auto a = std::chrono::steady_clock::now();
     implicit.advance_to(s, to);
     implicit_wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
-    auto now = near_pulloff(im, s, o.marginal);
+    near_pulloff(im, s, o.marginal, now);
     const int n = events(im, s0, s, near, now);
-    near = std::move(now);
+    near.swap(now);
     if (n == 0) return;
     if (o.trace) std::fprintf(stderr, "event %.4f-%.4f ms: %d nodes\n", s0.time, s.time, n);
     const double until = s.time;
@@ -234,18 +229,6 @@ struct Probe {
     }
   }
 };
-
-void write_tips(std::FILE* f, const Model& m, const State& s) {
-  std::fprintf(f, "%.6f", s.time * 1e-3);
-  for (const auto& c : m.cilia) {
-    double x = 0, z = 0;
-    for (int i : c.tip_nodes) x += s.x[3 * i], z += s.x[3 * i + 2];
-    const double k = 1.0 / std::max<std::size_t>(1, c.tip_nodes.size());
-    std::fprintf(f, ",%.6f,%.6f", x * k, z * k);
-  }
-  std::fprintf(f, "\n");
-  std::fflush(f);
-}
 
 }  // namespace
 
@@ -269,7 +252,7 @@ int main(int argc, char** argv) {
                   static_cast<long long>(p.implicit.stats().steps), p.windows_run, p.explicit_ms, p.implicit_wall,
                   p.explicit_wall, cx / im.node_count);
       std::fflush(stdout);
-      if (tips) write_tips(tips, im, p.s);
+      if (tips) bench::write_tip_row(tips, im, p.s), std::fflush(tips);
     }
     std::printf("total %.1f s wall, %ld explicit steps\n",
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), p.explicit_steps);

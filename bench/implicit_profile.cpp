@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "bench/lift_off_deck.h"
 #include "bench/paper_runs.h"
 #include "core/solver/implicit_euler.h"
 
@@ -155,15 +156,7 @@ int profile(int argc, char** argv) {
     return 2;
   }
   auto write_tips = [&]() {
-    if (!tips) return;
-    std::fprintf(tips, "%.6f", s.time * 1e-3);
-    for (const auto& c : m.cilia) {
-      double x = 0, z = 0;
-      for (int i : c.tip_nodes) x += s.x[3 * i], z += s.x[3 * i + 2];
-      const double k = 1.0 / std::max<std::size_t>(1, c.tip_nodes.size());
-      std::fprintf(tips, ",%.7f,%.7f", x * k, z * k);
-    }
-    std::fprintf(tips, "\n");
+    if (tips) bench::write_tip_row(tips, m, s);
   };
   ImplicitEuler::Stats last = solver.stats();
   double t_last = s.time;

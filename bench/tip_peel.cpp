@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "bench/bench_args.h"
+#include "bench/lift_off_deck.h"
 #include "bench/paper_runs.h"
 #include "core/solver/implicit_euler.h"
 #include "core/solver/integrator.h"
@@ -62,14 +63,7 @@ Options parse(int argc, char** argv) {
 }
 
 Model model(const Options& o, const char* method) {
-  std::vector<std::string> sets = {"solver.temperature=0", "solver.time_step_s=0",
-                                   "contact.wall.cohesion_j_per_m2=0.015",
-                                   "field.rotation_rate_deg_per_s=" + std::to_string(360 / o.period_s),
-                                   "field.start_time_s=" + std::to_string(o.start_s),
-                                   "solver.duration_s=" + std::to_string(o.to_ms * 1e-3 + 1e-3),
-                                   std::string("solver.method=") + method};
-  sets.insert(sets.end(), o.sets.begin(), o.sets.end());
-  return spec::prepare(paper::preset(o.preset, sets, o.ref)).model;
+  return bench::lift_off_model(o.preset, o.ref, o.period_s, o.start_s, o.to_ms * 1e-3 + 1e-3, method, o.sets);
 }
 
 void print_face(const char* who, const Model& m, const std::vector<int>& tip, const State& s) {

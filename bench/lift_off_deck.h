@@ -1,0 +1,40 @@
+#pragma once
+// Shared by the issue-18 probes (tip_peel, hybrid_probe, implicit_profile --tips): the
+// low-adhesion crawler they study, and the tip rows they write for scripts/tips_rms.py.
+#include <algorithm>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "bench/paper_runs.h"
+
+namespace metachron::bench {
+
+// A preset with the wall's cohesion at 1/100 of the decks' (0.015 J/m^2: the tips lift and land
+// every stroke), no noise, the automatic step, the field period and start given, run to end_s
+// with `method`; `extra` overrides come last.
+inline Model lift_off_model(const std::string& preset, const std::string& ref, double period_s, double start_s,
+                            double end_s, const char* method, const std::vector<std::string>& extra) {
+  std::vector<std::string> sets = {"solver.temperature=0", "solver.time_step_s=0",
+                                   "contact.wall.cohesion_j_per_m2=0.015",
+                                   "field.rotation_rate_deg_per_s=" + std::to_string(360 / period_s),
+                                   "field.start_time_s=" + std::to_string(start_s),
+                                   "solver.duration_s=" + std::to_string(end_s),
+                                   std::string("solver.method=") + method};
+  sets.insert(sets.end(), extra.begin(), extra.end());
+  return spec::prepare(paper::preset(preset, sets, ref)).model;
+}
+
+// One row of tips: t_s, then each cilium's tip (centroid of its tip face) as x, z in mm.
+inline void write_tip_row(std::FILE* f, const Model& m, const State& s) {
+  std::fprintf(f, "%.6f", s.time * 1e-3);
+  for (const auto& c : m.cilia) {
+    double x = 0, z = 0;
+    for (int i : c.tip_nodes) x += s.x[3 * i], z += s.x[3 * i + 2];
+    const double k = 1.0 / std::max<std::size_t>(1, c.tip_nodes.size());
+    std::fprintf(f, ",%.7f,%.7f", x * k, z * k);
+  }
+  std::fprintf(f, "\n");
+}
+
+}  // namespace metachron::bench
