@@ -98,6 +98,12 @@ add_test(NAME FetchReferenceMapsAndChecksTheDecks
     ${PROJECT_SOURCE_DIR}/scripts/fetch-reference.sh ${METACHRON_REFERENCE_DIR})
 set_tests_properties(FetchReferenceMapsAndChecksTheDecks PROPERTIES TIMEOUT 60 SKIP_RETURN_CODE 77)
 
+# scripts/study.sh: a run archived, restored elsewhere and resumed ends as a run never moved.
+add_test(NAME StudyArchiveResumesOnAnotherMachine
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_study.sh
+    ${PROJECT_SOURCE_DIR}/scripts/study.sh $<TARGET_FILE:metachron> ${PROJECT_SOURCE_DIR}/examples/first_cycle.json)
+set_tests_properties(StudyArchiveResumesOnAnotherMachine PROPERTIES TIMEOUT 120)
+
 # The paper's qualitative results (tip path shapes, wave direction) on reduced sizes, each test
 # under a minute on one core; the full-size runs are bench/paper_checks (docs/validation.md).
 file(GLOB PHYSICS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp)

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Carries an unfinished paper_checks / `metachron run` directory from one working machine to the
+# next (studies/README.md): a run of more hours than a sitting has goes on from its last
+# checkpoint only where its directory survives, and here only the repository does.
+#   scripts/study.sh save RUN_DIR NAME      RUN_DIR -> studies/NAME.tar.xz (+ the revision)
+#   scripts/study.sh restore NAME OUT_DIR   studies/NAME.tar.xz -> OUT_DIR/<the run's folder>
+# `save` may be run while the run goes on: the checkpoint is archived before the result files,
+# which only grow, and a resume truncates them to the sizes the checkpoint recorded.
+# METACHRON_STUDIES_DIR replaces studies/ (the tests use a scratch one).
+set -euo pipefail
+usage() { sed -n 5,6p "$0" | sed 's/^# *//' >&2; exit 2; }
+[ $# -eq 3 ] || usage
+repo=$(cd "$(dirname "$0")/.." && pwd)
+studies=${METACHRON_STUDIES_DIR:-$repo/studies}
+
+case "$1" in
+  save)
+    run="${2%/}" name="$3"
+    [ -f "$run/checkpoint.bin" ] || { echo "study.sh: $run/checkpoint.bin: no checkpoint to save" >&2; exit 2; }
+    [ -f "$run/spec.json" ] || { echo "study.sh: $run/spec.json: not a run directory" >&2; exit 2; }
+    case "$name" in *[!A-Za-z0-9._-]*|'') echo "study.sh: NAME: letters, digits, . _ - only" >&2; exit 2;; esac
+    mkdir -p "$studies"
+    parent=$(dirname "$run") base=$(basename "$run")
+    stage=$(mktemp -d) && trap 'rm -rf "$stage"' EXIT
+    mkdir "$stage/$base"
+    cp "$run/checkpoint.bin" "$stage/$base/"   # first: the files below only grow after it
+    for f in spec.json tips.csv friction.csv centroid.csv summary.json; do
+      if [ -f "$run/$f" ]; then cp "$run/$f" "$stage/$base/"; fi
+    done
+    { git -C "$repo" describe --always --dirty --abbrev=40 2>/dev/null || echo "unknown (not a git checkout)"; } > "$stage/$base/REVISION"
+    tar -C "$stage" --owner=0 --group=0 --numeric-owner -cJf "$studies/$name.tar.xz.tmp" "$base"
+    mv "$studies/$name.tar.xz.tmp" "$studies/$name.tar.xz"
+    echo "study.sh: $studies/$name.tar.xz ($(du -h "$studies/$name.tar.xz" | cut -f1)) from $parent/$base"
+    ;;
+  restore)
+    name="$2" out="${3%/}"
+    archive="$studies/$name.tar.xz"
+    [ -f "$archive" ] || { echo "study.sh: $archive: no such study" >&2; exit 2; }
+    base=$(tar -tJf "$archive" | awk -F/ 'NR == 1 { print $1 }')
+    if [ -e "$out/$base/checkpoint.bin" ]; then
+      echo "study.sh: $out/$base already holds a run; restore into another OUT_DIR" >&2; exit 2
+    fi
+    mkdir -p "$out"
+    tar -C "$out" -xJf "$archive"
+    echo "study.sh: restored into $out/$base"
+    ;;
+  *) usage ;;
+esac
