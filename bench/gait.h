@@ -104,6 +104,24 @@ inline Gait analyse_gait(const std::vector<GaitFrame>& frames, double field_star
   return g;
 }
 
+// The centroid's x displacement over each whole field cycle from the field's start (m), the
+// frame nearest to each cycle boundary: a multi-cycle run's crawl cycle by cycle.
+inline std::vector<double> crawl_per_cycle(const std::vector<GaitFrame>& frames, double field_start_s,
+                                           double period_s) {
+  std::vector<double> crawl;
+  if (frames.empty()) return crawl;
+  auto centroid_at = [&](double t) {
+    const GaitFrame* best = &frames.front();
+    for (const auto& f : frames)
+      if (std::abs(f.time_s - t) < std::abs(best->time_s - t)) best = &f;
+    return best->centroid_x_m;
+  };
+  const double end = frames.back().time_s, eps = 1e-9;
+  for (int k = 0; field_start_s + (k + 1) * period_s <= end + eps; ++k)
+    crawl.push_back(centroid_at(field_start_s + (k + 1) * period_s) - centroid_at(field_start_s + k * period_s));
+  return crawl;
+}
+
 namespace detail {
 // Rows of a result CSV as numbers, the header skipped.
 inline std::vector<std::vector<double>> read_csv_numbers(const std::string& path) {

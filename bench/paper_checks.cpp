@@ -7,7 +7,8 @@
 //            opposite directions, anti-6d is the fastest (paper: about 2.5 mm per cycle).
 //   gait     a finished crawl run in --out (Fig. 6-7): groups of cilia on the floor, x friction
 //            per cilium, tip x ranges against twice the cilium length, the centroid's crawl in
-//            each half of the cycle, over the last 2.5 cycles (bench/gait.h)
+//            each half of the cycle, over the last 2.5 cycles (bench/gait.h); and the crawl of
+//            every whole cycle of the run
 // Usage: paper_checks single|wave|rolling|crawl|gait [--method EXPLICIT|IMPLICIT] [--reduced]
 //          [--reference-dir DIR] [--duration-s S] [--period-s P] [--threads N] [--out DIR]
 //          [--only A,B] [--force] [--cycles N] [--set path=value]... [--seeds A,B] [--jobs N]
@@ -495,6 +496,12 @@ void gait(const Options& o) {
       std::printf("  centroid: %+.3f mm in the first halves, %+.3f mm in the second halves of %d cycles "
                   "(paper: crawls in the first half, stalls in the second)\n",
                   g.first_half_m * 1e3, g.second_half_m * 1e3, g.cycles);
+      const std::vector<double> crawl = crawl_per_cycle(frames, start, period);
+      double sum = 0;
+      std::printf("  crawl per whole cycle since the field started (mm):");
+      for (double c : crawl) std::printf(" %+.3f", c * 1e3), sum += c;
+      if (!crawl.empty()) std::printf("; mean %+.3f over %zu (paper: about 2.5 for anti-6d)", sum * 1e3 / crawl.size(), crawl.size());
+      std::printf("\n");
     }
 }
 

@@ -53,6 +53,18 @@ TEST(Gait, WindowStatistics) {
   EXPECT_NEAR(g.second_half_m, 0.0, 1e-12);
 }
 
+TEST(Gait, CrawlOfEachWholeCycle) {
+  const std::vector<double> crawl = crawl_per_cycle(made_up(), 0.0, 1.0);
+  ASSERT_EQ(crawl.size(), 2u);  // 2.0 s of frames: two whole cycles
+  EXPECT_NEAR(crawl[0], 1e-3, 1e-12);
+  EXPECT_NEAR(crawl[1], 1e-3, 1e-12);
+  // From 0.3 s only one whole cycle fits before the last frame, and it straddles the stall.
+  const std::vector<double> late = crawl_per_cycle(made_up(), 0.3, 1.0);
+  ASSERT_EQ(late.size(), 1u);
+  EXPECT_NEAR(late[0], 1e-3, 1e-12);
+  EXPECT_TRUE(crawl_per_cycle({}, 0.0, 1.0).empty());
+}
+
 TEST(Gait, ReadsARunFolder) {
   const auto dir = std::filesystem::temp_directory_path() / "metachron_gait_test";
   std::filesystem::remove_all(dir);
