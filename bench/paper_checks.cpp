@@ -500,7 +500,8 @@ void gait(const Options& o) {
       double sum = 0;
       std::printf("  crawl per whole cycle since the field started (mm):");
       for (double c : crawl) std::printf(" %+.3f", c * 1e3), sum += c;
-      if (!crawl.empty()) std::printf("; mean %+.3f over %zu (paper: about 2.5 for anti-6d)", sum * 1e3 / crawl.size(), crawl.size());
+      if (!crawl.empty()) std::printf("; mean %+.3f over %zu", sum * 1e3 / crawl.size(), crawl.size());
+      if (!crawl.empty() && name == "crawl-anti-6d") std::printf(" (paper: about 2.5)");
       std::printf("\n");
     }
 }
