@@ -50,6 +50,14 @@ struct Gait {
   int cycles = 0;
 };
 
+// Centroid x at a time: the frame nearest to it (frames are much denser than half cycles).
+inline double centroid_x_at(const std::vector<GaitFrame>& frames, double t) {
+  const GaitFrame* best = &frames.front();
+  for (const auto& f : frames)
+    if (std::abs(f.time_s - t) < std::abs(best->time_s - t)) best = &f;
+  return best->centroid_x_m;
+}
+
 // Over [from_s, to_s]; the cycles start at field_start_s + k * period_s.
 inline Gait analyse_gait(const std::vector<GaitFrame>& frames, double field_start_s, double period_s, double from_s,
                          double to_s) {
@@ -85,13 +93,7 @@ inline Gait analyse_gait(const std::vector<GaitFrame>& frames, double field_star
     g.tip_x_range_m.push_back(hi[c] - lo[c]);
     g.tip_x_body_range_m.push_back(body_hi[c] - body_lo[c]);
   }
-  // Centroid x at a time: the frame nearest to it (frames are much denser than half cycles).
-  auto centroid_at = [&](double t) {
-    const GaitFrame* best = &frames.front();
-    for (const auto& f : frames)
-      if (std::abs(f.time_s - t) < std::abs(best->time_s - t)) best = &f;
-    return best->centroid_x_m;
-  };
+  auto centroid_at = [&](double t) { return centroid_x_at(frames, t); };
   for (int k = 0;; ++k) {
     const double t0 = field_start_s + k * period_s;
     if (t0 + period_s > to_s + eps) break;
@@ -110,12 +112,7 @@ inline std::vector<double> crawl_per_cycle(const std::vector<GaitFrame>& frames,
                                            double period_s) {
   std::vector<double> crawl;
   if (frames.empty()) return crawl;
-  auto centroid_at = [&](double t) {
-    const GaitFrame* best = &frames.front();
-    for (const auto& f : frames)
-      if (std::abs(f.time_s - t) < std::abs(best->time_s - t)) best = &f;
-    return best->centroid_x_m;
-  };
+  auto centroid_at = [&](double t) { return centroid_x_at(frames, t); };
   const double end = frames.back().time_s, eps = 1e-9;
   for (int k = 0; field_start_s + (k + 1) * period_s <= end + eps; ++k)
     crawl.push_back(centroid_at(field_start_s + (k + 1) * period_s) - centroid_at(field_start_s + k * period_s));
