@@ -424,10 +424,14 @@ void crawl(const Options& o) {
     verdict(speed["crawl-anti-10d"].mean * speed["crawl-sym-10d"].mean < 0,
             "anti-10d and sym-10d crawl in opposite directions");
   if (!speed.count("crawl-anti-6d")) return;
+  const Scatter& a6 = speed["crawl-anti-6d"];
+  if (speed.size() == 1) {  // nothing to rank it against: no verdict rather than a vacuous PASS
+    std::printf("  anti-6d: %.2f mm per cycle (paper: about 2.5); not ranked: no other preset ran (--only)\n", a6.mean);
+    return;
+  }
   // anti-6d against each other preset: fastest only if faster than every one beyond the scatter.
   std::string slower, within;
   bool measured = true;
-  const Scatter& a6 = speed["crawl-anti-6d"];
   for (const auto& [name, s] : speed) {
     if (name == "crawl-anti-6d") continue;
     const Ranking r = rank(a6, s);
@@ -443,6 +447,7 @@ void crawl(const Options& o) {
                                                           : "undecided, within the scatter (p >= 0.025)");
   }
   std::string what = "anti-6d is the fastest";
+  if (speed.size() < 7) what += " of the " + std::to_string(speed.size()) + " presets run (not all seven)";
   if (!slower.empty()) what += " - slower than " + slower;
   if (!within.empty()) what += " - not told apart from " + within + " by the seeds' scatter";
   if (slower.empty() && within.empty() && measured) what += " (beyond the seeds' scatter: Welch's t, one-sided p < 0.025)";
