@@ -14,7 +14,7 @@
 namespace metachron {
 
 namespace {
-constexpr char kMagic[8] = {'M', 'C', 'C', 'K', 'P', 'T', '0', '1'};
+constexpr char kMagic[8] = {'M', 'C', 'C', 'K', 'P', 'T', '0', '2'};
 
 std::uint64_t fnv1a(const std::string& s) {
   std::uint64_t h = 0xcbf29ce484222325ull;

@@ -123,6 +123,8 @@ void to_proto(const Summary& s, v1::JobSummary* out) {
   for (double n : s.mean_cilium_contact_nodes) out->add_mean_cilium_contact_nodes(n);
   for (const auto& v : s.mean_friction) put(v, out->add_mean_friction_n());
   for (double a : s.mean_abs_friction) out->add_mean_abs_friction_n(a * kSi);
+  for (std::int64_t k : s.cilium_liftoffs) out->add_cilium_liftoffs(k);
+  for (const auto& w : s.warnings) out->add_warnings(w);
   out->set_summary_json(summary_json(s));
 }
 

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <numbers>
 #include <sstream>
+#include <string>
 
 namespace metachron {
 
@@ -25,6 +26,7 @@ void SummaryBuilder::add(const Frame& f) {
     cilium_nodes_sum_.assign(nc, 0.0);
     abs_friction_sum_.assign(nc, 0.0);
     friction_sum_.assign(nc, Vec3{});
+    liftoffs_.assign(nc, 0);
     last_wrapped_ = f.body_rotation;
   }
   for (size_t c = 0; c < nc && c < first_.cilia.size(); ++c) {
@@ -34,6 +36,8 @@ void SummaryBuilder::add(const Frame& f) {
     friction_sum_[c] += cf.contact_tangential;
     abs_friction_sum_[c] += norm(cf.contact_tangential);
     contact_nodes_sum_ += cf.contact_nodes;
+    if (frames_ > 0 && c < last_.cilia.size() && last_.cilia[c].contact_nodes > 0 && cf.contact_nodes == 0)
+      ++liftoffs_[c];
   }
   contact_nodes_sum_ += f.substrate.contact_nodes;
   ++frames_;
@@ -92,6 +96,7 @@ void SummaryBuilder::save(ByteWriter& w) const {
   w.put_vector(cilium_nodes_sum_);
   w.put_vector(abs_friction_sum_);
   w.put_vector(friction_sum_);
+  w.put_vector(liftoffs_);
 }
 
 void SummaryBuilder::load(ByteReader& r) {
@@ -110,7 +115,24 @@ void SummaryBuilder::load(ByteReader& r) {
   r.get_vector(cilium_nodes_sum_);
   r.get_vector(abs_friction_sum_);
   r.get_vector(friction_sum_);
+  r.get_vector(liftoffs_);
 }
+
+namespace {
+// The implicit solver follows the explicit one where the tips stay on the floor; where they lift
+// off it keeps the gait's aggregates but not the tips' paths (docs/solvers.md, "Why the implicit
+// tips leave the explicit path"), so a user reading its tips must be told.
+void warn_implicit_liftoff(const Model& m, Summary& s) {
+  if (m.solver.method != SolverMethod::kImplicit || s.liftoffs == 0) return;
+  int lifting = 0;
+  for (std::int64_t k : s.cilium_liftoffs) lifting += k > 0;
+  s.warnings.push_back("IMPLICIT solver on a gait whose tips lift off (" + std::to_string(s.liftoffs) + " lift-offs of " +
+                       std::to_string(lifting) + " of " + std::to_string(s.cilium_liftoffs.size()) +
+                       " cilia seen in the frames): through lift-off its tip paths are not the explicit solver's, "
+                       "only the crawl is close (docs/solvers.md); check with solver.method=EXPLICIT and "
+                       "solver.multi_rate=true");
+}
+}  // namespace
 
 Summary SummaryBuilder::finish(const Model& m) const {
   Summary s;
@@ -152,6 +174,11 @@ Summary SummaryBuilder::finish(const Model& m) const {
     s.mean_friction.push_back(friction_sum_[c] * (1.0 / n));
     s.mean_abs_friction.push_back(abs_friction_sum_[c] / n);
   }
+  if (s.has_contact) {
+    s.cilium_liftoffs = liftoffs_;
+    for (std::int64_t k : liftoffs_) s.liftoffs += k;
+  }
+  warn_implicit_liftoff(m, s);
   for (size_t c = 0; c < first_.cilia.size(); ++c) {
     s.tip_start.push_back(first_.cilia[c].tip);
     s.tip_end.push_back(last_.cilia[c].tip);
@@ -166,6 +193,15 @@ std::string num(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.10g", v);
   return b;
+}
+std::string json_string(const std::string& text) {
+  std::string q = "\"";
+  for (char ch : text) {
+    if (ch == '"' || ch == '\\') q += '\\';
+    if (static_cast<unsigned char>(ch) < 0x20) ch = ' ';
+    q += ch;
+  }
+  return q + "\"";
 }
 std::string vec_m(const Vec3& v) {  // mm -> m for the SI outputs
   std::string s = "[";  // piecewise: avoids GCC 12's false -Wrestrict on "literal" + string
@@ -212,7 +248,8 @@ std::string summary_json(const Summary& s) {
   else
     o << "  \"rolling\": null,\n";
   if (s.has_contact)
-    o << "  \"contact\": {\"mean_contact_nodes\": " << num(s.mean_contact_nodes) << "},\n";
+    o << "  \"contact\": {\"mean_contact_nodes\": " << num(s.mean_contact_nodes) << ", \"liftoffs\": " << s.liftoffs
+      << "},\n";
   else
     o << "  \"contact\": null,\n";
   o << "  \"cilia_results\": [";
@@ -224,10 +261,14 @@ std::string summary_json(const Summary& s) {
       o << ", \"mean_contact_nodes\": " << num(s.mean_cilium_contact_nodes[c])
         << ", \"mean_friction_n\": [" << num(f.x) << ", " << num(f.y) << "]"
         << ", \"mean_abs_friction_n\": " << num(s.mean_abs_friction[c] * units::kNPerForce);
+      if (c < s.cilium_liftoffs.size()) o << ", \"liftoffs\": " << s.cilium_liftoffs[c];
     }
     o << "}";
   }
-  o << (s.tip_start.empty() ? "]\n" : "\n  ]\n");
+  o << (s.tip_start.empty() ? "],\n" : "\n  ],\n");
+  o << "  \"warnings\": [";
+  for (size_t k = 0; k < s.warnings.size(); ++k) o << (k ? ", " : "") << json_string(s.warnings[k]);
+  o << "]\n";
   o << "}\n";
   return o.str();
 }

@@ -50,6 +50,14 @@ struct Summary {
   std::vector<double> mean_cilium_contact_nodes;  // per cilium
   std::vector<Vec3> mean_friction;         // per cilium: mean tangential (x, y) contact force, mN
   std::vector<double> mean_abs_friction;   // per cilium: mean |tangential contact force|, mN
+  // Lift-offs seen in the frames: a cilium that touched the floor at one frame and nowhere at
+  // the next. A lower bound (one per frame interval at most); it matters because the implicit
+  // solver does not follow the explicit one's tips through lift-off (docs/solvers.md).
+  std::vector<std::int64_t> cilium_liftoffs;  // per cilium
+  std::int64_t liftoffs = 0;                  // all cilia
+  // What a user must read before trusting the figures (e.g. the implicit solver on a gait
+  // whose tips lift off); summary.json "warnings", printed by the CLI.
+  std::vector<std::string> warnings;
   std::string solver;
   int threads = 1;
   int nodes = 0, elements = 0, cilia = 0;
@@ -82,6 +90,7 @@ class SummaryBuilder {
   double contact_nodes_sum_ = 0;
   std::vector<double> cilium_nodes_sum_, abs_friction_sum_;
   std::vector<Vec3> friction_sum_;
+  std::vector<std::int64_t> liftoffs_;
 };
 
 std::string summary_json(const Summary& s);

@@ -17,6 +17,7 @@
 #include "core/observe/summary.h"
 #include "core/observe/vtk.h"
 #include "core/solver/integrator.h"
+#include "core/util/bytes.h"
 
 namespace metachron {
 namespace {
@@ -103,6 +104,51 @@ TEST(PresetsObserve, SummaryDetectsRollingAndCountsCyclesFromTheFieldStart) {
   const std::string json = summary_json(r);
   EXPECT_NE(json.find("\"rolled\": true"), std::string::npos) << json;
   EXPECT_NE(json.find("\"mean_friction_n\": [0.0005, 0]"), std::string::npos) << json;
+}
+
+// A lift-off is a frame in which a cilium touching the floor at the previous frame touches it
+// nowhere; the count survives a checkpoint, and only an IMPLICIT run is warned about it (its tips
+// leave the explicit solver's path there, docs/solvers.md).
+TEST(PresetsObserve, SummaryCountsLiftOffsAndWarnsTheImplicitSolverOfThem) {
+  Model m = small_robot();
+  m.wall.enabled = true;
+  const int touching[] = {3, 3, 0, 0, 2, 1, 0, 4};  // two lift-offs per cilium
+  auto summarize = [&](SolverMethod method, bool through_checkpoint) {
+    m.solver.method = method;
+    SummaryBuilder b;
+    for (int k = 0; k < 8; ++k) {
+      b.add(frame_at(m, 50.0 * k, 0, {}, touching[k]));
+      if (through_checkpoint && k == 2) {  // stopped right after the first lift-off
+        ByteWriter w;
+        b.save(w);
+        const std::string bytes = w.bytes();
+        ByteReader r(bytes);
+        SummaryBuilder resumed;
+        resumed.load(r);
+        b = resumed;
+      }
+    }
+    return b.finish(m);
+  };
+  const Summary explicit_run = summarize(SolverMethod::kExplicit, false);
+  ASSERT_EQ(explicit_run.cilium_liftoffs.size(), 2u);
+  EXPECT_EQ(explicit_run.cilium_liftoffs[0], 2);
+  EXPECT_EQ(explicit_run.cilium_liftoffs[1], 2);
+  EXPECT_EQ(explicit_run.liftoffs, 4);
+  EXPECT_TRUE(explicit_run.warnings.empty());
+  const Summary implicit_run = summarize(SolverMethod::kImplicit, true);
+  EXPECT_EQ(implicit_run.liftoffs, 4);
+  ASSERT_EQ(implicit_run.warnings.size(), 1u);
+  EXPECT_NE(implicit_run.warnings[0].find("4 lift-offs of 2 of 2 cilia"), std::string::npos) << implicit_run.warnings[0];
+  const std::string json = summary_json(implicit_run);
+  EXPECT_NE(json.find("\"liftoffs\": 4}"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"warnings\": [\"IMPLICIT solver on a gait whose tips lift off"), std::string::npos) << json;
+  EXPECT_NE(summary_json(explicit_run).find("\"warnings\": []"), std::string::npos);
+  // Without a floor nothing touches, so nothing is counted or warned about.
+  m.wall.enabled = false;
+  const Summary no_floor = summarize(SolverMethod::kImplicit, false);
+  EXPECT_EQ(no_floor.liftoffs, 0);
+  EXPECT_TRUE(no_floor.warnings.empty());
 }
 
 // Array of a raw-appended .vtu whose DataArray tag follows `anchor`, read back as T.

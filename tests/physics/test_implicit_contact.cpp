@@ -80,6 +80,9 @@ TEST(ImplicitContact, FollowsTheExplicitSolverOnTheAdhesiveFloor) {
   EXPECT_LT(gf.centroid, g.centroid);
   EXPECT_LT(gf.centroid, 0.005);
   EXPECT_LT(i.summary.steps * 20, e.summary.steps);
+  // The tips stay on the adhesive floor: nothing for the summary to warn about.
+  EXPECT_EQ(i.summary.liftoffs, 0);
+  EXPECT_TRUE(i.summary.warnings.empty());
 }
 
 // Two cilia 0.25 mm apart (pitch 1.05 mm, coarse 0.4-mm mesh) press on each other from the
@@ -158,6 +161,19 @@ LiftOffRun run_lifting(const Model& model, Advance&& advance) {
     }
   }
   return r;
+}
+
+// The same lifting crawler through run(): the summary counts the cilia leaving the floor and,
+// for the implicit solver, whose tips do not follow the explicit path there, warns the user.
+TEST(ImplicitContact, SummaryWarnsWhenTipsLiftOff) {
+  spec::JobSpec spec = lifting_crawler("IMPLICIT");
+  spec::apply_override(spec, "solver.duration_s=0.1");  // the first cilium leaves the floor at ~0.08 s
+  const paper::Run r = run_spec(spec);
+  std::printf("[ lift-off ] implicit run: %lld lift-offs seen in %zu frames\n", (long long)r.summary.liftoffs,
+              r.frames.size());
+  EXPECT_GT(r.summary.liftoffs, 0);
+  ASSERT_EQ(r.summary.warnings.size(), 1u);
+  EXPECT_NE(r.summary.warnings[0].find("IMPLICIT solver on a gait whose tips lift off"), std::string::npos);
 }
 
 double node_rms(const State& a, const State& b) {

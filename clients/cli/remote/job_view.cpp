@@ -72,6 +72,7 @@ std::string job_block(const v1::Job& j) {
     if (std::isfinite(s.displacement_per_cycle_mm()))
       o += ", " + fmt("%+.5g", s.displacement_per_cycle_mm()) + " mm per cycle";
     o += "\n";
+    for (const auto& w : s.warnings()) o += "  WARNING    " + w + "\n";
   }
   return o;
 }

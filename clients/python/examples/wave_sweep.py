@@ -68,6 +68,8 @@ def main():
         speed = r.summary.get("displacement_per_cycle_mm") if r.summary else None
         shown = "-" if speed is None else f"{speed:+.4f}"
         print(f"{('uniform' if w == 0 else f'{w:+g} d'):>10} {k:10.1f} {r.state:>10} {shown:>17}  {r.address}")
+        for warning in (r.summary or {}).get("warnings", []):
+            print(f"{'':>10} WARNING {warning}")
         failed += r.state != "SUCCEEDED"
     return 1 if failed else 0
 
