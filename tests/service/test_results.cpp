@@ -1,10 +1,32 @@
 // Submit -> stream -> the frames and summary equal the same spec run in-process, bit for bit.
 #include <gtest/gtest.h>
 
+#include "core/observe/summary.h"
+#include "server/wire.h"
 #include "tests/service/harness.h"
 
 namespace metachron::test {
 namespace {
+
+// The lift-off counts and the warnings reach a client: JobSummary's own fields and its summary_json.
+TEST(ServiceResults, SummaryCarriesLiftOffsAndWarnings) {
+  Summary s;
+  s.has_contact = true;
+  s.cilium_liftoffs = {2, 0};
+  s.liftoffs = 2;
+  s.warnings = {"IMPLICIT solver on a gait whose tips lift off (\"quoted\")"};
+  v1::JobSummary p;
+  wire::to_proto(s, &p);
+  ASSERT_EQ(p.cilium_liftoffs_size(), 2);
+  EXPECT_EQ(p.cilium_liftoffs(0), 2);
+  EXPECT_EQ(p.cilium_liftoffs(1), 0);
+  ASSERT_EQ(p.warnings_size(), 1);
+  EXPECT_EQ(p.warnings(0), s.warnings[0]);
+  EXPECT_NE(p.summary_json().find("\"liftoffs\": 2}"), std::string::npos) << p.summary_json();
+  EXPECT_NE(p.summary_json().find("\"warnings\": [\"IMPLICIT solver on a gait whose tips lift off (\\\"quoted\\\")\"]"),
+            std::string::npos)
+      << p.summary_json();
+}
 
 TEST(ServiceResults, StreamEqualsInProcessRun) {
   TempDir tmp;
