@@ -425,19 +425,12 @@ void crawl(const Options& o) {
             "anti-10d and sym-10d crawl in opposite directions");
   if (!speed.count("crawl-anti-6d")) return;
   const Scatter& a6 = speed["crawl-anti-6d"];
-  if (speed.size() == 1) {  // nothing to rank it against: no verdict rather than a vacuous PASS
+  const std::optional<FastestVerdict> fastest = anti6d_fastest(speed);
+  if (!fastest) {
     std::printf("  anti-6d: %.2f mm per cycle (paper: about 2.5); not ranked: no other preset ran (--only)\n", a6.mean);
     return;
   }
-  // anti-6d against each other preset: fastest only if faster than every one beyond the scatter.
-  std::string slower, within;
-  bool measured = true;
-  for (const auto& [name, s] : speed) {
-    if (name == "crawl-anti-6d") continue;
-    const Ranking r = rank(a6, s);
-    measured &= r.scatter_measured();
-    std::string& list = r.verdict == Ranking::kSlower ? slower : within;
-    if (r.verdict != Ranking::kFaster) list += (list.empty() ? "" : ", ") + name;
+  for (const auto& [name, r] : fastest->rankings) {
     std::printf("  anti-6d vs %-15s |mean| gap %+.3f mm per cycle", name.c_str(), r.gap);
     if (r.scatter_measured())
       std::printf(" (%.2f standard errors of the gap, %.3f; Welch's t with %.1f dof, one-sided p %.3g)", r.t(),
@@ -446,13 +439,7 @@ void crawl(const Options& o) {
                           : r.verdict == Ranking::kSlower ? "slower"
                                                           : "undecided, within the scatter (p >= 0.025)");
   }
-  std::string what = "anti-6d is the fastest";
-  if (speed.size() < 7) what += " of the " + std::to_string(speed.size()) + " presets run (not all seven)";
-  if (!slower.empty()) what += " - slower than " + slower;
-  if (!within.empty()) what += " - not told apart from " + within + " by the seeds' scatter";
-  if (slower.empty() && within.empty() && measured) what += " (beyond the seeds' scatter: Welch's t, one-sided p < 0.025)";
-  if (!measured) what += " [one run of some presets: scatter not measured; --seeds A,B,...]";
-  verdict(slower.empty() && within.empty(), what);
+  verdict(fastest->pass, fastest->what);
   std::printf("  anti-6d: %.2f mm per cycle (paper: about 2.5)\n", a6.mean);
 }
 

@@ -3,7 +3,10 @@
 // so one run per preset cannot tell "faster" from "luckier". Used by bench/paper_checks.cpp
 // (crawl --seeds) and tested in tests/physics/test_seed_scatter.cpp.
 #include <cmath>
+#include <map>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace metachron::paper {
@@ -126,6 +129,39 @@ inline SameMean same_mean(const Scatter& a, const Scatter& b) {
   r.dof = (va + vb) * (va + vb) / (va * va / (a.n - 1) + vb * vb / (b.n - 1));
   r.p = 2 * student_t_tail(std::abs(r.gap) / r.se, r.dof);
   return r;
+}
+
+// "anti-6d is the fastest" (Fig. 5b) over the presets that ran (speed: preset -> its runs'
+// scatter): fastest only if faster than every other one beyond the scatter. No verdict when
+// anti-6d or every other preset is missing: a ranking against nothing would be a vacuous PASS.
+struct FastestVerdict {
+  bool pass = false;
+  std::string what;                                       // the verdict's line
+  std::vector<std::pair<std::string, Ranking>> rankings;  // anti-6d against each other preset
+};
+
+inline std::optional<FastestVerdict> anti6d_fastest(const std::map<std::string, Scatter>& speed) {
+  const auto a6 = speed.find("crawl-anti-6d");
+  if (a6 == speed.end() || speed.size() < 2) return std::nullopt;
+  FastestVerdict v;
+  std::string slower, within;
+  bool measured = true;
+  for (const auto& [name, s] : speed) {
+    if (name == a6->first) continue;
+    const Ranking r = rank(a6->second, s);
+    v.rankings.emplace_back(name, r);
+    measured &= r.scatter_measured();
+    std::string& list = r.verdict == Ranking::kSlower ? slower : within;
+    if (r.verdict != Ranking::kFaster) list += (list.empty() ? "" : ", ") + name;
+  }
+  v.what = "anti-6d is the fastest";
+  if (speed.size() < 7) v.what += " of the " + std::to_string(speed.size()) + " presets run (not all seven)";
+  if (!slower.empty()) v.what += " - slower than " + slower;
+  if (!within.empty()) v.what += " - not told apart from " + within + " by the seeds' scatter";
+  if (slower.empty() && within.empty() && measured) v.what += " (beyond the seeds' scatter: Welch's t, one-sided p < 0.025)";
+  if (!measured) v.what += " [one run of some presets: scatter not measured; --seeds A,B,...]";
+  v.pass = slower.empty() && within.empty();
+  return v;
 }
 
 }  // namespace metachron::paper

@@ -108,5 +108,33 @@ TEST(SeedScatter, SameMeanIsAWelchTestOnTheSignedMeans) {
   EXPECT_LT(apart.p, 1e-4);  // opposite signs: |means| equal but the means are not
   EXPECT_TRUE(std::isnan(same_mean(scatter({1}), scatter({1, 2})).p));
 }
+// The Fig. 5b verdict: none without another preset (a ranking against nothing), PASS only when
+// anti-6d beats every other preset beyond the scatter, and a subset says it is one.
+TEST(SeedScatter, Anti6dFastestNeedsSomethingToBeat) {
+  const Scatter fast{8, 1.20, 0.10}, slow{8, 0.85, 0.09}, close{8, 1.15, 0.10};
+  EXPECT_FALSE(anti6d_fastest({{"crawl-anti-6d", fast}}).has_value());
+  EXPECT_FALSE(anti6d_fastest({{"crawl-sym-6d", slow}, {"crawl-anti-10d", close}}).has_value());
+  const auto two = anti6d_fastest({{"crawl-anti-6d", fast}, {"crawl-sym-6d", slow}});
+  ASSERT_TRUE(two.has_value());
+  EXPECT_TRUE(two->pass);
+  EXPECT_NE(two->what.find("of the 2 presets run (not all seven)"), std::string::npos) << two->what;
+  ASSERT_EQ(two->rankings.size(), 1u);
+  EXPECT_EQ(two->rankings[0].first, "crawl-sym-6d");
+  const auto undecided = anti6d_fastest({{"crawl-anti-6d", fast}, {"crawl-sym-6d", slow}, {"crawl-anti-10d", close}});
+  ASSERT_TRUE(undecided.has_value());
+  EXPECT_FALSE(undecided->pass);
+  EXPECT_NE(undecided->what.find("not told apart from crawl-anti-10d"), std::string::npos) << undecided->what;
+  std::map<std::string, Scatter> seven;
+  for (const char* name : {"crawl-anti-0d", "crawl-anti-10d", "crawl-anti-20d", "crawl-sym-6d", "crawl-sym-10d",
+                           "crawl-sym-20d"})
+    seven[name] = slow;
+  seven["crawl-anti-6d"] = fast;
+  const auto all = anti6d_fastest(seven);
+  ASSERT_TRUE(all.has_value());
+  EXPECT_TRUE(all->pass);
+  EXPECT_EQ(all->what.find("not all seven"), std::string::npos) << all->what;
+  EXPECT_EQ(all->rankings.size(), 6u);
+}
+
 }  // namespace
 }  // namespace metachron::paper
