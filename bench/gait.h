@@ -93,12 +93,12 @@ inline Gait analyse_gait(const std::vector<GaitFrame>& frames, double field_star
     g.tip_x_range_m.push_back(hi[c] - lo[c]);
     g.tip_x_body_range_m.push_back(body_hi[c] - body_lo[c]);
   }
-  auto centroid_at = [&](double t) { return centroid_x_at(frames, t); };
   for (int k = 0;; ++k) {
     const double t0 = field_start_s + k * period_s;
     if (t0 + period_s > to_s + eps) break;
     if (t0 < from_s - eps) continue;
-    const double a = centroid_at(t0), b = centroid_at(t0 + 0.5 * period_s), c = centroid_at(t0 + period_s);
+    const double a = centroid_x_at(frames, t0), b = centroid_x_at(frames, t0 + 0.5 * period_s),
+                 c = centroid_x_at(frames, t0 + period_s);
     g.first_half_m += b - a;
     g.second_half_m += c - b;
     ++g.cycles;
@@ -112,10 +112,10 @@ inline std::vector<double> crawl_per_cycle(const std::vector<GaitFrame>& frames,
                                            double period_s) {
   std::vector<double> crawl;
   if (frames.empty()) return crawl;
-  auto centroid_at = [&](double t) { return centroid_x_at(frames, t); };
   const double end = frames.back().time_s, eps = 1e-9;
   for (int k = 0; field_start_s + (k + 1) * period_s <= end + eps; ++k)
-    crawl.push_back(centroid_at(field_start_s + (k + 1) * period_s) - centroid_at(field_start_s + k * period_s));
+    crawl.push_back(centroid_x_at(frames, field_start_s + (k + 1) * period_s) -
+                    centroid_x_at(frames, field_start_s + k * period_s));
   return crawl;
 }
 

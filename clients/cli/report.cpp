@@ -55,12 +55,9 @@ void print_summary(std::ostream& out, const std::string& job_name, const Summary
     }
     out << "\n";
   }
-  if (s.has_contact) {
-    int lifting = 0;
-    for (std::int64_t k : s.cilium_liftoffs) lifting += k > 0;
-    out << "  lift-offs   " << s.liftoffs << " seen in the frames, " << lifting << " of " << s.cilium_liftoffs.size()
-        << " cilia\n";
-  }
+  if (s.has_contact)
+    out << "  lift-offs   " << s.liftoffs << " seen in the frames, " << lifted_cilia(s) << " of "
+        << s.cilium_liftoffs.size() << " cilia\n";
   for (const auto& w : s.warnings) out << "  WARNING     " << w << "\n";
   out << "  results     " << out_dir << "/{tips,friction,centroid}.csv, summary.json, spec.json\n";
 }

@@ -118,16 +118,19 @@ void SummaryBuilder::load(ByteReader& r) {
   r.get_vector(liftoffs_);
 }
 
+int lifted_cilia(const Summary& s) {
+  return static_cast<int>(std::count_if(s.cilium_liftoffs.begin(), s.cilium_liftoffs.end(),
+                                        [](std::int64_t k) { return k > 0; }));
+}
+
 namespace {
 // The implicit solver follows the explicit one where the tips stay on the floor; where they lift
 // off it keeps the gait's aggregates but not the tips' paths (docs/solvers.md, "Why the implicit
 // tips leave the explicit path"), so a user reading its tips must be told.
 void warn_implicit_liftoff(const Model& m, Summary& s) {
   if (m.solver.method != SolverMethod::kImplicit || s.liftoffs == 0) return;
-  int lifting = 0;
-  for (std::int64_t k : s.cilium_liftoffs) lifting += k > 0;
   s.warnings.push_back("IMPLICIT solver on a gait whose tips lift off (" + std::to_string(s.liftoffs) + " lift-offs of " +
-                       std::to_string(lifting) + " of " + std::to_string(s.cilium_liftoffs.size()) +
+                       std::to_string(lifted_cilia(s)) + " of " + std::to_string(s.cilium_liftoffs.size()) +
                        " cilia seen in the frames): through lift-off its tip paths are not the explicit solver's, "
                        "only the crawl is close (docs/solvers.md); check with solver.method=EXPLICIT and "
                        "solver.multi_rate=true");

@@ -93,6 +93,9 @@ class SummaryBuilder {
   std::vector<std::int64_t> liftoffs_;
 };
 
+// Cilia that left the floor at least once (cilium_liftoffs > 0).
+int lifted_cilia(const Summary& s);
+
 std::string summary_json(const Summary& s);
 
 }  // namespace metachron
