@@ -9,28 +9,12 @@
 #include <utility>
 #include <vector>
 
+#include "core/observe/scatter.h"
+
 namespace metachron::paper {
 
-struct Scatter {
-  int n = 0;
-  double mean = 0;
-  double sd = NAN;      // sample standard deviation (n - 1); NaN below two runs
-  double se() const { return n >= 2 ? sd / std::sqrt(static_cast<double>(n)) : NAN; }
-};
-
-inline Scatter scatter(const std::vector<double>& v) {
-  Scatter s;
-  s.n = static_cast<int>(v.size());
-  if (s.n == 0) return s;
-  for (double x : v) s.mean += x;
-  s.mean /= s.n;
-  if (s.n >= 2) {
-    double ss = 0;
-    for (double x : v) ss += (x - s.mean) * (x - s.mean);
-    s.sd = std::sqrt(ss / (s.n - 1));
-  }
-  return s;
-}
+using metachron::Scatter;
+using metachron::scatter;
 
 // Student's t distribution: the probability that T > t for `dof` degrees of freedom (real, > 0),
 // through the regularized incomplete beta function, P(T > t) = I_{dof/(dof+t^2)}(dof/2, 1/2) / 2

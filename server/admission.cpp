@@ -76,6 +76,11 @@ Admitted admit(const v1::JobSpec& spec, const AdmissionOptions& o) {
   if (auto errors = spec::validate(spec); !errors.empty())
     throw ApiError(ErrorCode::kInvalidArgument, join("invalid job spec", errors));
 
+  if (spec.solver().replicas() > 1)
+    throw ApiError(ErrorCode::kInvalidArgument,
+                   "invalid job spec: solver.replicas: " + std::to_string(spec.solver().replicas()) +
+                       ": the daemon runs one noise seed per job (allowed 0 or 1 here; submit one job per "
+                       "solver.seed, or run the replicas with `metachron run`)");
   if (spec.solver().duration_s() > lim.max_duration_s)
     too_big.push_back({"solver.duration_s", num(spec.solver().duration_s()) + " s; this daemon runs at most " +
                                                 num(lim.max_duration_s) + " s per job (--max-duration-s)"});

@@ -1,11 +1,17 @@
 // `metachron run`: spec -> scene -> model -> run, frames streamed to the result files.
 #include <atomic>
+#include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <iostream>
+#include <mutex>
 #include <optional>
+
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
 
 #include <spdlog/spdlog.h>
 
@@ -13,7 +19,9 @@
 #include "clients/cli/progress.h"
 #include "clients/cli/report.h"
 #include "core/observe/output.h"
+#include "core/observe/scatter.h"
 #include "core/observe/vtk.h"
+#include "core/replicas.h"
 #include "core/simulation.h"
 #include "core/util/units.h"
 #include "spec/validate.h"
@@ -54,8 +62,10 @@ Model prepare_with_notice(const Args& args, const Job& job) {
 }
 
 // Runs `model` into out_dir (fresh, or from `resume`), checkpointing as it goes; the exit code.
+// `own_signals`: this run installs the Ctrl-C handler (replicas share one, installed around
+// all of them).
 int execute(const Args& args, const Job& job, const Model& model, const std::string& out_dir,
-            const Checkpoint* resume) {
+            const Checkpoint* resume, bool own_signals = true) {
   const std::string checkpoint_path = out_dir + "/checkpoint.bin";
   std::optional<ResultWriter> writer;
   if (resume)
@@ -85,11 +95,13 @@ int execute(const Args& args, const Job& job, const Model& model, const std::str
     c.files = writer->sizes();  // flushed: the files hold every frame the checkpoint claims
     write_checkpoint(checkpoint_path, c);
   };
-  g_interrupted.store(false);
-  std::signal(SIGINT, on_sigint);
+  if (own_signals) {
+    g_interrupted.store(false);
+    std::signal(SIGINT, on_sigint);
+  }
 
   const RunResult result = run(model, hooks, resume);
-  std::signal(SIGINT, SIG_DFL);
+  if (own_signals) std::signal(SIGINT, SIG_DFL);
   bar.finish();
   writer->flush();
   const bool cancelled = result.status == RunStatus::kCancelled;
@@ -128,11 +140,9 @@ spec::JobSpec longer_spec(const Args& args, spec::JobSpec spec) {
   return spec;
 }
 
-int resume_run(const Args& args) {
-  const std::string dir = *args.resume;
-  if (args.preset || !args.positional.empty() || args.out || args.checkpoint_every)
-    throw UsageError("run --resume DIR takes only --set solver.duration_s=S, --threads and --quiet: the spec and "
-                     "the output are DIR's");
+// Goes on with the run in `dir` (one seed) from its checkpoint, or extends it (--set
+// solver.duration_s); a finished run is left as it is.
+int resume_dir(const Args& args, const std::string& dir, bool own_signals) {
   namespace fs = std::filesystem;
   if (!fs::exists(dir + "/spec.json")) throw BadInput(dir + ": not a run directory (no spec.json)");
   Job job;
@@ -141,7 +151,7 @@ int resume_run(const Args& args) {
   job.spec = longer_spec(args, stored);
   const bool extend = job.spec.solver().duration_s() != stored.solver().duration_s();
   if (!extend && summary_complete(dir + "/summary.json")) {
-    std::cout << dir << ": the run has finished already (summary.json); nothing to resume\n";
+    if (own_signals) std::cout << dir << ": the run has finished already (summary.json); nothing to resume\n";
     return kExitOk;
   }
   Checkpoint c;
@@ -158,8 +168,8 @@ int resume_run(const Args& args) {
   if (!(job.spec.solver().duration_s() > checkpoint_s * (1 + 1e-12)))
     throw BadInput("solver.duration_s: " + std::to_string(job.spec.solver().duration_s()) + " s must be after the " +
                    dir + "/checkpoint.bin's t = " + std::to_string(checkpoint_s) + " s, where the run goes on from");
-  if (args.threads) job.spec.mutable_solver()->set_threads(static_cast<unsigned>(*args.threads));
-  const Model model = prepare_with_notice(args, job);  // before DIR changes: a model that fails leaves it as it was
+  if (args.threads && own_signals) job.spec.mutable_solver()->set_threads(static_cast<unsigned>(*args.threads));
+  const Model model = own_signals ? prepare_with_notice(args, job) : prepare_job(job).model;  // before DIR changes: a model that fails leaves it as it was
   if (extend) {
     // The shorter run's end marker first: a stop in between leaves a run to resume, not a
     // finished run with the longer spec.
@@ -171,7 +181,162 @@ int resume_run(const Args& args) {
     if (extend) std::cout << ", extended from " << stored.solver().duration_s() << " to " << job.spec.solver().duration_s() << " s";
     std::cout << "\n";
   }
-  return execute(args, job, model, dir, &c);
+  return execute(args, job, model, dir, &c, own_signals);
+}
+
+// ---- Replicas (solver.replicas > 1; core/replicas.h): OUT/seed-S/ each, OUT/replicas.json ----
+
+std::string replica_folder(std::uint64_t seed) { return "seed-" + std::to_string(seed); }
+
+// The spec of one replica: its seed, one thread, one run.
+spec::JobSpec replica_spec(const spec::JobSpec& spec, std::uint64_t seed) {
+  spec::JobSpec r = spec;
+  r.mutable_solver()->set_seed(seed);
+  r.mutable_solver()->set_replicas(0);
+  r.mutable_solver()->set_threads(1);
+  return r;
+}
+
+// One replica's figures as its run folder holds them (a run that has not finished, or whose
+// summary cannot be read, is incomplete).
+ReplicaFigures stored_figures(const std::string& dir) {
+  ReplicaFigures f;
+  f.complete = false;
+  std::ifstream in(dir + "/summary.json");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  google::protobuf::Struct s;
+  if (!in || !google::protobuf::util::JsonStringToMessage(text, &s).ok()) return f;
+  auto number = [](const google::protobuf::Struct& st, const char* key) {
+    const auto it = st.fields().find(key);
+    return it != st.fields().end() && it->second.has_number_value() ? it->second.number_value() : NAN;
+  };
+  auto object = [&](const char* key) -> const google::protobuf::Struct* {
+    const auto it = s.fields().find(key);
+    return it != s.fields().end() && it->second.has_struct_value() ? &it->second.struct_value() : nullptr;
+  };
+  const auto done = s.fields().find("complete");
+  f.complete = done != s.fields().end() && done->second.bool_value();
+  f.displacement_per_cycle = number(s, "displacement_per_cycle_mm");
+  f.wall_seconds = number(s, "wall_seconds");
+  if (const auto* r = object("rolling")) {
+    f.body_rotation_deg = number(*r, "body_rotation_deg");
+    const auto it = r->fields().find("rolled");
+    f.rolled = it != r->fields().end() && it->second.bool_value() ? 1.0 : 0.0;
+  }
+  if (const auto* c = object("contact")) {
+    f.mean_contact_nodes = number(*c, "mean_contact_nodes");
+    f.liftoffs = number(*c, "liftoffs");
+  }
+  return f;
+}
+
+void write_text_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    if (!out.flush()) throw std::runtime_error(tmp + ": cannot write");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+std::string signed_mm(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%+.3f", v);
+  return b;
+}
+
+// Runs (or, with `resume`, goes on with) every replica of `job` in OUT, up to solver.threads at
+// once, then writes OUT/replicas.json. A replica that fails is reported and left incomplete;
+// the others still run.
+int run_replicas(const Args& args, const Job& job, const Model& model, const std::string& out_dir, bool resume) {
+  const std::vector<std::uint64_t> seeds = replica_seeds(model.solver);
+  const int n = static_cast<int>(seeds.size()), parallel = std::max(1, model.solver.threads);
+  if (!resume) spec::save_spec_file(job.spec, out_dir + "/spec.json");
+  Args quiet = args;
+  quiet.quiet = true;
+  quiet.plot = false;
+  if (!args.quiet)
+    std::cout << "replicas: " << n << " runs with seeds " << seeds.front() << ".." << seeds.back() << ", " << std::min(n, parallel)
+              << " at a time (one thread each), in " << out_dir << "/seed-S/\n";
+  std::vector<std::string> folders(n);
+  std::vector<int> codes(n, kExitOk);
+  std::mutex print;
+  g_interrupted.store(false);
+  std::signal(SIGINT, on_sigint);
+  for_each_replica(n, parallel, [&](int r) {
+    folders[r] = replica_folder(seeds[r]);
+    const std::string dir = out_dir + "/" + folders[r];
+    try {
+      namespace fs = std::filesystem;
+      if (resume && fs::exists(dir + "/spec.json")) {
+        codes[r] = resume_dir(quiet, dir, false);
+      } else {
+        Job one = job;
+        one.spec = replica_spec(job.spec, seeds[r]);
+        fs::create_directories(dir);
+        fs::remove(dir + "/summary.json");
+        fs::remove(dir + "/checkpoint.bin");
+        codes[r] = execute(quiet, one, replica_model(model, seeds[r]), dir, nullptr, false);
+      }
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(print);
+      std::cerr << "metachron: replica seed " << seeds[r] << ": " << e.what() << "\n";
+      codes[r] = kExitFailure;
+      return;
+    }
+    const ReplicaFigures f = stored_figures(dir);
+    if (!args.quiet) {
+      std::lock_guard<std::mutex> lock(print);
+      std::cout << "  seed " << seeds[r] << ": " << (f.complete ? "" : "incomplete, ")
+                << (std::isfinite(f.displacement_per_cycle) ? signed_mm(f.displacement_per_cycle) + " mm per cycle"
+                                                            : std::string("no whole field cycle"))
+                << ", " << std::lround(f.wall_seconds) << " s\n";
+    }
+  });
+  std::signal(SIGINT, SIG_DFL);
+  std::vector<ReplicaFigures> figures;
+  for (int r = 0; r < n; ++r) figures.push_back(stored_figures(out_dir + "/" + folders[r]));
+  write_text_atomically(out_dir + "/replicas.json", replicas_json(seeds, folders, figures));
+  std::vector<double> crawl;
+  for (const auto& f : figures)
+    if (f.complete && std::isfinite(f.displacement_per_cycle)) crawl.push_back(f.displacement_per_cycle);
+  if (!args.quiet && !crawl.empty()) {
+    const Scatter sc = scatter(crawl);
+    std::cout << "  crawl       " << signed_mm(sc.mean) << " mm per field cycle over " << sc.n << " replica"
+              << (sc.n == 1 ? "" : "s");
+    if (sc.n >= 2) {
+      char b[96];
+      std::snprintf(b, sizeof b, " (sd %.3f, standard error %.3f)", sc.sd, sc.se());
+      std::cout << b;
+    }
+    std::cout << "\n  replicas    " << out_dir << "/replicas.json\n";
+  }
+  if (g_interrupted.load()) {
+    if (!args.quiet)
+      std::cout << "  interrupted: `metachron run --resume " << out_dir << "` goes on with every unfinished replica\n";
+    return kExitInterrupted;
+  }
+  for (int c : codes)
+    if (c != kExitOk) return c;
+  return kExitOk;
+}
+
+int resume_run(const Args& args) {
+  const std::string dir = *args.resume;
+  if (args.preset || !args.positional.empty() || args.out || args.checkpoint_every)
+    throw UsageError("run --resume DIR takes only --set solver.duration_s=S, --threads and --quiet: the spec and "
+                     "the output are DIR's");
+  if (!std::filesystem::exists(dir + "/spec.json")) throw BadInput(dir + ": not a run directory (no spec.json)");
+  Job job;
+  job.spec_path = dir + "/spec.json";
+  job.spec = longer_spec(args, spec::load_spec_file(job.spec_path));
+  if (job.spec.solver().replicas() <= 1) return resume_dir(args, dir, true);
+  // The replicas' folder: each replica goes on (or is extended) in DIR/seed-S/.
+  if (args.threads) job.spec.mutable_solver()->set_threads(static_cast<unsigned>(*args.threads));
+  const Model model = prepare_with_notice(args, job);
+  spec::save_spec_file(job.spec, job.spec_path);
+  return run_replicas(args, job, model, dir, true);
 }
 
 }  // namespace
@@ -190,6 +355,10 @@ int cmd_run(const Args& args) {
   // A fresh run: an earlier run's end marker and checkpoint in this folder no longer apply.
   std::filesystem::remove(out_dir + "/summary.json", ec);
   std::filesystem::remove(out_dir + "/checkpoint.bin", ec);
+  if (model.solver.replicas > 1) {
+    std::filesystem::remove(out_dir + "/replicas.json", ec);
+    return run_replicas(args, job, model, out_dir, false);
+  }
   return execute(args, job, model, out_dir, nullptr);
 }
 

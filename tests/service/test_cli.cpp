@@ -1,6 +1,7 @@
 // The CLI's daemon commands end to end: submit prints the job name alone, status/list --json
 // print protobuf JSON, results writes the same files as `run` (and resumes a download that was
 // killed), bad input exits 2 and an unreachable daemon 1, each with one line on stderr.
+#include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -95,6 +96,61 @@ TEST(ServiceCli, SubmitStatusListResultsMatchRun) {
   // Run again into the same directory: nothing left to fetch, same files.
   EXPECT_EQ(cli(tmp, "results " + job + server + " --out " + quote(tmp / "remote")).code, 0);
   EXPECT_TRUE(slurp(tmp / "remote/tips.csv") == slurp(tmp / "local/tips.csv"));
+}
+
+// solver.replicas: each replica's folder holds the files of a plain run with its seed, byte for
+// byte; replicas.json lists every replica's crawl and their scatter; a resumed replicas folder
+// finishes the replicas that were stopped and leaves the finished ones alone; the daemon refuses
+// replicas naming the field.
+TEST(ServiceCli, RunReplicasAreTheRunsOfTheirSeeds) {
+  TempDir tmp;
+  const std::string spec_path = tmp / "spec.json";
+  spec::save_spec_file(tiny_spec(0.02, 0.001, 40), spec_path);
+  Cli reps = cli(tmp, "run " + quote(spec_path) + " --set solver.replicas=3 --threads 2 --out " + quote(tmp / "reps"));
+  ASSERT_EQ(reps.code, 0) << reps.err;
+  EXPECT_NE(reps.out.find("replicas: 3 runs with seeds 40..42"), std::string::npos) << reps.out;
+  for (int seed : {40, 41, 42}) {
+    const std::string one = tmp / ("one" + std::to_string(seed));
+    ASSERT_EQ(cli(tmp, "run " + quote(spec_path) + " --set solver.seed=" + std::to_string(seed) + " --quiet --out " +
+                           quote(one)).code, 0);
+    const std::string rep = tmp / ("reps/seed-" + std::to_string(seed));
+    for (const char* f : {"tips.csv", "friction.csv", "centroid.csv"}) {
+      EXPECT_FALSE(slurp(one + "/" + f).empty()) << f;
+      EXPECT_TRUE(slurp(one + "/" + f) == slurp(rep + "/" + f)) << f << " of seed " << seed << " differs";
+    }
+    EXPECT_EQ(without_timing(slurp(one + "/summary.json")), without_timing(slurp(rep + "/summary.json")));
+  }
+  EXPECT_NE(slurp(tmp / "reps/seed-40/tips.csv"), slurp(tmp / "reps/seed-41/tips.csv")) << "the seeds must differ";
+  google::protobuf::Struct summary;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(slurp(tmp / "reps/replicas.json"), &summary).ok());
+  EXPECT_TRUE(summary.fields().at("complete").bool_value());
+  const auto& tip = summary.fields().at("figures").struct_value().fields().at("wall_seconds").struct_value().fields();
+  EXPECT_EQ(tip.at("n").number_value(), 3);
+  EXPECT_EQ(tip.at("values").list_value().values_size(), 3);
+  EXPECT_TRUE(tip.at("standard_error").has_number_value());
+
+  // Stopped: one replica's summary removed (as a kill leaves it) and another's folder gone.
+  std::filesystem::remove(tmp / "reps/seed-41/summary.json");
+  std::filesystem::remove_all(tmp / "reps/seed-42");
+  const std::string kept = slurp(tmp / "reps/seed-40/summary.json");
+  Cli resumed = cli(tmp, "run --resume " + quote(tmp / "reps"));
+  ASSERT_EQ(resumed.code, 0) << resumed.err;
+  EXPECT_EQ(slurp(tmp / "reps/seed-40/summary.json"), kept) << "a finished replica is left alone";
+  for (int seed : {41, 42})
+    EXPECT_TRUE(slurp(tmp / ("one" + std::to_string(seed) + "/tips.csv")) ==
+                slurp(tmp / ("reps/seed-" + std::to_string(seed) + "/tips.csv")))
+        << seed;
+  EXPECT_NE(slurp(tmp / "reps/replicas.json").find("\"complete\": true"), std::string::npos);
+
+  // Without noise every replica would be the same run: refused, naming the field.
+  Cli same = cli(tmp, "run " + quote(spec_path) + " --set solver.replicas=3 --set solver.temperature=0 --out " +
+                          quote(tmp / "same"));
+  EXPECT_EQ(same.code, 2);
+  EXPECT_NE(same.err.find("solver.replicas"), std::string::npos) << same.err;
+  Daemon daemon(tmp / "data");
+  Cli sub = cli(tmp, "submit " + quote(spec_path) + " --server " + daemon.address() + " --set solver.replicas=3");
+  EXPECT_EQ(sub.code, 2) << sub.out;
+  EXPECT_NE(sub.err.find("solver.replicas"), std::string::npos) << sub.err;
 }
 
 // `run --resume DIR` after a kill -9 (partial lines past the checkpoint, no summary): the same
