@@ -5,18 +5,15 @@
 // and the projected wall time of one 12-s field cycle (docs/solvers.md records the figures);
 // what a design loop sees: robot-cycles per hour on the whole machine, with one run on two
 // threads and with two one-thread runs (replicas, solver.replicas) side by side, measured at
-// once; and with --mass-scale the multi-rate step with inertial mass scaling (solver.mass_scale).
+// once.
 //   build/bench/bench_noisy [REF_DIR] [--window-ms W] [--settle-ms S] [--only PRESET]
-//                           [--mass-scale S1,S2,...]
 // The robot is first settled onto the floor (S ms of gravity, multi-rate, two threads; the tips
 // land within ~20 ms), then each configuration runs W simulated ms from that state.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <sstream>
 #include <string>
 #include <thread>
-#include <vector>
 
 #include "bench/bench_args.h"
 #include "bench/paper_runs.h"
@@ -29,13 +26,11 @@ namespace {
 
 constexpr double kCycleS = 12.0005;  // the decks' field period
 
-Model compile_preset(const std::string& name, const std::string& ref, bool multi_rate, int threads,
-                     double mass_scale = 1) {
+Model compile_preset(const std::string& name, const std::string& ref, bool multi_rate, int threads) {
   return spec::prepare(preset(name,
                               {"solver.time_step_s=0", "field.start_time_s=0.05",
                                std::string("solver.multi_rate=") + (multi_rate ? "true" : "false"),
-                               "solver.threads=" + std::to_string(threads),
-                               "solver.mass_scale=" + std::to_string(mass_scale)},
+                               "solver.threads=" + std::to_string(threads)},
                               ref))
       .model;
 }
@@ -69,37 +64,11 @@ double side_by_side(const Model& m, const State& start, double window) {
   return 0.5 * (w[0] + w[1]);
 }
 
-std::vector<double> parse_scales(const std::string& list) {
-  std::vector<double> out;
-  std::stringstream ss(list);
-  for (std::string item; std::getline(ss, item, ',');) out.push_back(std::stod(item));
-  return out;
-}
-
-void mass_scaled_rows(const std::string& name, const std::string& ref, const State& landed, double window_ms,
-                      double exact1, double multi2, const std::vector<double>& scales) {
-  for (double scale : scales) {
-    const Model fast1 = compile_preset(name, ref, true, 1, scale), fast2 = compile_preset(name, ref, true, 2, scale);
-    const double w1 = wall_per_sim_s(fast1, landed, window_ms), w2 = wall_per_sim_s(fast2, landed, window_ms);
-    const double pair = side_by_side(fast1, landed, window_ms);
-    std::printf("  mass scale %g: multi-rate dt %.3f us / %d sub-steps\n", scale, fast1.time_step * 1e3, fast1.substeps);
-    std::printf("             1 thread  %.0f wall s per simulated s (%.1f min per 12-s cycle): %.2fx single-rate\n",
-                w1, w1 * kCycleS / 60, exact1 / w1);
-    std::printf("             2 threads %.0f wall s per simulated s (%.1f min per 12-s cycle): %.2fx single-rate on 1 "
-                "thread, %.2fx multi-rate on 2\n",
-                w2, w2 * kCycleS / 60, exact1 / w2, multi2 / w2);
-    std::printf("             design loop: %.1f robot-cycles per hour with one run on two threads, %.1f with two "
-                "one-thread runs side by side (%.0f wall s per simulated s each)\n",
-                3600 / (w2 * kCycleS), 2 * 3600 / (pair * kCycleS), pair);
-  }
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string ref = "../shared/reference", only;
   double window_ms = 3, settle_ms = 30;
-  std::vector<double> scales;  // --mass-scale: none unless asked (it fails the ensemble test: docs/solvers.md)
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&] {
@@ -108,10 +77,9 @@ int main(int argc, char** argv) {
     if (a == "--window-ms") window_ms = std::stod(value());
     else if (a == "--settle-ms") settle_ms = std::stod(value());
     else if (a == "--only") only = value();
-    else if (a == "--mass-scale") scales = parse_scales(value());
     else if (!a.empty() && a[0] != '-') ref = a;
     else {
-      std::fprintf(stderr, "usage: bench_noisy [REF_DIR] [--window-ms W] [--settle-ms S] [--only PRESET] [--mass-scale S1,S2]\n");
+      std::fprintf(stderr, "usage: bench_noisy [REF_DIR] [--window-ms W] [--settle-ms S] [--only PRESET]\n");
       return 2;
     }
   }
@@ -129,7 +97,7 @@ int main(int argc, char** argv) {
       for (auto t : landed.wall.touching) touching += t;
       std::printf("%s: %d nodes, noise kT %.3g J, settled %.0f ms (%d nodes on the floor), windows of %.1f ms\n",
                   name.c_str(), settle.node_count, settle.solver.temperature * 1e-6, settle_ms, touching, window_ms);
-      double exact1 = 0, multi2 = 0;
+      double exact1 = 0;
       for (int threads : {1, 2}) {
         const Model exact = compile_preset(name, ref, false, threads);
         const Model fast = compile_preset(name, ref, true, threads);
@@ -138,7 +106,6 @@ int main(int argc, char** argv) {
         const double we = wall_per_sim_s(exact, landed, window_ms, &rebuilds, &pairs);
         const double wf = wall_per_sim_s(fast, landed, window_ms);
         if (threads == 1) exact1 = we;
-        else multi2 = wf;
         std::printf("  %d thread%s: single-rate dt %.3f us: %.0f wall s per simulated s (%.1f h per 12-s cycle)\n",
                     threads, threads > 1 ? "s" : " ", exact.time_step * 1e3, we, we * kCycleS / 3600);
         if (threads == 1)
@@ -154,7 +121,6 @@ int main(int argc, char** argv) {
                       3600 / (wf * kCycleS), 2 * 3600 / (pair * kCycleS), pair);
         }
       }
-      mass_scaled_rows(name, ref, landed, window_ms, exact1, multi2, scales);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_noisy: %s\n", e.what());

@@ -81,7 +81,6 @@ SolverSettings translate_solver(const v1::Solver& s) {
   o.threads = s.threads() == 0 ? 1 : static_cast<int>(s.threads());
   o.multi_rate = s.multi_rate();
   o.implicit_order = s.implicit_order() == 2 ? 2 : 1;
-  o.mass_scale = s.mass_scale() > 0 ? s.mass_scale() : 1.0;
   o.replicas = s.replicas() > 1 ? static_cast<int>(s.replicas()) : 1;
   return o;
 }

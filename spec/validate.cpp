@@ -81,22 +81,6 @@ void validate_constraints(const v1::JobSpec& spec, Checker& c) {
   }
 }
 
-// 0 = 1 (unset); above 1e4 the inertial time s * drag_time passes a field cycle of the decks.
-constexpr double kMaxMassScale = 1e4;
-
-void validate_mass_scale(const v1::Solver& s, Checker& c) {
-  const double k = s.mass_scale();
-  if (!std::isfinite(k)) return;  // the generic walk reported it
-  if (k != 0 && (k < 1 || k > kMaxMassScale)) {
-    c.add("solver.mass_scale", format_number(k) + " is outside the allowed 0 or [1, " + format_number(kMaxMassScale) +
-                                   "] (0 or 1 = the physical mass)");
-    return;
-  }
-  if (k > 1 && s.method() == v1::Solver::IMPLICIT)
-    c.add("solver.mass_scale", format_number(k) + " with solver.method=IMPLICIT: mass scaling is for the explicit "
-                                                  "solver's stable step (allowed 0 or 1 with IMPLICIT)");
-}
-
 constexpr unsigned kMaxReplicas = 64;
 
 void validate_replicas(const v1::Solver& s, Checker& c) {
@@ -145,7 +129,6 @@ void validate_solver_output(const v1::JobSpec& spec, Checker& c) {
     c.add("solver.implicit_order", std::to_string(s.implicit_order()) +
                                        " with solver.method=EXPLICIT: the order is the implicit solver's (allowed 0 "
                                        "with EXPLICIT; 0..2 with IMPLICIT)");
-  validate_mass_scale(s, c);
   validate_replicas(s, c);
   if (s.threads() > static_cast<unsigned>(kMaxThreads))
     c.add("solver.threads", std::to_string(s.threads()) + " must be <= " +

@@ -80,10 +80,8 @@ void build_constraints(const Scene& s, Model& m) {
       m.lock_mask[i] |= (l.x ? 1 : 0) | (l.y ? 2 : 0) | (l.z ? 4 : 0);
   for (int i = 0; i < n; ++i)
     if (m.lock_mask[i]) m.locked.push_back(i);
-  // The integrator's inverse mass is the inertial one (solver.mass_scale); the forces keep `mass`.
   m.inv_mass.resize(n);
-  const double inertia = s.solver.mass_scale;
-  for (int i = 0; i < n; ++i) m.inv_mass[i] = m.lock_mask[i] == 7 ? 0.0 : 1.0 / (inertia * m.mass[i]);
+  for (int i = 0; i < n; ++i) m.inv_mass[i] = m.lock_mask[i] == 7 ? 0.0 : 1.0 / m.mass[i];
   if (static_cast<int>(m.clamped.size()) == n) throw ModelError("every node is clamped");
 }
 
@@ -269,10 +267,6 @@ Model compile(const Scene& s) {
     throw ModelError("one material per element required");
   if (static_cast<int>(s.element_magnetization.size()) != ne)
     throw ModelError("one magnetization per element required");
-  if (!(s.solver.mass_scale >= 1 && s.solver.mass_scale <= 1e4))
-    throw ModelError("solver mass scale " + std::to_string(s.solver.mass_scale) + " outside [1, 1e4]");
-  if (s.solver.mass_scale != 1 && s.solver.method == SolverMethod::kImplicit)
-    throw ModelError("mass scaling is for the explicit solver (the implicit one integrates the physical mass)");
   Model m;
   m.node_count = s.mesh.node_count();
   m.mesh = s.mesh;
@@ -294,9 +288,8 @@ Model compile(const Scene& s) {
   m.output = s.output;
   if (m.solver.threads < 1) m.solver.threads = 1;
   const double omega_lattice = estimate_omega_max(m);
-  // Contact is often stiffer than the lattice (docs/model.md §9.2): the lightest node on the floor,
-  // with its inertial mass.
-  const double m_min = s.solver.mass_scale * *std::min_element(m.mass.begin(), m.mass.end());
+  // Contact is often stiffer than the lattice (docs/model.md §9.2): the lightest node on the floor.
+  const double m_min = *std::min_element(m.mass.begin(), m.mass.end());
   const double omega_wall =
       m.wall.enabled ? std::sqrt(contact_stiffness(m.wall.law, m.wall.radius) / m_min) : 0.0;
   const double omega_self =

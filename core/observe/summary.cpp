@@ -143,7 +143,6 @@ Summary SummaryBuilder::finish(const Model& m) const {
   s.stable_time_step = m.stable_time_step;
   s.substeps = m.substeps;
   s.fine_time_step = m.fine_time_step;
-  s.mass_scale = m.solver.mass_scale;
   s.nodes = m.node_count;
   s.elements = m.mesh.element_count();
   s.cilia = static_cast<int>(m.cilia.size());
@@ -230,7 +229,6 @@ std::string summary_json(const Summary& s) {
   o << "  \"steps\": " << s.steps << ",\n  \"frames\": " << s.frames << ",\n";
   o << "  \"time_step_s\": " << num(s.time_step * units::kSPerTime) << ",\n";
   o << "  \"stable_time_step_s\": " << num(s.stable_time_step * units::kSPerTime) << ",\n";
-  o << "  \"mass_scale\": " << num(s.mass_scale) << ",\n";
   if (s.substeps > 1)
     o << "  \"multi_rate\": {\"substeps\": " << s.substeps << ", \"fine_time_step_s\": " << num(s.fine_time_step * units::kSPerTime)
       << ", \"mean_fine_nodes\": " << num(s.mean_fine_nodes) << ", \"missed_touchdowns\": " << s.missed_touchdowns

@@ -23,7 +23,6 @@ struct Summary {
   double fine_time_step = 0;    // ms
   double mean_fine_nodes = 0;
   std::int64_t missed_touchdowns = 0;
-  double mass_scale = 1;        // solver.mass_scale: inertial over physical mass
   double wall_seconds = 0;
   // Rotations of the field while it was on (from FieldProgram::start_ms, the robots' 0.3-s
   // gravity relaxation excluded).

@@ -66,9 +66,6 @@ struct SolverSettings {
   std::uint64_t seed = 1;
   int threads = 1;
   bool multi_rate = false;    // EXPLICIT: sub-steps for the nodes near the floor (Model::substeps)
-  // EXPLICIT: the inertial mass is this times the physical one; every force (gravity, drag and
-  // noise, contact damping) keeps the physical mass (docs/solvers.md, "Mass scaling").
-  double mass_scale = 1;
   // Noise replicas (core/replicas.h): the run is repeated with seeds seed, seed + 1, ...
   int replicas = 1;
   int implicit_order = 1;     // IMPLICIT: 1 backward Euler, 2 BDF2 (ImplicitSettings::order)

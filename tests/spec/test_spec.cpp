@@ -281,14 +281,6 @@ TEST(SpecValidate, MalformedSpecsReportTheFieldPath) {
          s.mutable_solver()->set_replicas(4);
          s.mutable_solver()->set_temperature(0);
        }, "solver.replicas", "every replica would be the same run"},
-      {"mass scale below one", [](JobSpec& s) { s.mutable_solver()->set_mass_scale(0.5); }, "solver.mass_scale",
-       "allowed 0 or [1, 1e4]"},
-      {"mass scale too large", [](JobSpec& s) { s.mutable_solver()->set_mass_scale(2e4); }, "solver.mass_scale",
-       "allowed 0 or [1, 1e4]"},
-      {"mass scaling with the implicit solver", [](JobSpec& s) {
-         s.mutable_solver()->set_mass_scale(25);
-         s.mutable_solver()->set_method(v1::Solver::IMPLICIT);
-       }, "solver.mass_scale", "allowed 0 or 1 with IMPLICIT"},
       {"field too strong", [](JobSpec& s) { s.mutable_field()->set_magnitude_t(100); }, "field.magnitude_t", "<= 10"},
       {"negative rate", [](JobSpec& s) { s.mutable_field()->set_rotation_rate_deg_per_s(-30); },
        "field.rotation_rate_deg_per_s", ">= 0"},
