@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdio>
 #include <exception>
 #include <numbers>
 #include <sstream>
@@ -49,12 +48,7 @@ void for_each_replica(int count, int parallel, const std::function<void(int)>& b
 }
 
 namespace {
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
+std::string num(double v) { return json_number(v); }
 
 // One figure over the replicas: every replica's value (null where it has none) and the scatter
 // of the finite ones.

@@ -190,13 +190,15 @@ Summary SummaryBuilder::finish(const Model& m) const {
   return s;
 }
 
-namespace {
-std::string num(double v) {
+std::string json_number(double v) {
   if (!std::isfinite(v)) return "null";
   char b[32];
   std::snprintf(b, sizeof b, "%.10g", v);
   return b;
 }
+
+namespace {
+std::string num(double v) { return json_number(v); }
 std::string json_string(const std::string& text) {
   std::string q = "\"";
   for (char ch : text) {

@@ -97,5 +97,7 @@ class SummaryBuilder {
 int lifted_cilia(const Summary& s);
 
 std::string summary_json(const Summary& s);
+// A number as the result files write it (10 significant digits; NaN and infinities as null).
+std::string json_number(double v);
 
 }  // namespace metachron
