@@ -128,9 +128,12 @@ endif()
 set_tests_properties(FuzzRegressions.jobspec PROPERTIES TIMEOUT 120
   ENVIRONMENT "${METACHRON_TEST_ENV}")
 
-# The pool's shared job store against a throwaway PostgreSQL server (tests/common/pg_server.h).
-file(GLOB POOL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pool/*.cpp)
-add_executable(pool_tests ${POOL_TEST_SOURCES})
-target_link_libraries(pool_tests PRIVATE metachron_pg_store GTest::gtest_main)
-target_include_directories(pool_tests PRIVATE ${PROJECT_SOURCE_DIR})
-gtest_discover_tests(pool_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS pool ENVIRONMENT "${METACHRON_TEST_ENV}")
+# The pool's shared job store against a throwaway PostgreSQL server (tests/common/pg_server.h);
+# metachron_pg_store is the server's, so without the server there is no pool to test.
+if(METACHRON_BUILD_SERVER)
+  file(GLOB POOL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pool/*.cpp)
+  add_executable(pool_tests ${POOL_TEST_SOURCES})
+  target_link_libraries(pool_tests PRIVATE metachron_pg_store GTest::gtest_main)
+  target_include_directories(pool_tests PRIVATE ${PROJECT_SOURCE_DIR})
+  gtest_discover_tests(pool_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS pool ENVIRONMENT "${METACHRON_TEST_ENV}")
+endif()

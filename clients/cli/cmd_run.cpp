@@ -264,12 +264,15 @@ int run_replicas(const Args& args, const Job& job, const Model& model, const std
   std::mutex print;
   g_interrupted.store(false);
   std::signal(SIGINT, on_sigint);
+  for (int r = 0; r < n; ++r) folders[r] = replica_folder(seeds[r]);
   for_each_replica(n, parallel, [&](int r) {
-    folders[r] = replica_folder(seeds[r]);
+    if (g_interrupted.load()) return;  // stopped: the replicas not begun are left for --resume
     const std::string dir = out_dir + "/" + folders[r];
     try {
       namespace fs = std::filesystem;
-      if (resume && fs::exists(dir + "/spec.json")) {
+      // A replica stopped before its first checkpoint has nothing to go on from: run it again.
+      if (resume && fs::exists(dir + "/spec.json") &&
+          (fs::exists(dir + "/checkpoint.bin") || summary_complete(dir + "/summary.json"))) {
         codes[r] = resume_dir(quiet, dir, false);
       } else {
         Job one = job;
@@ -299,12 +302,16 @@ int run_replicas(const Args& args, const Job& job, const Model& model, const std
   for (int r = 0; r < n; ++r) figures.push_back(stored_figures(out_dir + "/" + folders[r]));
   write_text_atomically(out_dir + "/replicas.json", replicas_json(seeds, folders, figures));
   std::vector<double> crawl;
-  for (const auto& f : figures)
-    if (f.complete && std::isfinite(f.displacement_per_cycle)) crawl.push_back(f.displacement_per_cycle);
+  int unfinished = 0;
+  for (const auto& f : figures) {
+    if (!f.complete) ++unfinished;
+    else if (std::isfinite(f.displacement_per_cycle)) crawl.push_back(f.displacement_per_cycle);
+  }
   if (!args.quiet && !crawl.empty()) {
     const Scatter sc = scatter(crawl);
-    std::cout << "  crawl       " << signed_mm(sc.mean) << " mm per field cycle over " << sc.n << " replica"
+    std::cout << "  crawl       " << signed_mm(sc.mean) << " mm per field cycle over " << sc.n << " finished replica"
               << (sc.n == 1 ? "" : "s");
+    if (unfinished) std::cout << " (" << unfinished << " of " << n << " not finished)";
     if (sc.n >= 2) {
       char b[96];
       std::snprintf(b, sizeof b, " (sd %.3f, standard error %.3f)", sc.sd, sc.se());

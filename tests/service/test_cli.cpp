@@ -106,10 +106,10 @@ TEST(ServiceCli, RunReplicasAreTheRunsOfTheirSeeds) {
   TempDir tmp;
   const std::string spec_path = tmp / "spec.json";
   spec::save_spec_file(tiny_spec(0.02, 0.001, 40), spec_path);
-  Cli reps = cli(tmp, "run " + quote(spec_path) + " --set solver.replicas=3 --threads 2 --out " + quote(tmp / "reps"));
+  Cli reps = cli(tmp, "run " + quote(spec_path) + " --set solver.replicas=4 --threads 2 --out " + quote(tmp / "reps"));
   ASSERT_EQ(reps.code, 0) << reps.err;
-  EXPECT_NE(reps.out.find("replicas: 3 runs with seeds 40..42"), std::string::npos) << reps.out;
-  for (int seed : {40, 41, 42}) {
+  EXPECT_NE(reps.out.find("replicas: 4 runs with seeds 40..43"), std::string::npos) << reps.out;
+  for (int seed : {40, 41, 42, 43}) {
     const std::string one = tmp / ("one" + std::to_string(seed));
     ASSERT_EQ(cli(tmp, "run " + quote(spec_path) + " --set solver.seed=" + std::to_string(seed) + " --quiet --out " +
                            quote(one)).code, 0);
@@ -125,18 +125,21 @@ TEST(ServiceCli, RunReplicasAreTheRunsOfTheirSeeds) {
   ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(slurp(tmp / "reps/replicas.json"), &summary).ok());
   EXPECT_TRUE(summary.fields().at("complete").bool_value());
   const auto& tip = summary.fields().at("figures").struct_value().fields().at("wall_seconds").struct_value().fields();
-  EXPECT_EQ(tip.at("n").number_value(), 3);
-  EXPECT_EQ(tip.at("values").list_value().values_size(), 3);
+  EXPECT_EQ(tip.at("n").number_value(), 4);
+  EXPECT_EQ(tip.at("values").list_value().values_size(), 4);
   EXPECT_TRUE(tip.at("standard_error").has_number_value());
 
-  // Stopped: one replica's summary removed (as a kill leaves it) and another's folder gone.
+  // Stopped: one replica after a checkpoint (its summary removed, as a kill leaves it), one
+  // before its first (no checkpoint either), and one never begun (no folder).
   std::filesystem::remove(tmp / "reps/seed-41/summary.json");
-  std::filesystem::remove_all(tmp / "reps/seed-42");
+  std::filesystem::remove(tmp / "reps/seed-42/summary.json");
+  std::filesystem::remove(tmp / "reps/seed-42/checkpoint.bin");
+  std::filesystem::remove_all(tmp / "reps/seed-43");
   const std::string kept = slurp(tmp / "reps/seed-40/summary.json");
   Cli resumed = cli(tmp, "run --resume " + quote(tmp / "reps"));
   ASSERT_EQ(resumed.code, 0) << resumed.err;
   EXPECT_EQ(slurp(tmp / "reps/seed-40/summary.json"), kept) << "a finished replica is left alone";
-  for (int seed : {41, 42})
+  for (int seed : {41, 42, 43})
     EXPECT_TRUE(slurp(tmp / ("one" + std::to_string(seed) + "/tips.csv")) ==
                 slurp(tmp / ("reps/seed-" + std::to_string(seed) + "/tips.csv")))
         << seed;
