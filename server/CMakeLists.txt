@@ -15,7 +15,7 @@ target_link_libraries(metachron_wire PUBLIC metachron_core metachron_grpc)
 
 add_library(metachron_pg_store STATIC pg_store.cpp)
 target_include_directories(metachron_pg_store PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(metachron_pg_store PUBLIC metachron_grpc PkgConfig::LIBPQ)
+target_link_libraries(metachron_pg_store PUBLIC metachron_wire metachron_grpc PkgConfig::LIBPQ)
 
 add_library(metachrond_lib STATIC
   admission.cpp admission_pool.cpp auth.cpp job_data.cpp job_execution.cpp job_manager.cpp job_requests.cpp job_runner.cpp

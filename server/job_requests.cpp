@@ -18,6 +18,20 @@ namespace {
 constexpr const char* kTokenPrefix = "before:";
 }
 
+std::string frames_lost(std::int64_t first, std::int64_t last, std::int64_t recorded, const std::string& why) {
+  const std::string which = first == last ? "frame " + std::to_string(first) + " of " + std::to_string(recorded) + " is"
+                                          : "frames " + std::to_string(first) + ".." + std::to_string(last) + " of " +
+                                                std::to_string(recorded) + " are";
+  return which + " lost: " + why;
+}
+
+bool add_data_loss(v1::Job& job, const std::string& what) {
+  if (job.data_loss().find(what) != std::string::npos) return false;  // each finding once
+  spdlog::error("{}: stored frames damaged: {}", job.name(), what);
+  job.set_data_loss(job.data_loss().empty() ? what : job.data_loss() + "; " + what);
+  return true;
+}
+
 std::string job_id(const std::string& name) {
   const std::string id = wire::parse_job_name(name);
   if (id.empty())

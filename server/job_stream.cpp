@@ -87,17 +87,10 @@ void JobManager::stream(const std::string& name, std::int64_t from_frame, bool o
 
 void JobManager::frames_damaged(const std::string& id, std::int64_t first, std::int64_t last, std::int64_t recorded,
                                 const std::string& why) const {
-  const std::string which = first == last ? "frame " + std::to_string(first) + " of " + std::to_string(recorded) + " is"
-                                          : "frames " + std::to_string(first) + ".." + std::to_string(last) + " of " +
-                                                std::to_string(recorded) + " are";
-  const std::string what = which + " lost: " + why;
+  const std::string what = requests::frames_lost(first, last, recorded, why);
   try {
     v1::Job job = get(id, false);
-    if (job.data_loss().find(what) == std::string::npos) {  // each finding once
-      spdlog::error("{}: stored frames damaged: {}", describe(job), what);
-      job.set_data_loss(job.data_loss().empty() ? what : job.data_loss() + "; " + what);
-      store_.update(id, job);
-    }
+    if (requests::add_data_loss(job, what)) store_.update(id, job);
   } catch (const std::exception& e) {  // the index itself is unwritable: the stream still says so
     spdlog::error("jobs/{}: stored frames damaged ({}); not recorded: {}", id, what, e.what());
   }

@@ -69,6 +69,11 @@ v1::Job queued_job(const v1::JobSpec& spec, int threads, std::int64_t frames_est
 void close_attempt(v1::Job& job, v1::JobState state, const v1::JobError* error, std::int64_t frames);
 // The log line of an attempt's end; `interrupted` says what happens to a job put back to QUEUED.
 void log_attempt_end(const v1::Job& done, const char* interrupted);
+// An ended job's stored frames first..last (of `recorded`) found damaged or missing: the finding
+// ("frame 7 of 30 is lost: why") added to job.data_loss unless it is there already (true: the
+// job changed and must be written back), and logged when new.
+std::string frames_lost(std::int64_t first, std::int64_t last, std::int64_t recorded, const std::string& why);
+bool add_data_loss(v1::Job& job, const std::string& what);
 }  // namespace requests
 
 }  // namespace metachron::server

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdlib>
 
+#include "server/crc32c.h"
 #include "server/job_row.h"
 
 namespace metachron::server {
@@ -46,6 +47,12 @@ CREATE TABLE checkpoints (
   job_id text PRIMARY KEY REFERENCES jobs (id) ON DELETE CASCADE,
   record bytea NOT NULL                            -- core/checkpoint.h's serialized form
 );
+)sql",
+    // 3: a CRC-32C of each frame record, verified on every read: PostgreSQL's own page checksums
+    // are off by default, and a changed byte must not be served as a frame. Rows stored before
+    // (NULL) are read unverified.
+    R"sql(
+ALTER TABLE frames ADD COLUMN crc bigint;
 )sql",
 };
 static_assert(std::size(kMigrations) == PgStore::kSchemaVersion, "one migration per schema version");
@@ -381,8 +388,9 @@ void PgStore::append_frames(const Claim& claim, std::int64_t first, const std::v
     if (c.rows() != 1) throw LostClaim("job " + claim.job_id + ": frames of a claim that was taken over");
     for (std::size_t k = 0; k < records.size(); ++k) {
       const std::string idx = std::to_string(first + static_cast<std::int64_t>(k));
-      Result ins = run("INSERT INTO frames (job_id, idx, record) VALUES ($1, $2, $3) ON CONFLICT DO NOTHING",
-                       {claim.job_id, idx, records[k]}, 0b100);
+      const std::string crc = std::to_string(crc32c(records[k].data(), records[k].size()));
+      Result ins = run("INSERT INTO frames (job_id, idx, record, crc) VALUES ($1, $2, $3, $4) ON CONFLICT DO NOTHING",
+                       {claim.job_id, idx, records[k], crc}, 0b100);
       if (ins.affected() == 1) continue;
       // Stored already (a rerun after a takeover): it must be the same frame, bit for bit.
       Result old = run("SELECT record FROM frames WHERE job_id = $1 AND idx = $2", {claim.job_id, idx});
@@ -397,10 +405,20 @@ void PgStore::append_frames(const Claim& claim, std::int64_t first, const std::v
 std::vector<std::string> PgStore::frames(const std::string& id, std::int64_t first, int limit) const {
   std::lock_guard lock(mu_);
   // Contiguous from `first`: a gap (impossible under the claim's fencing) ends the answer.
-  Result r = run("SELECT idx, record FROM frames WHERE job_id = $1 AND idx >= $2 ORDER BY idx LIMIT $3",
+  Result r = run("SELECT idx, record, crc FROM frames WHERE job_id = $1 AND idx >= $2 ORDER BY idx LIMIT $3",
                  {id, std::to_string(first), std::to_string(std::max(0, limit))});
   std::vector<std::string> out;
-  for (int i = 0; i < r.rows() && r.integer(i, 0) == first + i; ++i) out.push_back(r.bytes(i, 1));
+  for (int i = 0; i < r.rows() && r.integer(i, 0) == first + i; ++i) {
+    std::string record = r.bytes(i, 1);
+    if (!r.null(i, 2)) {
+      const std::int64_t stored = r.integer(i, 2), actual = crc32c(record.data(), record.size());
+      if (stored != actual && !out.empty()) break;  // the good ones first; the next call throws
+      if (stored != actual)
+        throw FrameDamaged(first + i, "its bytes do not match their checksum (CRC-32C " + std::to_string(actual) +
+                                          ", stored " + std::to_string(stored) + ")");
+    }
+    out.push_back(std::move(record));
+  }
   return out;
 }
 

@@ -47,9 +47,17 @@ class LostClaim : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A stored frame whose bytes do not match the checksum stored with them: damaged in the
+// database. `index` is the frame's.
+class FrameDamaged : public std::runtime_error {
+ public:
+  FrameDamaged(std::int64_t frame_index, const std::string& why) : std::runtime_error(why), index(frame_index) {}
+  std::int64_t index;
+};
+
 class PgStore {
  public:
-  static constexpr int kSchemaVersion = 2;
+  static constexpr int kSchemaVersion = 3;
   // conninfo: a libpq connection string or URI (postgresql://...). Connects, applies the
   // migrations this build knows (under an advisory lock, so daemons starting together do not
   // race) and throws std::runtime_error for an unreachable server or a schema it does not know.
@@ -103,7 +111,8 @@ class PgStore {
   // already stored at an index must be the same bytes (a resumed run's rerun), else LostClaim's
   // sibling std::runtime_error is thrown: the store never holds two versions of a frame.
   void append_frames(const Claim& claim, std::int64_t first, const std::vector<std::string>& records);
-  // Records first, first + 1, ... (at most limit), in order.
+  // Records first, first + 1, ... (at most limit), in order, each checked against its CRC-32C:
+  // the answer ends before the first that does not match, and FrameDamaged when that is `first`.
   std::vector<std::string> frames(const std::string& id, std::int64_t first, int limit) const;
   std::int64_t frame_count(const std::string& id) const;
 

@@ -25,6 +25,8 @@ auto through_store(F&& f) -> decltype(f()) {
     return f();
   } catch (const ApiError&) {
     throw;
+  } catch (const FrameDamaged&) {  // the store answered: its data is damaged, not unreachable
+    throw;
   } catch (const std::exception& e) {
     throw ApiError(ErrorCode::kUnavailable, std::string("the pool's job store cannot be reached: ") + e.what());
   }
@@ -270,6 +272,20 @@ void PoolManager::remove(const std::string& name) {
   spdlog::info("{}: deleted", describe(job));
 }
 
+void PoolManager::frames_damaged(const v1::Job& job, std::int64_t first, std::int64_t last, std::int64_t recorded,
+                                 const std::string& why) const {
+  const std::string what = requests::frames_lost(first, last, recorded, why);
+  if (is_terminal(job.state())) {  // a running job's frames are its owner's to write
+    try {
+      v1::Job updated = job;
+      if (requests::add_data_loss(updated, what)) store_.update(requests::job_id(job.name()), updated);
+    } catch (const std::exception& e) {  // the store refuses the write: the stream still says so
+      spdlog::error("{}: stored frames damaged ({}); not recorded: {}", job.name(), what, e.what());
+    }
+  }
+  throw ApiError(ErrorCode::kDataLoss, "the job's stored " + what);
+}
+
 void PoolManager::stream(const std::string& name, std::int64_t from_frame, bool omit_positions,
                          const std::function<bool(const v1::Frame&)>& write, const std::function<bool()>& gone) const {
   const std::string id = requests::job_id(name);
@@ -291,25 +307,28 @@ void PoolManager::stream(const std::string& name, std::int64_t from_frame, bool 
     if (!job) throw ApiError(ErrorCode::kNotFound, "job " + wire::job_name(id) + " not found");
     const bool done = is_terminal(job->state());
     const std::int64_t recorded = job->progress().frames();
-    const auto batch = through_store([&] { return store_.frames(id, next, kBatch); });
+    std::vector<std::string> batch;
+    try {
+      batch = through_store([&] { return store_.frames(id, next, kBatch); });
+    } catch (const FrameDamaged& e) {
+      frames_damaged(*job, e.index, e.index, recorded, e.what());
+    }
     if (first_pass && done && batch.empty() && next > recorded)
       throw ApiError(ErrorCode::kOutOfRange, "from_frame: " + std::to_string(next) + " is past the job's end (" +
                                                  std::to_string(recorded) + " frames, 0.." +
                                                  std::to_string(recorded - 1) + ")");
     first_pass = false;
     for (const auto& bytes : batch) {
-      if (!frame.ParseFromString(bytes))
-        throw ApiError(ErrorCode::kDataLoss, "stored frame " + std::to_string(next) + " cannot be parsed");
+      if (!frame.ParseFromString(bytes)) frames_damaged(*job, next, next, recorded, "its record cannot be parsed");
       if (omit_positions) frame.clear_positions_m();
       if (gone() || !write(frame)) return;
       ++next;
     }
-    if (static_cast<int>(batch.size()) == kBatch) continue;
+    // A full batch, or an ended job with frames still to come (the store's answer ends before a
+    // damaged frame: asked again from there, it says which): read on.
+    if (static_cast<int>(batch.size()) == kBatch || (done && !batch.empty() && recorded > next)) continue;
     if (done) {
-      if (recorded > next)
-        throw ApiError(ErrorCode::kDataLoss, "the job's stored frames " + std::to_string(next) + ".." +
-                                                 std::to_string(recorded - 1) + " of " + std::to_string(recorded) +
-                                                 " are missing from the store");
+      if (recorded > next) frames_damaged(*job, next, recorded - 1, recorded, "missing from the store");
       return;
     }
     if (stopping_)

@@ -67,6 +67,10 @@ class PoolManager final : public Jobs {
   void finish(Running& r, v1::JobState state, const v1::JobError* error);
   std::shared_ptr<Running> find_running(const std::string& id) const;
   std::optional<v1::Job> overlay(const std::string& id) const;  // the live view of a job run here
+  // An ended job's stored frames found damaged or missing: recorded in its Job.data_loss (the
+  // single daemon's rule, requests::add_data_loss), then the stream ends with kDataLoss.
+  [[noreturn]] void frames_damaged(const v1::Job& job, std::int64_t first, std::int64_t last, std::int64_t recorded,
+                                   const std::string& why) const;
 
   PgStore& store_;
   ManagerOptions opt_;

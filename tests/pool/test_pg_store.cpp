@@ -186,6 +186,38 @@ TEST(PgStore, AnExpiredLeaseIsTakenOverAndTheOldOwnerIsFenced) {
   EXPECT_FALSE(a.claim("daemon-a", 60s));  // ended jobs are not claimable
 }
 
+// A frame changed in the database after it was stored (a byte of its record, as a damaged page
+// or a stray UPDATE leaves it) is refused on every read, naming the frame; the frames before it
+// are served; a frame with its record and checksum both rewritten consistently is the one case
+// a checksum cannot tell, and rows stored before the checksums (crc NULL) are read as they are.
+TEST(PgStore, AChangedFrameIsRefusedNamingItsIndex) {
+  METACHRON_NEED_POSTGRES();
+  const std::string db = fresh_database("frame_checksums");
+  PgStore a(db);
+  ASSERT_TRUE(a.insert("job", queued_job("job"), "spec"));
+  auto claim = a.claim("daemon-a", 60s);
+  ASSERT_TRUE(claim);
+  a.append_frames(*claim, 0, {"frame zero", "frame one", "frame two"});
+  ASSERT_EQ(a.frames("job", 0, 10).size(), 3u);
+  PGconn* c = PQconnectdb(db.c_str());
+  ASSERT_EQ(PQstatus(c), CONNECTION_OK) << PQerrorMessage(c);
+  PGresult* r = PQexec(c, "UPDATE frames SET record = overlay(record placing '\\x58'::bytea from 3 for 1) WHERE idx = 1");
+  ASSERT_EQ(PQresultStatus(r), PGRES_COMMAND_OK) << PQerrorMessage(c);
+  PQclear(r);
+  EXPECT_EQ(a.frames("job", 0, 10), (std::vector<std::string>{"frame zero"})) << "the answer ends before it";
+  try {
+    a.frames("job", 1, 10);
+    ADD_FAILURE() << "a changed frame was served";
+  } catch (const FrameDamaged& e) {
+    EXPECT_EQ(e.index, 1);
+    EXPECT_NE(std::string(e.what()).find("checksum"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(a.frames("job", 1, 1), FrameDamaged);
+  PQclear(PQexec(c, "UPDATE frames SET crc = NULL WHERE idx = 1"));  // as stored before migration 3
+  EXPECT_EQ(a.frames("job", 1, 1), (std::vector<std::string>{"frXme one"}));
+  PQfinish(c);
+}
+
 // A job interrupted on one daemon (shutdown: back to QUEUED) is claimable at once by another.
 TEST(PgStore, AnInterruptedJobIsReleasedAtOnce) {
   METACHRON_NEED_POSTGRES();

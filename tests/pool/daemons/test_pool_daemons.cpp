@@ -161,6 +161,38 @@ TEST(PoolDaemons, ADaemonStoppedWithSigtermReleasesItsJobToAnotherAtOnce) {
   expect_same_summary(job.summary(), local.summary);
 }
 
+// A byte of a finished job's stored frame changed in the database: every daemon's stream ends
+// with DATA_LOSS naming the frame after serving the frames before it, and the job records the
+// loss (Job.data_loss), as the single daemon's store does; a changed frame is never a success.
+TEST(PoolDaemons, AChangedFrameRowIsDataLossNotASuccess) {
+  METACHRON_NEED_POSTGRES();
+  const std::string db = fresh_database("pool_corrupt");
+  TempDir dir;
+  auto a = pool_daemon(dir, db, "a"), b = pool_daemon(dir, db, "b");
+  const std::string name = submit(*a->stub(), tiny_spec(0.02, 0.001, 15)).name();
+  const v1::Job done = wait_ended(*a->stub(), name, 60s);
+  ASSERT_EQ(done.state(), v1::SUCCEEDED) << done.error().message();
+  ASSERT_TRUE(done.data_loss().empty());
+  PGconn* c = PQconnectdb(db.c_str());
+  ASSERT_EQ(PQstatus(c), CONNECTION_OK) << PQerrorMessage(c);
+  PGresult* r = PQexec(c, "UPDATE frames SET record = overlay(record placing '\\xff'::bytea from 12 for 1) WHERE idx = 7");
+  ASSERT_EQ(PQresultStatus(r), PGRES_COMMAND_OK) << PQerrorMessage(c);
+  ASSERT_STREQ(PQcmdTuples(r), "1");
+  PQclear(r);
+  PQfinish(c);
+  for (Daemon* d : {a.get(), b.get()}) {
+    grpc::Status status;
+    const auto frames = stream_all(*d->stub(), name, 0, &status);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::DATA_LOSS) << status.error_message();
+    EXPECT_NE(status.error_message().find("frame 7 of"), std::string::npos) << status.error_message();
+    EXPECT_EQ(frames.size(), 7u) << "the frames before the damaged one are served";
+  }
+  const v1::Job after = get_job(*b->stub(), name);
+  EXPECT_NE(after.data_loss().find("frame 7 of"), std::string::npos) << after.data_loss();
+  EXPECT_NE(after.data_loss().find("checksum"), std::string::npos) << after.data_loss();
+  EXPECT_EQ(after.data_loss().find("frame 7 of"), after.data_loss().rfind("frame 7 of")) << "recorded once";
+}
+
 TEST(PoolDaemons, AStreamOnOneDaemonReceivesEveryFrameOfAJobRunningOnAnother) {
   METACHRON_NEED_POSTGRES();
   const std::string db = fresh_database("pool_stream");
