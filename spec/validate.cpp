@@ -147,22 +147,32 @@ void validate_solver_output(const v1::JobSpec& spec, Checker& c) {
               " frames, more than " + format_number(kMaxFrames));
 }
 
+constexpr std::size_t kMaxNameChars = 256;
+constexpr std::size_t kMaxPresetChars = 64;  // preset names are a few words (metachron presets)
+
+// Labels end up in logs, listings, every ListJobs page and file names: bounded, and no control
+// characters (a newline would forge a log line, a NUL cuts the text in C strings).
+void validate_label(const std::string& path, const std::string& text, std::size_t max_chars, Checker& c) {
+  const std::string allowed = "allowed: printable characters, at most " + std::to_string(max_chars);
+  if (text.size() > max_chars) {
+    c.add(path, std::to_string(text.size()) + " characters, at most " + std::to_string(max_chars));
+    return;
+  }
+  for (const unsigned char ch : text)
+    if (ch < 0x20 || ch == 0x7f) {
+      c.add(path, "contains a control character (code " + std::to_string(ch) + "); " + allowed);
+      return;
+    }
+}
+
 }  // namespace
 
 std::vector<FieldError> validate(const v1::JobSpec& spec) {
   std::vector<FieldError> out;
   validate_numbers(spec, out);
   Checker c(out);
-  if (spec.name().size() > 256)
-    c.add("name", std::to_string(spec.name().size()) + " characters, at most 256");
-  // Names end up in logs, listings and file names: no control characters (a newline would
-  // forge a log line, a NUL cuts the name in C strings).
-  for (const unsigned char ch : spec.name())
-    if (ch < 0x20 || ch == 0x7f) {
-      c.add("name", "contains a control character (code " + std::to_string(ch) +
-                        "); allowed: printable characters, at most 256");
-      break;
-    }
+  validate_label("name", spec.name(), kMaxNameChars, c);
+  validate_label("preset", spec.preset(), kMaxPresetChars, c);
   validate_geometry(spec, out);
   validate_material(spec.materials().cilia(), "materials.cilia", c);
   validate_material(spec.materials().substrate(), "materials.substrate", c);

@@ -275,6 +275,10 @@ TEST(SpecValidate, MalformedSpecsReportTheFieldPath) {
        }, "solver.implicit_order", "allowed 0 or 1: backward Euler, 2: BDF2"},
       {"an order with the explicit solver", [](JobSpec& s) { s.mutable_solver()->set_implicit_order(2); },
        "solver.implicit_order", "allowed 0 with EXPLICIT"},
+      {"a huge preset name", [](JobSpec& s) { s.set_preset(std::string(1 << 20, 'p')); }, "preset",
+       "1048576 characters, at most 64"},
+      {"a preset name with a newline", [](JobSpec& s) { s.set_preset("crawl\nforged"); }, "preset",
+       "control character"},
       {"too many replicas", [](JobSpec& s) { s.mutable_solver()->set_replicas(65); }, "solver.replicas",
        "allowed 0..64"},
       {"replicas without noise", [](JobSpec& s) {
