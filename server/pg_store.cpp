@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <thread>
 
 #include "server/crc32c.h"
 #include "server/job_row.h"
@@ -89,14 +90,32 @@ struct UniqueViolation : std::runtime_error {
 // A connection; throws when the server cannot be reached. Its notices ("relation already
 // exists, skipping", a shutdown's warning) are silenced: they are not the daemon's to print,
 // errors reach the caller as exceptions.
+//
+// Nothing waits on the server without bound (docs/service.md, "A pool of daemons"): the connect
+// gives up after 10 s; TCP keepalives find a peer that vanished (a partition) in ~25 s instead of
+// Linux's 2 h; and the session's own timeouts end a statement after 30 s, a lock wait after 10 s,
+// and a transaction of this session left idle for 5 s (its daemon stalled: SIGSTOP, a partition)
+// so that the locks it holds never outlive it. The URL's own settings win over these defaults.
 PGconn* open_connection(const std::string& conninfo) {
-  PGconn* c = PQconnectdb(conninfo.c_str());
+  const char* keys[] = {"connect_timeout", "keepalives", "keepalives_idle", "keepalives_interval",
+                        "keepalives_count", "dbname", nullptr};
+  const char* values[] = {"10", "1", "10", "5", "3", conninfo.c_str(), nullptr};
+  PGconn* c = PQconnectdbParams(keys, values, 1);
   if (!c || PQstatus(c) != CONNECTION_OK) {
     const std::string why = c ? one_line(PQerrorMessage(c)) : "out of memory";
     PQfinish(c);
     throw std::runtime_error("job store: cannot connect to PostgreSQL: " + why);
   }
   PQsetNoticeProcessor(c, [](void*, const char*) {}, nullptr);
+  PGresult* r = PQexec(c, "SET statement_timeout = '30s'; SET lock_timeout = '10s'; "
+                          "SET idle_in_transaction_session_timeout = '5s'");
+  const bool ok = PQresultStatus(r) == PGRES_COMMAND_OK;
+  PQclear(r);
+  if (!ok) {
+    const std::string why = one_line(PQerrorMessage(c));
+    PQfinish(c);
+    throw std::runtime_error("job store: cannot set the session's timeouts: " + why);
+  }
   return c;
 }
 
@@ -289,10 +308,13 @@ void PgStore::remove(const std::string& id) {
 std::optional<Claim> PgStore::claim(const std::string& owner, std::chrono::milliseconds lease) {
   std::lock_guard lock(mu_);
   // SKIP LOCKED: a row another daemon is claiming right now is passed over, not waited for.
+  // NO KEY UPDATE, the lock the UPDATE itself takes: it does not conflict with the key-share lock
+  // that a frames transaction's foreign key holds on the row, so a daemon stalled inside one
+  // never hides its job from a takeover.
   Result r = run(
       "UPDATE jobs SET owner = $1, claim_no = claim_no + 1, lease_until = now() + $2::double precision * interval '1 millisecond' "
       "WHERE seq = (SELECT seq FROM jobs WHERE state IN ($3, $4) AND (lease_until IS NULL OR lease_until < now()) "
-      "             ORDER BY seq LIMIT 1 FOR UPDATE SKIP LOCKED) "
+      "             ORDER BY seq LIMIT 1 FOR NO KEY UPDATE SKIP LOCKED) "
       "RETURNING id, claim_no, job",
       {owner, std::to_string(lease.count()), std::to_string(v1::QUEUED), std::to_string(v1::RUNNING)});
   if (r.rows() == 0) return std::nullopt;
@@ -381,17 +403,22 @@ void PgStore::append_frames(const Claim& claim, std::int64_t first, const std::v
   if (records.empty()) return;
   std::lock_guard lock(mu_);
   in_transaction([&] {
-    // The claim's row locked for the transaction: a takeover waits for it, and after one this
-    // daemon's frames are refused.
-    Result c = run("SELECT 1 FROM jobs WHERE id = $1 AND claim_no = $2 AND owner IS NOT NULL FOR UPDATE",
-                   {claim.job_id, std::to_string(claim.number)});
-    if (c.rows() != 1) throw LostClaim("job " + claim.job_id + ": frames of a claim that was taken over");
+    // Fenced in every statement (the claim's number must still be the job's), without locking
+    // the job's row: a takeover, a cancel or a progress write never waits behind this
+    // transaction. A takeover committed meanwhile makes the next insert find no row: LostClaim,
+    // and the batch rolls back whole.
+    const std::string number = std::to_string(claim.number);
     for (std::size_t k = 0; k < records.size(); ++k) {
+      if (k == 1 && stall_in_frames_transaction_.count() > 0) std::this_thread::sleep_for(stall_in_frames_transaction_);
       const std::string idx = std::to_string(first + static_cast<std::int64_t>(k));
       const std::string crc = std::to_string(crc32c(records[k].data(), records[k].size()));
-      Result ins = run("INSERT INTO frames (job_id, idx, record, crc) VALUES ($1, $2, $3, $4) ON CONFLICT DO NOTHING",
-                       {claim.job_id, idx, records[k], crc}, 0b100);
+      Result ins = run("INSERT INTO frames (job_id, idx, record, crc) SELECT id, $2, $3, $4 FROM jobs "
+                       "WHERE id = $1 AND claim_no = $5 AND owner IS NOT NULL ON CONFLICT DO NOTHING",
+                       {claim.job_id, idx, records[k], crc, number}, 0b100);
       if (ins.affected() == 1) continue;
+      if (run("SELECT 1 FROM jobs WHERE id = $1 AND claim_no = $2 AND owner IS NOT NULL", {claim.job_id, number})
+              .rows() != 1)
+        throw LostClaim("job " + claim.job_id + ": frames of a claim that was taken over");
       // Stored already (a rerun after a takeover): it must be the same frame, bit for bit.
       Result old = run("SELECT record FROM frames WHERE job_id = $1 AND idx = $2", {claim.job_id, idx});
       if (old.rows() != 1 || old.bytes(0, 0) != records[k])

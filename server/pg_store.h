@@ -5,19 +5,22 @@
 //
 // What it adds to the single daemon's index:
 // - Claims with leases. A daemon takes the oldest claimable job — queued, or running under a
-//   lease that has expired (its daemon died) — with SELECT ... FOR UPDATE SKIP LOCKED, so two
+//   lease that has expired (its daemon died) — with SELECT ... FOR NO KEY UPDATE SKIP LOCKED, so two
 //   daemons never take the same job, and renews its lease while it runs the job. Every write a
 //   daemon makes for a claimed job names the claim (owner and claim number): a daemon whose
 //   lease expired and whose job was taken over finds its writes refused (LostClaim) instead of
 //   overwriting the new owner's (fencing).
-// - Frames in the database (one row per frame record, keyed by job and index), so any daemon
+// - Frames in the database (one row per frame record, keyed by job and index, with a CRC-32C
+//   checked on every read), appended under the claim without locking the job's row, so any daemon
 //   serves any job's frames; each append notifies channel "metachron_frames" with the job id,
 //   so that streams on other daemons wake within the notification's latency instead of polling.
 // - A cancel request per job, set by whichever daemon receives the Cancel, read by the owner.
 // - Versioned schema migrations (table metachron_schema); a database whose schema is newer than
 //   this build knows is refused with an error naming both versions.
 // Thread-safe: one connection behind a mutex (writes are few and small; frames are batched by
-// the caller's sync interval). A broken connection is reopened once per call before failing.
+// the caller's sync interval). A broken connection is reopened once per call before failing;
+// every connection has bounded connects, keepalives and statement, lock and idle-transaction
+// timeouts (open_connection in pg_store.cpp).
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -133,6 +136,9 @@ class PgStore {
     pg_conn* conn_ = nullptr;
   };
   const std::string& conninfo() const { return conninfo_; }
+  // Fault injection for the tests: append_frames waits this long inside its transaction after
+  // the batch's first insert, as a daemon stopped there (SIGSTOP, a partition) would. 0 = never.
+  void stall_in_frames_transaction(std::chrono::milliseconds d) { stall_in_frames_transaction_ = d; }
 
  private:
   class Result;
@@ -147,6 +153,7 @@ class PgStore {
   mutable pg_conn* conn_ = nullptr;
   mutable bool in_transaction_ = false;  // no reconnect-and-retry inside one
   mutable std::mutex mu_;
+  std::chrono::milliseconds stall_in_frames_transaction_{0};
 };
 
 }  // namespace metachron::server

@@ -218,6 +218,44 @@ TEST(PgStore, AChangedFrameIsRefusedNamingItsIndex) {
   PQfinish(c);
 }
 
+// A daemon stalled inside its frames transaction (SIGSTOP, a partition) holds no lock that keeps
+// its job from the pool: a cancel request goes through at once, another daemon claims the job as
+// soon as the lease has run out, and the new owner's frames wait only until the server ends the
+// stalled session (idle in transaction for 5 s); the stalled daemon's batch is then refused.
+TEST(PgStore, ADaemonStalledInsideItsFramesTransactionBlocksNoTakeover) {
+  METACHRON_NEED_POSTGRES();
+  const std::string db = fresh_database("stalled_peer");
+  PgStore a(db), b(db);
+  ASSERT_TRUE(a.insert("job", queued_job("job"), "spec"));
+  auto first = a.claim("daemon-a", 400ms);
+  ASSERT_TRUE(first);
+  a.append_frames(*first, 0, {"f0", "f1"});
+  a.stall_in_frames_transaction(8s);
+  std::atomic<bool> stalled_failed{false};
+  std::thread stalled([&] {
+    try {
+      a.append_frames(*first, 2, {"f2 of a", "f3 of a"});
+    } catch (const std::exception&) {
+      stalled_failed = true;
+    }
+  });
+  std::this_thread::sleep_for(700ms);  // inside a's transaction, past its lease
+  const auto t0 = std::chrono::steady_clock::now();
+  auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  EXPECT_TRUE(b.request_cancel("job"));
+  EXPECT_LT(since(), 2.0) << "a cancel waited behind the stalled transaction";
+  auto second = b.claim("daemon-b", 60s);
+  ASSERT_TRUE(second) << "the stalled daemon's job was hidden from the takeover";
+  EXPECT_LT(since(), 2.0);
+  EXPECT_GT(second->number, first->number);
+  b.append_frames(*second, 2, {"f2", "f3", "f4"});
+  EXPECT_LT(since(), 9.0) << "the new owner's frames waited for the stalled daemon";
+  stalled.join();
+  EXPECT_TRUE(stalled_failed) << "the stalled daemon's late frames were taken";
+  EXPECT_EQ(b.frames("job", 0, 10), (std::vector<std::string>{"f0", "f1", "f2", "f3", "f4"}));
+  EXPECT_THROW(a.append_frames(*first, 5, {"late"}), LostClaim);
+}
+
 // A job interrupted on one daemon (shutdown: back to QUEUED) is claimable at once by another.
 TEST(PgStore, AnInterruptedJobIsReleasedAtOnce) {
   METACHRON_NEED_POSTGRES();
