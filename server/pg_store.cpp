@@ -87,6 +87,18 @@ struct UniqueViolation : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A command that sets a fresh connection up; on failure the connection is closed and the error
+// thrown, prefixed by `what`.
+void setup_or_close(PGconn* c, const char* sql, const char* what) {
+  PGresult* r = PQexec(c, sql);
+  const bool ok = PQresultStatus(r) == PGRES_COMMAND_OK;
+  PQclear(r);
+  if (ok) return;
+  const std::string why = one_line(PQerrorMessage(c));
+  PQfinish(c);
+  throw std::runtime_error(std::string("job store: ") + what + ": " + why);
+}
+
 // A connection; throws when the server cannot be reached. Its notices ("relation already
 // exists, skipping", a shutdown's warning) are silenced: they are not the daemon's to print,
 // errors reach the caller as exceptions.
@@ -107,15 +119,10 @@ PGconn* open_connection(const std::string& conninfo) {
     throw std::runtime_error("job store: cannot connect to PostgreSQL: " + why);
   }
   PQsetNoticeProcessor(c, [](void*, const char*) {}, nullptr);
-  PGresult* r = PQexec(c, "SET statement_timeout = '30s'; SET lock_timeout = '10s'; "
-                          "SET idle_in_transaction_session_timeout = '5s'");
-  const bool ok = PQresultStatus(r) == PGRES_COMMAND_OK;
-  PQclear(r);
-  if (!ok) {
-    const std::string why = one_line(PQerrorMessage(c));
-    PQfinish(c);
-    throw std::runtime_error("job store: cannot set the session's timeouts: " + why);
-  }
+  setup_or_close(c,
+                 "SET statement_timeout = '30s'; SET lock_timeout = '10s'; "
+                 "SET idle_in_transaction_session_timeout = '5s'",
+                 "cannot set the session's timeouts");
   return c;
 }
 
@@ -455,14 +462,7 @@ std::int64_t PgStore::frame_count(const std::string& id) const {
 }
 
 PgStore::FrameListener::FrameListener(const std::string& conninfo) : conn_(open_connection(conninfo)) {
-  PGresult* r = PQexec(conn_, "LISTEN metachron_frames");
-  const bool ok = PQresultStatus(r) == PGRES_COMMAND_OK;
-  PQclear(r);
-  if (!ok) {
-    const std::string why = one_line(PQerrorMessage(conn_));
-    PQfinish(conn_);
-    throw std::runtime_error("job store: LISTEN: " + why);
-  }
+  setup_or_close(conn_, "LISTEN metachron_frames", "LISTEN");
 }
 
 PgStore::FrameListener::~FrameListener() { PQfinish(conn_); }
