@@ -82,6 +82,15 @@ std::string one_line(const char* message) {
   return out;
 }
 
+// The server's errors that no retry cures (PermanentStoreError); the others (08 connection, 40
+// serialization and deadlock, 55P03 lock timeout, 57 cancels, timeouts and shutdowns, 53200 out
+// of memory, 53300 too many connections) pass.
+bool permanent_error(const std::string& sqlstate) {
+  if (sqlstate == "53100" || sqlstate == "53400") return true;  // disk full, a configuration limit
+  const std::string cls = sqlstate.substr(0, 2);
+  return cls == "22" || cls == "23" || cls == "42" || cls == "54" || cls == "58" || cls == "XX";
+}
+
 // SQLSTATE 23505: an insert met a UNIQUE constraint.
 struct UniqueViolation : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -194,6 +203,7 @@ PgStore::Result PgStore::run(const char* sql, const std::vector<std::string>& pa
     // committed before the drop or did not run; inside one the whole transaction has failed.
     if (attempt == 0 && !in_transaction_ && PQstatus(conn_) != CONNECTION_OK) continue;
     if (sqlstate == "23505") throw UniqueViolation("job store: " + why);
+    if (permanent_error(sqlstate)) throw PermanentStoreError("job store: " + why + " (SQLSTATE " + sqlstate + ")", sqlstate);
     throw std::runtime_error("job store: " + why);
   }
 }

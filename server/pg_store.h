@@ -50,6 +50,16 @@ class LostClaim : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The store answered with an error that retrying does not cure — a full disk (SQLSTATE class 53),
+// a constraint (23), a data or schema error (22, 42), a server-side I/O error (58) — as opposed
+// to one that does (the connection lost, a serialization failure or deadlock, a timeout, the
+// server shutting down), which stays a plain std::runtime_error. `sqlstate` is the server's code.
+class PermanentStoreError : public std::runtime_error {
+ public:
+  PermanentStoreError(const std::string& why, std::string code) : std::runtime_error(why), sqlstate(std::move(code)) {}
+  std::string sqlstate;
+};
+
 // A stored frame whose bytes do not match the checksum stored with them: damaged in the
 // database. `index` is the frame's.
 class FrameDamaged : public std::runtime_error {

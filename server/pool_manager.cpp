@@ -27,6 +27,9 @@ auto through_store(F&& f) -> decltype(f()) {
     throw;
   } catch (const FrameDamaged&) {  // the store answered: its data is damaged, not unreachable
     throw;
+  } catch (const PermanentStoreError& e) {
+    throw ApiError(e.sqlstate.rfind("53", 0) == 0 ? ErrorCode::kResourceExhausted : ErrorCode::kInternal,
+                   std::string("the pool's job store refused the request: ") + e.what());
   } catch (const std::exception& e) {
     throw ApiError(ErrorCode::kUnavailable, std::string("the pool's job store cannot be reached: ") + e.what());
   }
@@ -94,16 +97,27 @@ class PoolJobData final : public JobData {
   void drop_checkpoint() override { store_.drop_checkpoint(claim_.job_id); }
 
  private:
+  // A store that cannot be reached is retried for a lease (the run is then interrupted and the
+  // job resumes where it is claimed next); one that answers with a permanent error (a full
+  // disk, a constraint) is tried kPermanentTries times, then the error ends the run: the job
+  // FAILS with it, its stored frames kept.
+  static constexpr int kPermanentTries = 3;
   template <class F>
   auto retried(F&& f) const -> decltype(f()) {
     const auto give_up = Clock::now() + patience_;
-    for (;;) {
+    for (int refused = 1;; ++refused) {
       if (lost_) throw RunInterrupted("its claim was taken over by another daemon");
       try {
         return f();
       } catch (const LostClaim& e) {
         lost_ = true;
         throw RunInterrupted(e.what());
+      } catch (const PermanentStoreError& e) {
+        if (refused >= kPermanentTries)
+          throw std::runtime_error("the pool's job store refused the job's data " + std::to_string(refused) +
+                                   " times: " + e.what());
+        spdlog::warn("jobs/{}: {}; trying again ({} of {})", claim_.job_id, e.what(), refused, kPermanentTries);
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
       } catch (const std::exception& e) {
         if (Clock::now() > give_up)
           throw RunInterrupted(std::string("the job store stayed unreachable for a lease: ") + e.what());

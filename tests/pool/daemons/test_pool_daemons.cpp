@@ -6,7 +6,11 @@
 #include <gtest/gtest.h>
 #include <libpq-fe.h>
 
+#include <sys/mount.h>
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <set>
 #include <thread>
@@ -191,6 +195,73 @@ TEST(PoolDaemons, AChangedFrameRowIsDataLossNotASuccess) {
   EXPECT_NE(after.data_loss().find("frame 7 of"), std::string::npos) << after.data_loss();
   EXPECT_NE(after.data_loss().find("checksum"), std::string::npos) << after.data_loss();
   EXPECT_EQ(after.data_loss().find("frame 7 of"), after.data_loss().rfind("frame 7 of")) << "recorded once";
+}
+
+// Runs `sql` on the database; false with the server's message in `why`.
+bool exec_sql(const std::string& db, const std::string& sql, std::string* why = nullptr) {
+  PGconn* c = PQconnectdb(db.c_str());
+  PGresult* r = PQexec(c, sql.c_str());
+  const bool ok = PQresultStatus(r) == PGRES_COMMAND_OK;
+  if (!ok && why) *why = PQerrorMessage(c);
+  PQclear(r);
+  PQfinish(c);
+  return ok;
+}
+
+// A small tmpfs of the server's OS user (in a folder of its own under the system's temporary
+// directory, which that user can reach), unmounted and removed when the test ends.
+struct SmallDisk {
+  std::string path;
+  bool mounted = false;
+  explicit SmallDisk(const char* size) {
+    std::string pattern = (std::filesystem::temp_directory_path() / "metachron-disk-XXXXXX").string();
+    if (!::mkdtemp(pattern.data())) return;
+    path = pattern;
+    mounted = ::mount("tmpfs", path.c_str(), "tmpfs", 0, (std::string("size=") + size + ",mode=0700").c_str()) == 0;
+    if (mounted && std::system(("chown postgres " + path).c_str()) != 0) mounted = false;
+  }
+  ~SmallDisk() {
+    if (mounted) ::umount2(path.c_str(), MNT_DETACH);
+    if (!path.empty()) ::rmdir(path.c_str());
+  }
+};
+
+// The frames' table on a 256-KiB tablespace that fills while a job runs: the store answers
+// "could not extend file: No space left on device" (SQLSTATE 53100), which no retry cures. The
+// job FAILS with that reason after a few tries instead of retrying forever as if the store were
+// unreachable (RUNNING, "ETA 0:03", a worker held); the frames the store took before it filled
+// are kept, served and counted in the job's record; the daemon goes on to the next job.
+TEST(PoolDaemons, AFullFramesTablespaceFailsTheJobWithTheReason) {
+  METACHRON_NEED_POSTGRES();
+  if (geteuid() != 0) GTEST_SKIP() << "needs root, to mount a small tmpfs for the full tablespace";
+  const std::string db = fresh_database("pool_full");
+  TempDir dir;
+  SmallDisk disk("256k");
+  ASSERT_TRUE(disk.mounted) << "cannot mount a tmpfs for the postgres user at " << disk.path;
+  auto a = pool_daemon(dir, db, "a", {"--sync-interval-s", "0.02"});  // creates the schema; small batches
+  std::string why;
+  ASSERT_TRUE(exec_sql(db, "CREATE TABLESPACE pool_full_space LOCATION '" + disk.path + "'", &why)) << why;
+  ASSERT_TRUE(exec_sql(db, "ALTER TABLE frames SET TABLESPACE pool_full_space", &why)) << why;
+  const std::string name = submit(*a->stub(), tiny_spec(2.0, 0.0005, 16)).name();
+  const v1::Job job = wait_ended(*a->stub(), name, 120s);
+  EXPECT_EQ(job.state(), v1::FAILED);
+  EXPECT_EQ(job.attempts(), 1u) << "the job was run again instead of failing";
+  EXPECT_NE(job.error().message().find("53100"), std::string::npos) << job.error().message();
+  EXPECT_NE(job.error().message().find("refused the job's data 3 times"), std::string::npos) << job.error().message();
+  grpc::Status status;
+  const auto kept = stream_all(*a->stub(), name, 0, &status);
+  EXPECT_TRUE(status.ok()) << status.error_message();
+  // What the store took before it filled (batches of the sync interval) is kept, and is what
+  // the job's record says it has.
+  EXPECT_GT(kept.size(), 0u) << "no batch fitted before the disk filled";
+  EXPECT_EQ(static_cast<std::int64_t>(kept.size()), job.progress().frames());
+  EXPECT_LT(kept.size(), 4001u);
+  std::printf("[ pool ] full tablespace: FAILED after %zu stored frames: %s\n", kept.size(), job.error().message().c_str());
+  // The tablespace back on the default disk: the daemon runs the next job.
+  ASSERT_TRUE(exec_sql(db, "ALTER TABLE frames SET TABLESPACE pg_default", &why)) << why;
+  const v1::Job next = wait_ended(*a->stub(), submit(*a->stub(), tiny_spec(0.01, 0.002, 17)).name(), 60s);
+  EXPECT_EQ(next.state(), v1::SUCCEEDED) << next.error().message();
+  exec_sql(db, "DROP TABLESPACE pool_full_space");
 }
 
 TEST(PoolDaemons, AStreamOnOneDaemonReceivesEveryFrameOfAJobRunningOnAnother) {
