@@ -16,6 +16,8 @@ namespace {
 
 // The advisory lock that serializes migrations among daemons starting together.
 constexpr std::int64_t kMigrationLock = 0x6d6368726f6e;  // "mchron"
+// The one that serializes admissions against the pool's queue limit (insert_queued).
+constexpr std::int64_t kQueueLock = 0x6d6368717565;      // "mchque"
 
 // Migration N brings the schema from version N - 1 to N. Append, never edit: a database keeps
 // the versions it was migrated through.
@@ -268,6 +270,31 @@ bool PgStore::insert(const std::string& id, const v1::Job& job, const std::strin
   } catch (const UniqueViolation&) {
     return false;  // the id or the request id is taken
   }
+}
+
+PgStore::Admission PgStore::insert_queued(const std::string& id, const v1::Job& job, const std::string& spec,
+                                          std::int64_t max_queued, std::int64_t& queued) {
+  std::lock_guard lock(mu_);
+  Admission out = Admission::kInserted;
+  try {
+    in_transaction([&] {
+      run("SELECT pg_advisory_xact_lock($1)", {std::to_string(kQueueLock)});
+      queued = run("SELECT count(*) FROM jobs WHERE state = $1", {std::to_string(v1::QUEUED)}).integer(0, 0);
+      if (queued >= max_queued) {
+        out = Admission::kQueueFull;
+        return;
+      }
+      const std::string sql = job.request_id().empty()
+                                  ? "INSERT INTO jobs (id, request_id, state, spec, job) VALUES ($1, NULL, $2, $3, $4)"
+                                  : "INSERT INTO jobs (id, state, spec, job, request_id) VALUES ($1, $2, $3, $4, $5)";
+      std::vector<std::string> params = {id, std::to_string(job.state()), spec, job_row(job)};
+      if (!job.request_id().empty()) params.push_back(job.request_id());
+      run(sql.c_str(), params, 0b1100);
+    });
+  } catch (const UniqueViolation&) {
+    return Admission::kTaken;  // the id or the request id is taken (the transaction rolled back)
+  }
+  return out;
 }
 
 void PgStore::update(const std::string& id, const v1::Job& job) {

@@ -83,6 +83,13 @@ class PgStore {
 
   // --- the single daemon's index, the same semantics as Store ---------------------------------
   bool insert(const std::string& id, const v1::Job& job, const std::string& spec);
+  // insert() of a QUEUED job under the pool-wide queue limit: the waiting jobs counted and the job
+  // inserted under one transaction-scoped advisory lock, so daemons admitting at once never pass
+  // the limit together. kQueueFull (nothing written) when `max_queued` jobs wait already;
+  // `queued` gets the count seen.
+  enum class Admission { kInserted, kTaken, kQueueFull };
+  Admission insert_queued(const std::string& id, const v1::Job& job, const std::string& spec, std::int64_t max_queued,
+                          std::int64_t& queued);
   void update(const std::string& id, const v1::Job& job);
   std::optional<v1::Job> get(const std::string& id) const;
   std::optional<std::string> spec(const std::string& id) const;

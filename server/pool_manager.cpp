@@ -186,16 +186,19 @@ v1::Job PoolManager::submit(const v1::JobSpec& spec, const std::string& request_
 
   const Admitted admitted = admit(spec, opt_.admission);  // slow part (mesh), outside the locks
   std::lock_guard submit_lock(submit_mu_);
-  const std::int64_t queued = through_store([&] { return store_.count({v1::QUEUED}); });
-  if (queued >= opt_.admission.limits.max_queued)
-    throw ApiError(ErrorCode::kResourceExhausted,
-                   "the pool's queue is full (" + std::to_string(queued) + " jobs waiting, --max-queued); retry later");
   v1::Job job = requests::queued_job(spec, admitted.threads, admitted.frames_estimate, request_id);
   const std::string spec_bytes = spec.SerializeAsString();
   for (int attempt = 0;; ++attempt) {
     const std::string id = requests::new_id();
     job.set_name(wire::job_name(id));
-    if (through_store([&] { return store_.insert(id, job, spec_bytes); })) break;
+    std::int64_t queued = 0;
+    // Counted and inserted at once, pool-wide: daemons admitting together never pass --max-queued.
+    const auto admission = through_store(
+        [&] { return store_.insert_queued(id, job, spec_bytes, opt_.admission.limits.max_queued, queued); });
+    if (admission == PgStore::Admission::kQueueFull)
+      throw ApiError(ErrorCode::kResourceExhausted,
+                     "the pool's queue is full (" + std::to_string(queued) + " jobs waiting, --max-queued); retry later");
+    if (admission == PgStore::Admission::kInserted) break;
     if (auto again = replay()) return *again;  // the same request id won on another daemon meanwhile
     if (attempt > 8) throw ApiError(ErrorCode::kInternal, "cannot allocate a job id");
   }

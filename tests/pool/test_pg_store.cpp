@@ -256,6 +256,38 @@ TEST(PgStore, ADaemonStalledInsideItsFramesTransactionBlocksNoTakeover) {
   EXPECT_THROW(a.append_frames(*first, 5, {"late"}), LostClaim);
 }
 
+// The pool-wide queue limit under concurrent admissions: four connections (four daemons) try
+// 40 admissions at once against a limit of 5: exactly 5 jobs are queued, 35 refused with the
+// count they saw, none past the limit; a taken id is kTaken and writes nothing.
+TEST(PgStore, TheQueueLimitHoldsUnderConcurrentAdmissions) {
+  METACHRON_NEED_POSTGRES();
+  const std::string db = fresh_database("queue_limit");
+  std::vector<std::unique_ptr<PgStore>> stores;
+  for (int i = 0; i < 4; ++i) stores.push_back(std::make_unique<PgStore>(db));
+  std::atomic<int> inserted{0}, full{0}, over{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (int k = 0; k < 10; ++k) {
+        const std::string id = "job-" + std::to_string(t) + "-" + std::to_string(k);
+        std::int64_t queued = -1;
+        switch (stores[t]->insert_queued(id, queued_job(id), "spec", 5, queued)) {
+          case PgStore::Admission::kInserted: ++inserted; if (queued >= 5) ++over; break;
+          case PgStore::Admission::kQueueFull: ++full; if (queued != 5) ++over; break;
+          case PgStore::Admission::kTaken: break;
+        }
+      }
+    });
+  for (auto& th : threads) th.join();
+  EXPECT_EQ(inserted, 5);
+  EXPECT_EQ(full, 35);
+  EXPECT_EQ(over, 0);
+  EXPECT_EQ(stores[0]->count({v1::QUEUED}), 5);
+  std::int64_t queued = 0;
+  EXPECT_EQ(stores[0]->insert_queued("job-0-0", queued_job("job-0-0"), "spec", 100, queued), PgStore::Admission::kTaken);
+  EXPECT_EQ(stores[0]->count({v1::QUEUED}), 5);
+}
+
 // A job interrupted on one daemon (shutdown: back to QUEUED) is claimable at once by another.
 TEST(PgStore, AnInterruptedJobIsReleasedAtOnce) {
   METACHRON_NEED_POSTGRES();
