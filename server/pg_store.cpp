@@ -256,16 +256,20 @@ int PgStore::schema_version() const {
   return static_cast<int>(run("SELECT coalesce(max(version), 0) FROM metachron_schema").integer(0, 0));
 }
 
+void PgStore::insert_row(const std::string& id, const v1::Job& job, const std::string& spec) const {
+  // $2 is NULL when the client gave no request id (text parameters: NULL is a null pointer).
+  const std::string sql = job.request_id().empty()
+                              ? "INSERT INTO jobs (id, request_id, state, spec, job) VALUES ($1, NULL, $2, $3, $4)"
+                              : "INSERT INTO jobs (id, state, spec, job, request_id) VALUES ($1, $2, $3, $4, $5)";
+  std::vector<std::string> params = {id, std::to_string(job.state()), spec, job_row(job)};
+  if (!job.request_id().empty()) params.push_back(job.request_id());
+  run(sql.c_str(), params, 0b1100);
+}
+
 bool PgStore::insert(const std::string& id, const v1::Job& job, const std::string& spec) {
   std::lock_guard lock(mu_);
   try {
-    // $2 is NULL when the client gave no request id (text parameters: NULL is a null pointer).
-    const std::string sql = job.request_id().empty()
-                                ? "INSERT INTO jobs (id, request_id, state, spec, job) VALUES ($1, NULL, $2, $3, $4)"
-                                : "INSERT INTO jobs (id, state, spec, job, request_id) VALUES ($1, $2, $3, $4, $5)";
-    std::vector<std::string> params = {id, std::to_string(job.state()), spec, job_row(job)};
-    if (!job.request_id().empty()) params.push_back(job.request_id());
-    run(sql.c_str(), params, 0b1100);
+    insert_row(id, job, spec);
     return true;
   } catch (const UniqueViolation&) {
     return false;  // the id or the request id is taken
@@ -284,12 +288,7 @@ PgStore::Admission PgStore::insert_queued(const std::string& id, const v1::Job& 
         out = Admission::kQueueFull;
         return;
       }
-      const std::string sql = job.request_id().empty()
-                                  ? "INSERT INTO jobs (id, request_id, state, spec, job) VALUES ($1, NULL, $2, $3, $4)"
-                                  : "INSERT INTO jobs (id, state, spec, job, request_id) VALUES ($1, $2, $3, $4, $5)";
-      std::vector<std::string> params = {id, std::to_string(job.state()), spec, job_row(job)};
-      if (!job.request_id().empty()) params.push_back(job.request_id());
-      run(sql.c_str(), params, 0b1100);
+      insert_row(id, job, spec);
     });
   } catch (const UniqueViolation&) {
     return Admission::kTaken;  // the id or the request id is taken (the transaction rolled back)

@@ -164,6 +164,8 @@ class PgStore {
   // Runs a statement with text parameters (binary where binary_mask has the parameter's bit),
   // reconnecting once when the connection is found broken. Caller holds mu_.
   Result run(const char* sql, const std::vector<std::string>& params = {}, unsigned binary_mask = 0) const;
+  // The job's row; UniqueViolation when its id or request id is taken. Caller holds mu_.
+  void insert_row(const std::string& id, const v1::Job& job, const std::string& spec) const;
   // BEGIN, body, COMMIT; ROLLBACK and rethrow when the body throws. Caller holds mu_.
   void in_transaction(const std::function<void()>& body) const;
   std::string conninfo_;
