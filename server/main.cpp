@@ -91,6 +91,9 @@ int serve(const ms::DaemonOptions& o, sigset_t signals) {
   std::unique_ptr<ms::PgStore> pool_store;
   std::unique_ptr<ms::Jobs> jobs_owner;
   if (o.pooled()) {
+    if (ms::store_url_has_password(o.store))
+      spdlog::warn("--store: the URL carries a password, which every user of this host can read in `ps`; give it "
+                   "in PGPASSWORD or a password file (~/.pgpass, PGPASSFILE) instead");
     pool_store = std::make_unique<ms::PgStore>(o.store);
     jobs_owner = std::make_unique<ms::PoolManager>(*pool_store, o.manager, o.pool);
   } else {

@@ -46,11 +46,21 @@ std::string parse_store(const std::string& text) {
   if (text == "sqlite" || text.starts_with("postgresql://") || text.starts_with("postgres://") ||
       text.find('=') != std::string::npos)
     return text;
-  throw OptionError("--store: '" + text.substr(0, 80) +
-                    "' must be sqlite or a PostgreSQL URI (postgresql://USER@HOST:PORT/DB) or key=value conninfo");
+  // The value is not echoed: a mistyped URL may well carry a password.
+  throw OptionError("--store: must be sqlite or a PostgreSQL URI (postgresql://USER@HOST:PORT/DB) or key=value "
+                    "conninfo (the value given is not shown: it may hold a password)");
 }
 
 }  // namespace
+
+bool store_url_has_password(const std::string& store) {
+  if (store.find("password=") != std::string::npos) return true;  // key=value conninfo, or a URI's ?password=
+  const auto scheme = store.find("://");
+  if (scheme == std::string::npos) return false;
+  const auto at = store.find('@', scheme + 3), slash = store.find('/', scheme + 3);
+  if (at == std::string::npos || (slash != std::string::npos && slash < at)) return false;
+  return store.find(':', scheme + 3) < at;  // postgresql://USER:PASSWORD@HOST
+}
 
 std::string daemon_usage() {
   return R"(metachrond: the metachron job daemon (gRPC service metachron.v1.Simulator).

@@ -32,5 +32,8 @@ class OptionError : public std::runtime_error {
 
 DaemonOptions parse_options(int argc, const char* const* argv);
 std::string daemon_usage();
+// Whether a --store URL or conninfo carries a password (postgresql://USER:PASSWORD@..., or
+// password=...): it then shows in `ps` and belongs in PGPASSWORD or a password file.
+bool store_url_has_password(const std::string& store);
 
 }  // namespace metachron::server

@@ -31,7 +31,10 @@ auto through_store(F&& f) -> decltype(f()) {
     throw ApiError(e.sqlstate.rfind("53", 0) == 0 ? ErrorCode::kResourceExhausted : ErrorCode::kInternal,
                    std::string("the pool's job store refused the request: ") + e.what());
   } catch (const std::exception& e) {
-    throw ApiError(ErrorCode::kUnavailable, std::string("the pool's job store cannot be reached: ") + e.what());
+    // The cause names the database's host and port: the daemon's log has it, the client does not.
+    spdlog::warn("the pool's job store cannot be reached: {}", e.what());
+    throw ApiError(ErrorCode::kUnavailable, "the pool's job store cannot be reached right now; retry (the daemon's "
+                                            "log says why)");
   }
 }
 

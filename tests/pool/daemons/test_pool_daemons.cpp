@@ -328,6 +328,26 @@ TEST(PoolDaemons, APostgresRestartUnderLoadLosesAndDuplicatesNothing) {
   }
 }
 
+// A store password stays out of what the daemon prints: a malformed --store is refused without
+// echoing it, and a URL that carries one starts with a warning to move it to PGPASSWORD or a
+// password file — which does not repeat it either (the throwaway server trusts every login,
+// so the password is never checked).
+TEST(PoolDaemons, AStorePasswordIsNeverPrinted) {
+  METACHRON_NEED_POSTGRES();
+  const std::string db = fresh_database("pool_password");
+  TempDir dir;
+  try {
+    pool_daemon(dir, "mysql://metachron:s3cret-pw@db.example/jobs", "bad");
+    FAIL() << "a daemon started on a malformed --store";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("--store"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find("s3cret-pw"), std::string::npos) << e.what();
+  }
+  auto d = pool_daemon(dir, db + " password=s3cret-pw", "with-password");
+  EXPECT_NE(d->log().find("carries a password"), std::string::npos) << d->log();
+  EXPECT_EQ(d->log().find("s3cret-pw"), std::string::npos) << d->log();
+}
+
 TEST(PoolDaemons, ADaemonRefusesAStoreWhoseSchemaIsNewerThanItKnows) {
   METACHRON_NEED_POSTGRES();
   const std::string db = fresh_database("pool_schema");
