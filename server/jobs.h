@@ -38,6 +38,10 @@ class Jobs {
                       const std::function<bool(const v1::Frame&)>& write,
                       const std::function<bool()>& gone) const = 0;
 
+  // Whether the daemon can serve now (its readiness, grpc.health.v1): a pool's daemon is not
+  // while its store cannot be reached. A single daemon's store is its own disk: always.
+  virtual bool ready() const { return true; }
+
   // Stops taking jobs, interrupts the running ones (they checkpoint and resume later: at the
   // next start, or on another daemon of the pool) and wakes every stream. Then join() waits.
   virtual void begin_shutdown() = 0;

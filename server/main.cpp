@@ -10,10 +10,13 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <condition_variable>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <mutex>
 #include <thread>
 
 #include "server/options.h"
@@ -146,9 +149,32 @@ int serve(const ms::DaemonOptions& o, sigset_t signals) {
                o.pooled() ? "pool store PostgreSQL as daemon " + o.pool.daemon_name : "data in " + o.data_dir,
                o.manager.workers, o.manager.workers == 1 ? "" : "s");
 
+  // Readiness follows the jobs' store (Jobs::ready): NOT_SERVING while a pool's store is
+  // unreachable, so that a load balancer or a readiness probe sends requests elsewhere.
+  std::atomic<bool> draining{false};
+  std::mutex readiness_mu;
+  std::condition_variable readiness_cv;
+  std::thread readiness([&] {
+    bool serving = true;
+    std::unique_lock lock(readiness_mu);
+    while (!readiness_cv.wait_for(lock, std::chrono::milliseconds(250), [&] { return draining.load(); })) {
+      const bool ready = jobs.ready();
+      if (ready == serving) continue;
+      serving = ready;
+      health->SetServingStatus(ready);
+      spdlog::info("health {}", ready ? "SERVING: the job store is back" : "NOT_SERVING: the job store is unreachable");
+    }
+  });
+
   std::thread signal_thread([&] {
     int sig = 0;
     sigwait(&signals, &sig);
+    {
+      std::lock_guard lock(readiness_mu);
+      draining = true;
+    }
+    readiness_cv.notify_all();
+    readiness.join();  // before the draining status below, which it must not overwrite
     spdlog::info("{}: draining (health NOT_SERVING, running jobs checkpoint and resume {})",
                  sig == SIGTERM ? "SIGTERM" : "SIGINT", o.pooled() ? "on a daemon of the pool" : "at the next start");
     health->SetServingStatus(false);  // every service, "" included

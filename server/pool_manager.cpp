@@ -509,7 +509,9 @@ void PoolManager::listener_loop() {
       listener.reset();
       try {
         listener = std::make_unique<PgStore::FrameListener>(store_.conninfo());
-      } catch (const std::exception&) {
+        if (!store_reachable_.exchange(true)) spdlog::info("the pool's job store is reachable again");
+      } catch (const std::exception& e) {
+        if (store_reachable_.exchange(false)) spdlog::warn("the pool's job store cannot be reached: {}", e.what());
         std::this_thread::sleep_for(std::chrono::milliseconds(500));
         continue;
       }

@@ -50,6 +50,7 @@ class PoolManager final : public Jobs {
   void remove(const std::string& name) override;
   void stream(const std::string& name, std::int64_t from_frame, bool omit_positions,
               const std::function<bool(const v1::Frame&)>& write, const std::function<bool()>& gone) const override;
+  bool ready() const override { return store_reachable_; }
   void begin_shutdown() override;
   void join() override;
 
@@ -77,6 +78,8 @@ class PoolManager final : public Jobs {
   PoolOptions pool_;
   std::string owner_;
   std::atomic<bool> stopping_{false};
+  // The listener's connection to the store is up (listener_loop reconnects it every 500 ms).
+  std::atomic<bool> store_reachable_{true};
 
   mutable std::mutex mu_;  // running_, submitted_
   std::condition_variable wake_;     // the workers: a submission here, or shutdown

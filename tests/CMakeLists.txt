@@ -58,7 +58,8 @@ if(METACHRON_BUILD_SERVER)
   # A pool of daemons on one throwaway PostgreSQL store (tests/pool/daemons/; issue 20).
   file(GLOB POOL_DAEMON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pool/daemons/*.cpp)
   add_executable(pool_daemon_tests ${POOL_DAEMON_TEST_SOURCES} service/harness.cpp)
-  target_link_libraries(pool_daemon_tests PRIVATE metachron_wire metachron_spec metachron_pg_store GTest::gtest_main)
+  target_link_libraries(pool_daemon_tests PRIVATE metachron_wire metachron_spec metachron_pg_store service_test_protos
+    GTest::gtest_main)
   target_include_directories(pool_daemon_tests PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(pool_daemon_tests PRIVATE
     METACHROND_PATH="$<TARGET_FILE:metachrond>"

@@ -17,6 +17,7 @@
 
 #include "tests/common/pg_server.h"
 #include "tests/service/harness.h"
+#include "tests/service/proto/health_min.grpc.pb.h"
 
 namespace metachron::test {
 namespace {
@@ -346,6 +347,45 @@ TEST(PoolDaemons, AStorePasswordIsNeverPrinted) {
   auto d = pool_daemon(dir, db + " password=s3cret-pw", "with-password");
   EXPECT_NE(d->log().find("carries a password"), std::string::npos) << d->log();
   EXPECT_EQ(d->log().find("s3cret-pw"), std::string::npos) << d->log();
+}
+
+// grpc.health.v1 of a daemon ("" and the Simulator service).
+grpc::health::v1::HealthCheckResponse::ServingStatus health_of(const Daemon& d) {
+  auto stub = grpc::health::v1::Health::NewStub(d.channel());
+  grpc::health::v1::HealthCheckRequest req;
+  grpc::health::v1::HealthCheckResponse resp;
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + 2s);
+  if (!stub->Check(&ctx, req, &resp).ok()) return grpc::health::v1::HealthCheckResponse::UNKNOWN;
+  return resp.status();
+}
+
+bool health_becomes(const Daemon& d, grpc::health::v1::HealthCheckResponse::ServingStatus want,
+                    std::chrono::seconds within) {
+  const auto until = std::chrono::steady_clock::now() + within;
+  while (std::chrono::steady_clock::now() < until) {
+    if (health_of(d) == want) return true;
+    std::this_thread::sleep_for(100ms);
+  }
+  return false;
+}
+
+// Readiness follows the store: NOT_SERVING within seconds of PostgreSQL stopping, SERVING again
+// once it is back, and the daemon then runs jobs as before.
+TEST(PoolDaemons, HealthIsNotServingWhileTheStoreIsDown) {
+  METACHRON_NEED_POSTGRES();
+  const std::string db = fresh_database("pool_health");
+  TempDir dir;
+  auto d = pool_daemon(dir, db, "d");
+  using grpc::health::v1::HealthCheckResponse;
+  ASSERT_EQ(health_of(*d), HealthCheckResponse::SERVING);
+  ASSERT_TRUE(testing::pg_server().stop(false));
+  EXPECT_TRUE(health_becomes(*d, HealthCheckResponse::NOT_SERVING, 10s)) << "still SERVING with the store down";
+  ASSERT_TRUE(testing::pg_server().restart());  // started again (its stop finds it stopped)
+  EXPECT_TRUE(health_becomes(*d, HealthCheckResponse::SERVING, 15s)) << d->log();
+  const v1::Job job = wait_ended(*d->stub(), submit(*d->stub(), tiny_spec(0.01, 0.002, 18)).name(), 60s);
+  EXPECT_EQ(job.state(), v1::SUCCEEDED) << job.error().message();
+  EXPECT_NE(d->log().find("NOT_SERVING"), std::string::npos);
 }
 
 TEST(PoolDaemons, ADaemonRefusesAStoreWhoseSchemaIsNewerThanItKnows) {
