@@ -181,18 +181,20 @@ std::string to_json(const JobSpec& spec) {
 
 // Through a temporary file and a rename: a run directory's spec.json is what a resume reads, so
 // a write cut short must leave the old one, not half of the new one.
-void save_spec_file(const JobSpec& spec, const std::string& path) {
+void write_file_atomically(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << to_json(spec);
+    out << text;
     out.flush();
-    if (!out) throw std::runtime_error("cannot write spec file '" + path + "'");
+    if (!out) throw std::runtime_error("cannot write '" + path + "'");
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("cannot write spec file '" + path + "': " + ec.message());
+  if (ec) throw std::runtime_error("cannot write '" + path + "': " + ec.message());
 }
+
+void save_spec_file(const JobSpec& spec, const std::string& path) { write_file_atomically(path, to_json(spec)); }
 
 std::string fingerprint(const JobSpec& spec) {
   JobSpec s = spec;

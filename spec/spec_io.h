@@ -25,6 +25,9 @@ std::string spec_base_dir(const std::string& spec_path);
 // Pretty protobuf JSON with the proto (snake_case) field names of the contract.
 std::string to_json(const JobSpec& spec);
 void save_spec_file(const JobSpec& spec, const std::string& path);
+// `text` into `path` through a temporary file and a rename (a reader sees the old file or the
+// new one, never half of it); throws naming the path.
+void write_file_atomically(const std::string& path, const std::string& text);
 
 // What a checkpoint is of (core/checkpoint.h): the spec's bytes without the thread count, which
 // changes the wall time, not the results, serialized deterministically with every -0.0 made 0.0

@@ -230,16 +230,6 @@ ReplicaFigures stored_figures(const std::string& dir) {
   return f;
 }
 
-void write_text_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out.flush()) throw std::runtime_error(tmp + ": cannot write");
-  }
-  std::filesystem::rename(tmp, path);
-}
-
 std::string signed_mm(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%+.3f", v);
@@ -300,7 +290,7 @@ int run_replicas(const Args& args, const Job& job, const Model& model, const std
   std::signal(SIGINT, SIG_DFL);
   std::vector<ReplicaFigures> figures;
   for (int r = 0; r < n; ++r) figures.push_back(stored_figures(out_dir + "/" + folders[r]));
-  write_text_atomically(out_dir + "/replicas.json", replicas_json(seeds, folders, figures));
+  spec::write_file_atomically(out_dir + "/replicas.json", replicas_json(seeds, folders, figures));
   std::vector<double> crawl;
   int unfinished = 0;
   for (const auto& f : figures) {
