@@ -18,7 +18,7 @@ target_include_directories(metachron_pg_store PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(metachron_pg_store PUBLIC metachron_wire metachron_grpc PkgConfig::LIBPQ)
 
 add_library(metachrond_lib STATIC
-  admission.cpp admission_pool.cpp auth.cpp job_data.cpp job_execution.cpp job_manager.cpp job_requests.cpp job_runner.cpp
+  admission.cpp work_pool.cpp auth.cpp job_data.cpp job_execution.cpp job_manager.cpp job_requests.cpp job_runner.cpp
   job_stream.cpp
   options.cpp pool_manager.cpp service.cpp store.cpp)
 target_link_libraries(metachrond_lib PUBLIC metachron_wire metachron_spec metachron_grpc metachron_pg_store SQLite::SQLite3

@@ -86,7 +86,48 @@ void setup_logging(const std::string& level) {
   gpr_set_log_verbosity(lvl <= spdlog::level::debug ? GPR_LOG_SEVERITY_DEBUG : GPR_LOG_SEVERITY_ERROR);
 }
 
-int serve(const ms::DaemonOptions& o, sigset_t signals) {
+// SIGTERM and SIGINT, taken from the start by one thread with sigwait() (they are blocked in
+// every other thread). Until the daemon serves, a signal ends the process at once: a start may
+// wait on the store (a pool's database that hangs, up to its connect timeout), and nothing is
+// running yet that needs draining — a single daemon's store is crash-safe and the pool's jobs
+// are resumed by their leases. Once serving, a signal is handed to the drain.
+class Signals {
+ public:
+  explicit Signals(const sigset_t& set) : set_(set) {
+    std::thread([this] { watch(); }).detach();
+  }
+  // From now on a signal is the drain's (wait()).
+  void serving() {
+    std::lock_guard lock(mu_);
+    serving_ = true;
+  }
+  int wait() {
+    std::unique_lock lock(mu_);
+    cv_.wait(lock, [&] { return received_ != 0; });
+    return received_;
+  }
+
+ private:
+  void watch() {
+    int sig = 0;
+    sigwait(&set_, &sig);
+    std::lock_guard lock(mu_);
+    if (!serving_) {
+      spdlog::info("{} before the daemon was serving: stopped", sig == SIGTERM ? "SIGTERM" : "SIGINT");
+      spdlog::default_logger()->flush();
+      std::_Exit(0);
+    }
+    received_ = sig;
+    cv_.notify_all();
+  }
+  sigset_t set_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool serving_ = false;
+  int received_ = 0;
+};
+
+int serve(const ms::DaemonOptions& o, Signals& signals) {
   // A single daemon owns its data directory; a pool's daemons share the PostgreSQL store and
   // keep nothing of their own.
   int lock_fd = -1;
@@ -166,9 +207,9 @@ int serve(const ms::DaemonOptions& o, sigset_t signals) {
     }
   });
 
+  signals.serving();
   std::thread signal_thread([&] {
-    int sig = 0;
-    sigwait(&signals, &sig);
+    const int sig = signals.wait();
     {
       std::lock_guard lock(readiness_mu);
       draining = true;
@@ -220,7 +261,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    return serve(options, signals);
+    // Never freed: its thread waits in sigwait() until the process ends.
+    auto* watcher = new Signals(signals);
+    return serve(options, *watcher);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <thread>
 
+#include "server/call_deadline.h"
 #include "server/crc32c.h"
 #include "server/job_row.h"
 
@@ -98,31 +99,77 @@ struct UniqueViolation : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// A command that sets a fresh connection up; on failure the connection is closed and the error
-// thrown, prefixed by `what`.
-void setup_or_close(PGconn* c, const char* sql, const char* what) {
-  PGresult* r = PQexec(c, sql);
-  const bool ok = PQresultStatus(r) == PGRES_COMMAND_OK;
-  PQclear(r);
-  if (ok) return;
-  const std::string why = one_line(PQerrorMessage(c));
-  PQfinish(c);
-  throw std::runtime_error(std::string("job store: ") + what + ": " + why);
+// Waits until the command sent on `c` has its answer, reading `deadline()` again at every slice
+// of at most 100 ms (a deadline brought forward, at shutdown, is seen at once). false when the
+// answer did not come by the deadline: the connection's state is then unknown, the caller
+// closes it. true also for a broken connection (PQgetResult then says why).
+template <class Deadline>
+bool await_answer(PGconn* c, const Deadline& deadline) {
+  for (;;) {
+    const int unsent = PQflush(c);  // nonblocking connection: 1 while the request is still going out
+    if (unsent < 0) return true;
+    if (unsent == 0 && (!PQconsumeInput(c) || !PQisBusy(c))) return true;
+    const auto left = deadline() - std::chrono::steady_clock::now();
+    if (left <= std::chrono::steady_clock::duration::zero()) return false;
+    const auto slice = std::min<std::chrono::steady_clock::duration>(left, std::chrono::milliseconds(100));
+    pollfd fd{PQsocket(c), static_cast<short>(POLLIN | (unsent ? POLLOUT : 0)), 0};
+    if (fd.fd < 0) return true;
+    poll(&fd, 1, static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(slice).count()) + 1);
+  }
 }
 
-// A connection; throws when the server cannot be reached. Its notices ("relation already
-// exists, skipping", a shutdown's warning) are silenced: they are not the daemon's to print,
-// errors reach the caller as exceptions.
+// Sends one command (several statements when there are no parameters: the simple protocol) and
+// returns its last result, or nullptr with *timed_out when no answer came by the deadline.
+template <class Deadline>
+PGresult* exec_until(PGconn* c, const char* sql, const std::vector<const char*>& values, const std::vector<int>& lengths,
+                     const std::vector<int>& formats, const Deadline& deadline, bool* timed_out) {
+  *timed_out = false;
+  const bool sent = values.empty() ? PQsendQuery(c, sql)
+                                   : PQsendQueryParams(c, sql, static_cast<int>(values.size()), nullptr, values.data(),
+                                                       lengths.data(), formats.data(), 0);
+  if (!sent) return nullptr;
+  PGresult* last = nullptr;
+  for (;;) {
+    if (!await_answer(c, deadline)) {
+      PQclear(last);
+      *timed_out = true;
+      return nullptr;
+    }
+    PGresult* r = PQgetResult(c);
+    if (!r) return last;
+    PQclear(last);
+    last = r;
+  }
+}
+
+// A command with a fixed deadline and no parameters: whether it succeeded.
+bool exec_ok(PGconn* c, const char* sql, std::chrono::steady_clock::time_point deadline) {
+  bool timed_out = false;
+  PGresult* r = exec_until(c, sql, {}, {}, {}, [&] { return deadline; }, &timed_out);
+  const bool ok = r && (PQresultStatus(r) == PGRES_COMMAND_OK || PQresultStatus(r) == PGRES_TUPLES_OK);
+  PQclear(r);
+  return ok;
+}
+
+// A connection; throws when the server cannot be reached within `connect_timeout_s` seconds.
+// Its notices ("relation already exists, skipping", a shutdown's warning) are silenced: they
+// are not the daemon's to print, errors reach the caller as exceptions.
 //
 // Nothing waits on the server without bound (docs/service.md, "A pool of daemons"): the connect
-// gives up after 10 s; TCP keepalives find a peer that vanished (a partition) in ~25 s instead of
-// Linux's 2 h; and the session's own timeouts end a statement after 30 s, a lock wait after 10 s,
-// and a transaction of this session left idle for 5 s (its daemon stalled: SIGSTOP, a partition)
-// so that the locks it holds never outlive it. The URL's own settings win over these defaults.
-PGconn* open_connection(const std::string& conninfo) {
+// gives up after its timeout; TCP keepalives find a peer that vanished (a partition) in ~25 s
+// instead of Linux's 2 h; the session's own timeouts end a statement after 15 s, a lock wait
+// after 10 s, and a transaction of this session left idle for 5 s (its daemon stalled: SIGSTOP,
+// a partition) so that the locks it holds never outlive it; and every command waits for its
+// answer only until its call's deadline (a database that hangs answers nothing, keepalives
+// included). The connection is nonblocking, so that sending waits no longer than receiving.
+// The URL's own settings win over these defaults.
+PGconn* open_connection(const std::string& conninfo, int connect_timeout_s = 10) {
+  const std::string timeout = std::to_string(std::max(2, connect_timeout_s));
   const char* keys[] = {"connect_timeout", "keepalives", "keepalives_idle", "keepalives_interval",
-                        "keepalives_count", "dbname", nullptr};
-  const char* values[] = {"10", "1", "10", "5", "3", conninfo.c_str(), nullptr};
+                        "keepalives_count", "options", "dbname", nullptr};
+  const char* values[] = {timeout.c_str(), "1", "10", "5", "3",
+                          "-c statement_timeout=15s -c lock_timeout=10s -c idle_in_transaction_session_timeout=5s",
+                          conninfo.c_str(), nullptr};
   PGconn* c = PQconnectdbParams(keys, values, 1);
   if (!c || PQstatus(c) != CONNECTION_OK) {
     const std::string why = c ? one_line(PQerrorMessage(c)) : "out of memory";
@@ -130,10 +177,10 @@ PGconn* open_connection(const std::string& conninfo) {
     throw std::runtime_error("job store: cannot connect to PostgreSQL: " + why);
   }
   PQsetNoticeProcessor(c, [](void*, const char*) {}, nullptr);
-  setup_or_close(c,
-                 "SET statement_timeout = '30s'; SET lock_timeout = '10s'; "
-                 "SET idle_in_transaction_session_timeout = '5s'",
-                 "cannot set the session's timeouts");
+  if (PQsetnonblocking(c, 1) != 0) {
+    PQfinish(c);
+    throw std::runtime_error("job store: cannot make the connection nonblocking");
+  }
   return c;
 }
 
@@ -165,18 +212,44 @@ class PgStore::Result {
   PGresult* r_;
 };
 
+void PgStore::cap_deadlines(Clock::time_point t) { cap_.store(t.time_since_epoch().count()); }
+
+PgStore::Clock::time_point PgStore::deadline() const {
+  const Clock::time_point cap{Clock::duration(cap_.load())};
+  return std::min(deadline_, cap);
+}
+
+std::unique_lock<std::timed_mutex> PgStore::acquire() const {
+  const Clock::time_point cap{Clock::duration(cap_.load())};
+  const Clock::time_point own = Clock::now() + kCallPatience;
+  const Clock::time_point due = std::min({CallDeadline::current().value_or(own), own, cap});
+  std::unique_lock lock(mu_, std::defer_lock);
+  if (!lock.try_lock_until(due))
+    throw std::runtime_error("job store: busy: the call before this one still waits for PostgreSQL (the database "
+                             "hangs or is overloaded)");
+  deadline_ = due;
+  return lock;
+}
+
 PgStore::PgStore(std::string conninfo) : conninfo_(std::move(conninfo)) {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   connect();
   migrate();
 }
 
 PgStore::~PgStore() { PQfinish(conn_); }
 
-void PgStore::connect() {
+void PgStore::connect() const {
   PQfinish(conn_);
   conn_ = nullptr;
-  conn_ = open_connection(conninfo_);
+  const auto left = std::chrono::duration_cast<std::chrono::seconds>(deadline() - Clock::now()).count();
+  if (left < 1) throw std::runtime_error("job store: no time left to reconnect to PostgreSQL within the call's deadline");
+  conn_ = open_connection(conninfo_, static_cast<int>(std::min<long long>(left, 10)));
+}
+
+void PgStore::drop_connection() const {
+  PQfinish(conn_);
+  conn_ = nullptr;
 }
 
 PgStore::Result PgStore::run(const char* sql, const std::vector<std::string>& params, unsigned binary_mask) const {
@@ -190,15 +263,20 @@ PgStore::Result PgStore::run(const char* sql, const std::vector<std::string>& pa
   for (int attempt = 0;; ++attempt) {
     if (!conn_ || PQstatus(conn_) != CONNECTION_OK) {
       if (in_transaction_) throw std::runtime_error("job store: the connection was lost within a transaction");
-      const_cast<PgStore*>(this)->connect();
+      connect();
     }
-    PGresult* r = PQexecParams(conn_, sql, static_cast<int>(params.size()), nullptr, values.data(), lengths.data(),
-                               formats.data(), 0);
-    const ExecStatusType status = PQresultStatus(r);
+    bool timed_out = false;
+    PGresult* r = exec_until(conn_, sql, values, lengths, formats, [this] { return deadline(); }, &timed_out);
+    if (timed_out) {
+      drop_connection();  // its state is unknown; the next call opens a new one
+      throw std::runtime_error("job store: no answer from PostgreSQL within the call's deadline (the database hangs "
+                               "or is overloaded)");
+    }
+    const ExecStatusType status = r ? PQresultStatus(r) : PGRES_FATAL_ERROR;
     if (status == PGRES_COMMAND_OK || status == PGRES_TUPLES_OK) return Result(r);
-    const char* state = PQresultErrorField(r, PG_DIAG_SQLSTATE);
+    const char* state = r ? PQresultErrorField(r, PG_DIAG_SQLSTATE) : nullptr;
     const std::string sqlstate = state ? state : "";
-    const std::string why = one_line(PQresultErrorMessage(r));
+    const std::string why = one_line(r ? PQresultErrorMessage(r) : PQerrorMessage(conn_));
     PQclear(r);
     // A connection the server dropped (a restart): reconnect and run the statement once more.
     // Only outside a transaction: a statement there is its own transaction, which either
@@ -219,7 +297,7 @@ void PgStore::in_transaction(const std::function<void()>& body) const {
     in_transaction_ = false;
   } catch (...) {
     in_transaction_ = false;
-    if (conn_) PQclear(PQexec(conn_, "ROLLBACK"));
+    if (conn_ && !exec_ok(conn_, "ROLLBACK", deadline())) drop_connection();
     throw;
   }
 }
@@ -236,23 +314,24 @@ void PgStore::migrate() {
                                "): upgrade the daemon");
     for (int next = have + 1; next <= kSchemaVersion; ++next) {
       in_transaction([&] {
-        PGresult* r = PQexec(conn_, kMigrations[next - 1]);  // several statements: simple protocol
-        const bool ok = PQresultStatus(r) == PGRES_COMMAND_OK;
-        const std::string why = one_line(PQresultErrorMessage(r));
+        bool timed_out = false;  // several statements, no parameters: the simple protocol
+        PGresult* r = exec_until(conn_, kMigrations[next - 1], {}, {}, {}, [this] { return deadline(); }, &timed_out);
+        const bool ok = r && PQresultStatus(r) == PGRES_COMMAND_OK;
+        const std::string why = timed_out ? "no answer within the deadline" : one_line(r ? PQresultErrorMessage(r) : PQerrorMessage(conn_));
         PQclear(r);
         if (!ok) throw std::runtime_error("job store: migration to schema " + std::to_string(next) + ": " + why);
         run("INSERT INTO metachron_schema (version) VALUES ($1)", {std::to_string(next)});
       });
     }
   } catch (...) {
-    if (conn_) PQclear(PQexec(conn_, "SELECT pg_advisory_unlock_all()"));
+    if (conn_ && !exec_ok(conn_, "SELECT pg_advisory_unlock_all()", deadline())) drop_connection();
     throw;
   }
   run("SELECT pg_advisory_unlock($1)", {std::to_string(kMigrationLock)});
 }
 
 int PgStore::schema_version() const {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   return static_cast<int>(run("SELECT coalesce(max(version), 0) FROM metachron_schema").integer(0, 0));
 }
 
@@ -267,7 +346,7 @@ void PgStore::insert_row(const std::string& id, const v1::Job& job, const std::s
 }
 
 bool PgStore::insert(const std::string& id, const v1::Job& job, const std::string& spec) {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   try {
     insert_row(id, job, spec);
     return true;
@@ -278,7 +357,7 @@ bool PgStore::insert(const std::string& id, const v1::Job& job, const std::strin
 
 PgStore::Admission PgStore::insert_queued(const std::string& id, const v1::Job& job, const std::string& spec,
                                           std::int64_t max_queued, std::int64_t& queued) {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   Admission out = Admission::kInserted;
   try {
     in_transaction([&] {
@@ -297,26 +376,26 @@ PgStore::Admission PgStore::insert_queued(const std::string& id, const v1::Job& 
 }
 
 void PgStore::update(const std::string& id, const v1::Job& job) {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   run("UPDATE jobs SET state = $2, job = $3 WHERE id = $1", {id, std::to_string(job.state()), job_row(job)}, 0b100);
 }
 
 std::optional<v1::Job> PgStore::get(const std::string& id) const {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   Result r = run("SELECT job FROM jobs WHERE id = $1", {id});
   if (r.rows() == 0) return std::nullopt;
   return parse_job(r.bytes(0, 0));
 }
 
 std::optional<std::string> PgStore::spec(const std::string& id) const {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   Result r = run("SELECT spec FROM jobs WHERE id = $1", {id});
   if (r.rows() == 0) return std::nullopt;
   return r.bytes(0, 0);
 }
 
 std::optional<std::string> PgStore::find_request(const std::string& request_id) const {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   Result r = run("SELECT id FROM jobs WHERE request_id = $1", {request_id});
   if (r.rows() == 0) return std::nullopt;
   return r.text(0, 0);
@@ -325,7 +404,7 @@ std::optional<std::string> PgStore::find_request(const std::string& request_id) 
 std::vector<std::pair<std::int64_t, v1::Job>> PgStore::list(const std::vector<int>& states, std::int64_t before,
                                                             int limit) const {
   const std::string in = int_array(states);
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   Result r = run(
       "SELECT seq, job FROM jobs WHERE ($1::bigint = 0 OR seq < $1::bigint) AND (cardinality($2::int[]) = 0 OR state = ANY($2::int[])) "
       "ORDER BY seq DESC LIMIT $3",
@@ -336,7 +415,7 @@ std::vector<std::pair<std::int64_t, v1::Job>> PgStore::list(const std::vector<in
 }
 
 std::vector<std::string> PgStore::all_ids() const {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   Result r = run("SELECT id FROM jobs ORDER BY seq");
   std::vector<std::string> out;
   for (int i = 0; i < r.rows(); ++i) out.push_back(r.text(i, 0));
@@ -344,12 +423,12 @@ std::vector<std::string> PgStore::all_ids() const {
 }
 
 void PgStore::remove(const std::string& id) {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   run("DELETE FROM jobs WHERE id = $1", {id});  // its frames go with it (ON DELETE CASCADE)
 }
 
 std::optional<Claim> PgStore::claim(const std::string& owner, std::chrono::milliseconds lease) {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   // SKIP LOCKED: a row another daemon is claiming right now is passed over, not waited for.
   // NO KEY UPDATE, the lock the UPDATE itself takes: it does not conflict with the key-share lock
   // that a frames transaction's foreign key holds on the row, so a daemon stalled inside one
@@ -365,7 +444,7 @@ std::optional<Claim> PgStore::claim(const std::string& owner, std::chrono::milli
 }
 
 void PgStore::renew(const Claim& claim, std::chrono::milliseconds lease) {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   Result r = run(
       "UPDATE jobs SET lease_until = now() + $3::double precision * interval '1 millisecond' "
       "WHERE id = $1 AND claim_no = $2 AND owner IS NOT NULL",
@@ -375,7 +454,7 @@ void PgStore::renew(const Claim& claim, std::chrono::milliseconds lease) {
 }
 
 void PgStore::update_claimed(const Claim& claim, const v1::Job& job) {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   // A job that leaves RUNNING (ended, or interrupted back to QUEUED) is released at once.
   const char* sql = job.state() == v1::RUNNING
                         ? "UPDATE jobs SET state = $3, job = $4 WHERE id = $1 AND claim_no = $2 AND owner IS NOT NULL"
@@ -389,7 +468,7 @@ void PgStore::update_claimed(const Claim& claim, const v1::Job& job) {
 }
 
 bool PgStore::cancel_queued(const std::string& id, const v1::Job& cancelled) {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   Result r = run("UPDATE jobs SET state = $2, job = $3 WHERE id = $1 AND state = $4 AND owner IS NULL",
                  {id, std::to_string(cancelled.state()), job_row(cancelled), std::to_string(v1::QUEUED)}, 0b100);
   if (r.affected() != 1) return false;
@@ -399,12 +478,12 @@ bool PgStore::cancel_queued(const std::string& id, const v1::Job& cancelled) {
 
 std::int64_t PgStore::count(const std::vector<int>& states) const {
   const std::string in = int_array(states);
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   return run("SELECT count(*) FROM jobs WHERE state = ANY($1::int[])", {in}).integer(0, 0);
 }
 
 void PgStore::save_checkpoint(const Claim& claim, const std::string& record) {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   // Fenced like the frames: the claim's row must still be this daemon's.
   Result r = run(
       "INSERT INTO checkpoints (job_id, record) SELECT id, $3 FROM jobs WHERE id = $1 AND claim_no = $2 AND owner IS NOT NULL "
@@ -414,37 +493,37 @@ void PgStore::save_checkpoint(const Claim& claim, const std::string& record) {
 }
 
 std::optional<std::string> PgStore::checkpoint(const std::string& id) const {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   Result r = run("SELECT record FROM checkpoints WHERE job_id = $1", {id});
   if (r.rows() == 0) return std::nullopt;
   return r.bytes(0, 0);
 }
 
 void PgStore::drop_checkpoint(const std::string& id) {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   run("DELETE FROM checkpoints WHERE job_id = $1", {id});
 }
 
 std::string PgStore::owner(const std::string& id) const {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   Result r = run("SELECT coalesce(owner, '') FROM jobs WHERE id = $1", {id});
   return r.rows() ? r.text(0, 0) : std::string();
 }
 
 bool PgStore::request_cancel(const std::string& id) {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   return run("UPDATE jobs SET cancel_requested = true WHERE id = $1", {id}).affected() == 1;
 }
 
 bool PgStore::cancel_requested(const std::string& id) const {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   Result r = run("SELECT cancel_requested FROM jobs WHERE id = $1", {id});
   return r.rows() && r.text(0, 0) == "t";
 }
 
 void PgStore::append_frames(const Claim& claim, std::int64_t first, const std::vector<std::string>& records) {
   if (records.empty()) return;
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   in_transaction([&] {
     // Fenced in every statement (the claim's number must still be the job's), without locking
     // the job's row: a takeover, a cancel or a progress write never waits behind this
@@ -473,7 +552,7 @@ void PgStore::append_frames(const Claim& claim, std::int64_t first, const std::v
 }
 
 std::vector<std::string> PgStore::frames(const std::string& id, std::int64_t first, int limit) const {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   // Contiguous from `first`: a gap (impossible under the claim's fencing) ends the answer.
   Result r = run("SELECT idx, record, crc FROM frames WHERE job_id = $1 AND idx >= $2 ORDER BY idx LIMIT $3",
                  {id, std::to_string(first), std::to_string(std::max(0, limit))});
@@ -493,15 +572,30 @@ std::vector<std::string> PgStore::frames(const std::string& id, std::int64_t fir
 }
 
 std::int64_t PgStore::frame_count(const std::string& id) const {
-  std::lock_guard lock(mu_);
+  auto lock = acquire();
   return run("SELECT count(*) FROM frames WHERE job_id = $1", {id}).integer(0, 0);
 }
 
-PgStore::FrameListener::FrameListener(const std::string& conninfo) : conn_(open_connection(conninfo)) {
-  setup_or_close(conn_, "LISTEN metachron_frames", "LISTEN");
+PgStore::FrameListener::FrameListener(const std::string& conninfo)
+    : conn_(open_connection(conninfo, kListenerPatienceS)) {
+  const auto deadline = Clock::now() + std::chrono::seconds(kListenerPatienceS);
+  if (!exec_ok(conn_, "LISTEN metachron_frames", deadline)) {
+    const std::string why = one_line(PQerrorMessage(conn_));
+    PQfinish(conn_);
+    throw std::runtime_error("job store: LISTEN: " + (why.empty() ? std::string("no answer in time") : why));
+  }
 }
 
 PgStore::FrameListener::~FrameListener() { PQfinish(conn_); }
+
+bool PgStore::FrameListener::ping() {
+  if (!conn_) return false;
+  const auto deadline = Clock::now() + std::chrono::seconds(kListenerPatienceS);
+  if (exec_ok(conn_, "SELECT 1", deadline)) return true;
+  PQfinish(conn_);
+  conn_ = nullptr;
+  return false;
+}
 
 bool PgStore::FrameListener::healthy() const { return conn_ && PQstatus(conn_) == CONNECTION_OK; }
 

@@ -20,7 +20,11 @@
 // Thread-safe: one connection behind a mutex (writes are few and small; frames are batched by
 // the caller's sync interval). A broken connection is reopened once per call before failing;
 // every connection has bounded connects, keepalives and statement, lock and idle-transaction
-// timeouts (open_connection in pg_store.cpp).
+// timeouts (open_connection in pg_store.cpp), and every call ends by its deadline — waiting for
+// the connection and for the database's answer — with a std::runtime_error when the database
+// does not answer in time (it hangs: stopped processes, a stalled disk), the connection then
+// dropped and opened anew by the next call.
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -70,7 +74,15 @@ class FrameDamaged : public std::runtime_error {
 
 class PgStore {
  public:
+  using Clock = std::chrono::steady_clock;
   static constexpr int kSchemaVersion = 3;
+  // How long a call waits (for the connection, then for the answer) unless the request's
+  // deadline (call_deadline.h) is sooner: above the session's 15-s statement timeout, so that a slow statement is ended by
+  // the server first.
+  static constexpr std::chrono::seconds kCallPatience{20};
+  // No call waits past `t` from now on (the daemon shuts down: what waits on a hung database
+  // gives up, its job's lease runs out and the pool resumes it).
+  void cap_deadlines(Clock::time_point t);
   // conninfo: a libpq connection string or URI (postgresql://...). Connects, applies the
   // migrations this build knows (under an advisory lock, so daemons starting together do not
   // race) and throws std::runtime_error for an unreachable server or a schema it does not know.
@@ -148,6 +160,10 @@ class PgStore {
     std::vector<std::string> wait(std::chrono::milliseconds timeout);
     // false once the connection is lost (the server restarted): open a new listener.
     bool healthy() const;
+    // A round trip within kListenerPatienceS: false (and the connection closed, healthy() false)
+    // when the server does not answer — it hangs, which TCP keepalives do not see.
+    bool ping();
+    static constexpr int kListenerPatienceS = 3;
 
    private:
     pg_conn* conn_ = nullptr;
@@ -159,7 +175,12 @@ class PgStore {
 
  private:
   class Result;
-  void connect();
+  // Takes the connection for one call, by the call's deadline (CallDeadline, or kCallPatience
+  // from now), which run() then keeps to; throws std::runtime_error when it is not free in time.
+  std::unique_lock<std::timed_mutex> acquire() const;
+  Clock::time_point deadline() const;  // the current call's, or the shutdown cap if sooner
+  void connect() const;
+  void drop_connection() const;
   void migrate();
   // Runs a statement with text parameters (binary where binary_mask has the parameter's bit),
   // reconnecting once when the connection is found broken. Caller holds mu_.
@@ -171,7 +192,9 @@ class PgStore {
   std::string conninfo_;
   mutable pg_conn* conn_ = nullptr;
   mutable bool in_transaction_ = false;  // no reconnect-and-retry inside one
-  mutable std::mutex mu_;
+  mutable std::timed_mutex mu_;
+  mutable Clock::time_point deadline_{};  // of the call holding mu_
+  std::atomic<Clock::rep> cap_{Clock::time_point::max().time_since_epoch().count()};
   std::chrono::milliseconds stall_in_frames_transaction_{0};
 };
 

@@ -16,6 +16,7 @@ namespace metachron::server {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+constexpr auto kShutdownPatience = std::chrono::seconds(5);
 
 // A store call from a request: an unreachable store is UNAVAILABLE (the client retries, maybe
 // on another daemon), not INTERNAL.
@@ -503,12 +504,22 @@ void PoolManager::keeper_loop() {
 }
 
 void PoolManager::listener_loop() {
+  // The listener's connection is also the readiness probe: lost (the server went away), or no
+  // answer to a round trip within its patience (the server hangs, which keepalives do not see).
+  constexpr auto kPingEvery = std::chrono::seconds(2);
   std::unique_ptr<PgStore::FrameListener> listener;
+  auto last_ping = Clock::now();
   while (!stopping_) {
+    if (listener && Clock::now() - last_ping >= kPingEvery) {
+      last_ping = Clock::now();
+      if (!listener->ping() && store_reachable_.exchange(false))
+        spdlog::warn("the pool's job store does not answer (within {} s)", PgStore::FrameListener::kListenerPatienceS);
+    }
     if (!listener || !listener->healthy()) {
       listener.reset();
       try {
         listener = std::make_unique<PgStore::FrameListener>(store_.conninfo());
+        last_ping = Clock::now();
         if (!store_reachable_.exchange(true)) spdlog::info("the pool's job store is reachable again");
       } catch (const std::exception& e) {
         if (store_reachable_.exchange(false)) spdlog::warn("the pool's job store cannot be reached: {}", e.what());
@@ -527,6 +538,9 @@ void PoolManager::listener_loop() {
 
 void PoolManager::begin_shutdown() {
   if (stopping_.exchange(true)) return;
+  // What waits on the store gives up soon: a hung database must not hold the exit (the jobs'
+  // leases run out and the pool resumes them), while a healthy one has time for the last writes.
+  store_.cap_deadlines(Clock::now() + kShutdownPatience);
   {
     std::lock_guard lock(mu_);
     wake_.notify_all();

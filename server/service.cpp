@@ -12,6 +12,7 @@
 #include <thread>
 #include <utility>
 
+#include "server/call_deadline.h"
 #include "server/errors.h"
 
 namespace metachron::server {
@@ -89,15 +90,49 @@ void finish(grpc::ServerUnaryReactor* reactor, grpc::Status s, const Resp& resp,
   reactor->Finish(s);
 }
 
-// A unary call in the raw callback form: the request parsed here (INVALID_ARGUMENT when it does
-// not parse), `body(request, response)` under handle(), the response serialized back.
+// When a call's work must be done: by the client's deadline, and within kRequestPatience of its
+// arrival whatever the client allows, so that a request waiting on a hung store ends (UNAVAILABLE)
+// while the client is still there to retry elsewhere.
+constexpr std::chrono::seconds kRequestPatience{10};
+CallDeadline::Clock::time_point work_deadline(const grpc::CallbackServerContext& ctx) {
+  const auto now = CallDeadline::Clock::now();
+  const auto own = now + kRequestPatience;
+  const auto client = ctx.deadline();  // system_clock; far in the future when the client set none
+  const auto left = client - std::chrono::system_clock::now();
+  if (left >= kRequestPatience) return own;
+  return now + std::chrono::duration_cast<CallDeadline::Clock::duration>(std::max(left, decltype(left)::zero()));
+}
+
+// A unary call in the raw callback form: the token checked and the request parsed on gRPC's
+// thread (INVALID_ARGUMENT when it does not parse); `body(request, response)` under guarded()
+// on the calls' work pool (it may wait on a store), within work_deadline; the response
+// serialized back.
 template <class Req, class Resp, class F>
-grpc::ServerUnaryReactor* unary(const TokenAuth& auth, grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
-                                grpc::ByteBuffer* out, const char* method, F&& body) {
-  Resp resp;
-  const grpc::Status s = handle(auth, *ctx, method, [&] { body(parse<Req>(*in), resp); });
+grpc::ServerUnaryReactor* unary(WorkPool& pool, const TokenAuth& auth, grpc::CallbackServerContext* ctx,
+                                const grpc::ByteBuffer* in, grpc::ByteBuffer* out, const char* method, F body) {
   grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
-  finish(reactor, s, resp, out);
+  auto req = std::make_shared<Req>();
+  const grpc::Status s = handle(auth, *ctx, method, [&] { *req = parse<Req>(*in); });
+  if (!s.ok()) {
+    reactor->Finish(s);
+    return reactor;
+  }
+  const auto deadline = work_deadline(*ctx);
+  const bool queued = pool.post([req, reactor, out, method, deadline, body = std::move(body)] {
+    Resp resp;
+    grpc::Status status;
+    if (CallDeadline::Clock::now() >= deadline) {
+      status = {grpc::StatusCode::UNAVAILABLE, "the daemon could not start this call before its deadline; retry"};
+    } else {
+      const CallDeadline scope(deadline);
+      status = guarded(method, [&] { body(*req, resp); });
+    }
+    finish(reactor, status, resp, out);
+  });
+  if (!queued)
+    reactor->Finish({grpc::StatusCode::UNAVAILABLE, "this daemon has " + std::to_string(pool.backlog()) +
+                                                         " calls waiting already (its job store is slow); retry later "
+                                                         "or call another daemon"});
   return reactor;
 }
 
@@ -128,7 +163,7 @@ grpc::ServerUnaryReactor* SimulatorService::SubmitJob(grpc::CallbackServerContex
 
 grpc::ServerUnaryReactor* SimulatorService::GetJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
                                                    grpc::ByteBuffer* out) {
-  return unary<v1::GetJobRequest, v1::Job>(auth_, ctx, in, out, "GetJob", [&](const auto& req, auto& job) {
+  return unary<v1::GetJobRequest, v1::Job>(calls_, auth_, ctx, in, out, "GetJob", [&](const auto& req, auto& job) {
     job = jobs_.get(req.name(), req.view() == v1::FULL);
   });
 }
@@ -136,7 +171,7 @@ grpc::ServerUnaryReactor* SimulatorService::GetJob(grpc::CallbackServerContext* 
 grpc::ServerUnaryReactor* SimulatorService::ListJobs(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
                                                      grpc::ByteBuffer* out) {
   return unary<v1::ListJobsRequest, v1::ListJobsResponse>(
-      auth_, ctx, in, out, "ListJobs", [&](const auto& req, auto& resp) {
+      calls_, auth_, ctx, in, out, "ListJobs", [&](const auto& req, auto& resp) {
         const std::vector<int> states(req.states().begin(), req.states().end());
         JobPage page = jobs_.list(states, req.page_size(), req.page_token());
         for (auto& job : page.jobs) *resp.add_jobs() = std::move(job);
@@ -146,14 +181,14 @@ grpc::ServerUnaryReactor* SimulatorService::ListJobs(grpc::CallbackServerContext
 
 grpc::ServerUnaryReactor* SimulatorService::CancelJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
                                                       grpc::ByteBuffer* out) {
-  return unary<v1::CancelJobRequest, v1::Job>(auth_, ctx, in, out, "CancelJob",
+  return unary<v1::CancelJobRequest, v1::Job>(calls_, auth_, ctx, in, out, "CancelJob",
                                               [&](const auto& req, auto& job) { job = jobs_.cancel(req.name()); });
 }
 
 grpc::ServerUnaryReactor* SimulatorService::DeleteJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
                                                       grpc::ByteBuffer* out) {
   return unary<v1::DeleteJobRequest, google::protobuf::Empty>(
-      auth_, ctx, in, out, "DeleteJob", [&](const auto& req, auto&) { jobs_.remove(req.name()); });
+      calls_, auth_, ctx, in, out, "DeleteJob", [&](const auto& req, auto&) { jobs_.remove(req.name()); });
 }
 
 namespace {

@@ -2,7 +2,7 @@
 // metachron.v1.Simulator over the job manager: translation only (request -> manager call ->
 // response, ApiError -> grpc::Status), plus the bearer-token check.
 #include "metachron/v1/simulator.grpc.pb.h"
-#include "server/admission_pool.h"
+#include "server/work_pool.h"
 #include "server/auth.h"
 #include "server/jobs.h"
 
@@ -11,8 +11,10 @@ namespace metachron::server {
 // Every method takes its request as bytes and parses it here (gRPC's raw callback form): a
 // request that does not parse (malformed bytes, a string that is not UTF-8, messages nested
 // deeper than protobuf's limit) is INVALID_ARGUMENT with a message, where gRPC's own parsing
-// answers INTERNAL with none. StreamFrames, which waits for frames, runs its loop on a thread
-// of its own (service.cpp, FrameStream) so that it never blocks gRPC's callback threads.
+// answers INTERNAL with none. No call's work runs on gRPC's callback threads, which every call
+// and the health check share: SubmitJob's admission runs on the admission pool, the other unary
+// calls (which may wait on a pool's store) on the calls' pool within their deadline, and
+// StreamFrames, which waits for frames, on a thread of its own (service.cpp, FrameStream).
 using SimulatorBase = v1::Simulator::WithRawCallbackMethod_SubmitJob<v1::Simulator::WithRawCallbackMethod_GetJob<
     v1::Simulator::WithRawCallbackMethod_ListJobs<v1::Simulator::WithRawCallbackMethod_CancelJob<
         v1::Simulator::WithRawCallbackMethod_DeleteJob<
@@ -21,9 +23,15 @@ using SimulatorBase = v1::Simulator::WithRawCallbackMethod_SubmitJob<v1::Simulat
 class SimulatorService final : public SimulatorBase {
  public:
   // Submissions are admitted on `admission_threads` threads of their own, at most
-  // `admission_backlog` waiting (admission_pool.h).
-  SimulatorService(Jobs& jobs, TokenAuth auth, int admission_threads = 2, std::size_t admission_backlog = 32)
-      : jobs_(jobs), auth_(std::move(auth)), admissions_(admission_threads, admission_backlog) {}
+  // `admission_backlog` waiting (work_pool.h).
+  // The other unary calls run on `call_threads` threads of their own, at most `call_backlog`
+  // waiting (a pool's store may make them wait, up to their deadline).
+  SimulatorService(Jobs& jobs, TokenAuth auth, int admission_threads = 2, std::size_t admission_backlog = 32,
+                   int call_threads = 8, std::size_t call_backlog = 256)
+      : jobs_(jobs),
+        auth_(std::move(auth)),
+        calls_(call_threads, call_backlog),
+        admissions_(admission_threads, admission_backlog) {}
 
   grpc::ServerUnaryReactor* SubmitJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* req,
                                       grpc::ByteBuffer* out) override;
@@ -41,7 +49,8 @@ class SimulatorService final : public SimulatorBase {
  private:
   Jobs& jobs_;
   TokenAuth auth_;
-  AdmissionPool admissions_;  // last: destroyed (drained, joined) first
+  WorkPool calls_;
+  WorkPool admissions_;  // last: destroyed (drained, joined) first
 };
 
 }  // namespace metachron::server

@@ -60,6 +60,10 @@ class PgServer {
     started_ = start();
     return started_;
   }
+  // Stops every process of the server (SIGSTOP) without closing a connection: a database that
+  // hangs (a stalled disk, a frozen VM) rather than one that went away; thaw() continues them.
+  bool freeze() { return signal_all("STOP"); }
+  bool thaw() { return signal_all("CONT"); }
   bool stop(bool immediate) {
     const bool ok = sh(as_ + bin_ + "/pg_ctl -D " + dir_ + "/data -w -m " + (immediate ? "immediate" : "fast") +
                        " stop >>" + dir_ + "/pg_ctl.log 2>&1");
@@ -72,6 +76,11 @@ class PgServer {
     return sh(as_ + bin_ + "/pg_ctl -D " + dir_ + "/data -w -t 60 -l " + dir_ + "/server.log -o \"-p " +
               std::to_string(port_) + " -k " + dir_ + " -c listen_addresses=127.0.0.1 -c fsync=off\" start >>" + dir_ +
               "/pg_ctl.log 2>&1");
+  }
+  // The postmaster (first line of its pid file) and its children.
+  bool signal_all(const char* sig) const {
+    const std::string pid = "$(head -n1 " + dir_ + "/data/postmaster.pid)";
+    return sh("pkill -" + std::string(sig) + " -P " + pid + "; kill -" + sig + " " + pid);
   }
   static bool sh(const std::string& cmd) { return std::system(cmd.c_str()) == 0; }
   static std::string find_bin() {

@@ -39,13 +39,13 @@ TempDir::~TempDir() {
   fs::remove_all(path_, ec);
 }
 
-Daemon::Daemon(std::string data_dir, std::vector<std::string> extra, long file_size_limit)
+Daemon::Daemon(NoWait, std::string data_dir, std::vector<std::string> extra, long file_size_limit)
     : data_dir_(std::move(data_dir)) {
   fs::create_directories(data_dir_);
-  const std::string port_file = data_dir_ + ".port";
+  port_file_ = data_dir_ + ".port";
   log_path_ = data_dir_ + ".log";
-  fs::remove(port_file);
-  std::vector<std::string> args = {METACHROND_PATH, "--listen", "127.0.0.1:0", "--port-file", port_file,
+  fs::remove(port_file_);
+  std::vector<std::string> args = {METACHROND_PATH, "--listen", "127.0.0.1:0", "--port-file", port_file_,
                                    "--data-dir",    data_dir_,  "--log-level", "debug"};
   args.insert(args.end(), extra.begin(), extra.end());
   if (file_size_limit > 0)  // bash's ulimit -f counts KiB; the ignored SIGXFSZ survives the exec
@@ -62,9 +62,13 @@ Daemon::Daemon(std::string data_dir, std::vector<std::string> extra, long file_s
   const int rc = posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) throw std::runtime_error("cannot start metachrond");
+}
+
+Daemon::Daemon(std::string data_dir, std::vector<std::string> extra, long file_size_limit)
+    : Daemon(NoWait{}, std::move(data_dir), std::move(extra), file_size_limit) {
   const auto deadline = std::chrono::steady_clock::now() + 30s;
   while (std::chrono::steady_clock::now() < deadline) {
-    std::ifstream in(port_file);
+    std::ifstream in(port_file_);
     if (in >> port_ && port_ > 0) return;
     int status = 0;
     if (::waitpid(pid_, &status, WNOHANG) == pid_) {
@@ -74,6 +78,24 @@ Daemon::Daemon(std::string data_dir, std::vector<std::string> extra, long file_s
     std::this_thread::sleep_for(20ms);
   }
   throw std::runtime_error("metachrond did not start in 30 s: " + log());
+}
+
+std::unique_ptr<Daemon> Daemon::starting(std::string data_dir, std::vector<std::string> extra) {
+  return std::unique_ptr<Daemon>(new Daemon(NoWait{}, std::move(data_dir), std::move(extra), 0));
+}
+
+std::optional<int> Daemon::exited_within(std::chrono::milliseconds within) {
+  if (pid_ <= 0) return std::nullopt;
+  const auto until = std::chrono::steady_clock::now() + within;
+  do {
+    int status = 0;
+    if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    }
+    std::this_thread::sleep_for(10ms);
+  } while (std::chrono::steady_clock::now() < until);
+  return std::nullopt;
 }
 
 Daemon::~Daemon() {

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,10 @@ class Daemon {
   // file_size_limit > 0: every file the daemon writes may grow to at most that many bytes
   // (RLIMIT_FSIZE, SIGXFSZ ignored: a write past it fails with EFBIG), a disk that fills up.
   explicit Daemon(std::string data_dir, std::vector<std::string> extra = {}, long file_size_limit = 0);
+  // Starts metachrond without waiting for it to serve (a start that may hang or fail).
+  static std::unique_ptr<Daemon> starting(std::string data_dir, std::vector<std::string> extra = {});
+  // The exit status once it has exited within `within` (-1 on a signal), nullopt while it runs.
+  std::optional<int> exited_within(std::chrono::milliseconds within);
   ~Daemon();  // SIGTERM, then SIGKILL if it is still there after 15 s
   Daemon(const Daemon&) = delete;
   Daemon& operator=(const Daemon&) = delete;
@@ -47,7 +52,9 @@ class Daemon {
   pid_t pid() const { return pid_; }
 
  private:
-  std::string data_dir_, log_path_;
+  struct NoWait {};
+  Daemon(NoWait, std::string data_dir, std::vector<std::string> extra, long file_size_limit);
+  std::string data_dir_, log_path_, port_file_;
   pid_t pid_ = -1;
   int port_ = 0;
 };

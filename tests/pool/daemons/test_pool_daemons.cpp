@@ -9,6 +9,7 @@
 #include <sys/mount.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -386,6 +387,60 @@ TEST(PoolDaemons, HealthIsNotServingWhileTheStoreIsDown) {
   const v1::Job job = wait_ended(*d->stub(), submit(*d->stub(), tiny_spec(0.01, 0.002, 18)).name(), 60s);
   EXPECT_EQ(job.state(), v1::SUCCEEDED) << job.error().message();
   EXPECT_NE(d->log().find("NOT_SERVING"), std::string::npos);
+}
+
+// A database that hangs (every PostgreSQL process stopped, its connections left open) makes the
+// calls that need it fail within their deadline instead of holding the daemon: health answers at
+// once and turns NOT_SERVING, every GetJob ends UNAVAILABLE, SIGTERM stops the daemon and a daemon
+// starting meanwhile; once the database continues, the pool serves the job as before.
+TEST(PoolDaemons, AHungStoreMakesCallsFailInsteadOfHangingTheDaemon) {
+  METACHRON_NEED_POSTGRES();
+  const std::string db = fresh_database("pool_hung");
+  TempDir dir;
+  auto d = pool_daemon(dir, db, "d");
+  const std::string name = wait_ended(*d->stub(), submit(*d->stub(), tiny_spec(0.01, 0.002, 21)).name(), 60s).name();
+  using grpc::health::v1::HealthCheckResponse;
+  ASSERT_TRUE(testing::pg_server().freeze());
+  struct Thaw {  // whatever fails below, the server continues (its cleanup needs it)
+    ~Thaw() { testing::pg_server().thaw(); }
+  } thaw_at_exit;
+  struct Call {
+    grpc::StatusCode code = grpc::StatusCode::OK;
+    double seconds = 0;
+  };
+  std::vector<Call> calls(6);
+  std::vector<std::thread> threads;
+  for (auto& call : calls)
+    threads.emplace_back([&d, &name, &call] {
+      auto stub = d->stub();
+      v1::GetJobRequest req;
+      req.set_name(name);
+      v1::Job job;
+      grpc::ClientContext ctx;
+      ctx.set_deadline(std::chrono::system_clock::now() + 60s);
+      const auto t0 = std::chrono::steady_clock::now();
+      call.code = stub->GetJob(&ctx, req, &job).error_code();
+      call.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    });
+  std::this_thread::sleep_for(500ms);
+  EXPECT_NE(health_of(*d), HealthCheckResponse::UNKNOWN) << "the health check did not answer within 2 s";
+  EXPECT_TRUE(health_becomes(*d, HealthCheckResponse::NOT_SERVING, 15s)) << "still SERVING with the store hung";
+  auto late = Daemon::starting(dir / "late", {"--store", db, "--daemon-name", "late", "--lease-s", "2"});
+  std::this_thread::sleep_for(1s);
+  for (auto& t : threads) t.join();
+  for (const auto& call : calls) {
+    EXPECT_TRUE(call.code == grpc::StatusCode::UNAVAILABLE || call.code == grpc::StatusCode::DEADLINE_EXCEEDED)
+        << "GetJob with the store hung: status " << call.code;
+    EXPECT_LT(call.seconds, 20.0) << "GetJob waited for the hung store";
+  }
+  ::kill(late->pid(), SIGTERM);  // it waits for the hung store (its connect timeout is 5 s)
+  EXPECT_EQ(late->exited_within(2s), std::optional<int>(0)) << "a daemon starting on the hung store ignored SIGTERM";
+  EXPECT_NE(late->log().find("before the daemon was serving"), std::string::npos) << late->log();
+  ::kill(d->pid(), SIGTERM);
+  EXPECT_TRUE(d->exited_within(15s).has_value()) << "SIGTERM did not stop the daemon with the store hung";
+  ASSERT_TRUE(testing::pg_server().thaw());
+  auto again = pool_daemon(dir, db, "again");
+  EXPECT_EQ(wait_ended(*again->stub(), name, 30s).state(), v1::SUCCEEDED);
 }
 
 TEST(PoolDaemons, ADaemonRefusesAStoreWhoseSchemaIsNewerThanItKnows) {

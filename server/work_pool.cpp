@@ -1,12 +1,12 @@
-#include "server/admission_pool.h"
+#include "server/work_pool.h"
 
 namespace metachron::server {
 
-AdmissionPool::AdmissionPool(int threads, std::size_t backlog) : backlog_(backlog) {
+WorkPool::WorkPool(int threads, std::size_t backlog) : backlog_(backlog) {
   for (int i = 0; i < threads; ++i) threads_.emplace_back([this] { loop(); });
 }
 
-AdmissionPool::~AdmissionPool() {
+WorkPool::~WorkPool() {
   {
     std::lock_guard lock(mu_);
     stopping_ = true;
@@ -15,7 +15,7 @@ AdmissionPool::~AdmissionPool() {
   for (auto& t : threads_) t.join();
 }
 
-bool AdmissionPool::post(std::function<void()> task) {
+bool WorkPool::post(std::function<void()> task) {
   {
     std::lock_guard lock(mu_);
     if (tasks_.size() >= backlog_) return false;
@@ -25,7 +25,7 @@ bool AdmissionPool::post(std::function<void()> task) {
   return true;
 }
 
-void AdmissionPool::loop() {
+void WorkPool::loop() {
   for (;;) {
     std::function<void()> task;
     {
