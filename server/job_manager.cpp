@@ -101,19 +101,13 @@ JobPage JobManager::list(const std::vector<int>& states, int page_size, const st
   const int limit = requests::page_limit(page_size);
   const std::int64_t before = requests::page_before(token);
   requests::check_states(states);
-  auto rows = store_.list(states, before, limit + 1);
-  JobPage page;
-  if (static_cast<int>(rows.size()) > limit) {
-    rows.pop_back();
-    page.next_page_token = requests::page_token(rows.back().first);
-  }
-  for (auto& row : rows) page.jobs.push_back(std::move(row.second));
-  for (auto& job : page.jobs)  // the live view has the current progress
-    if (auto live = find_live(wire::parse_job_name(job.name()))) {
-      std::lock_guard lock(live->mu);
-      job = live->job;
-    }
-  return page;
+  return requests::fill_page(store_.list(states, before, limit + 1), limit,
+                             [this](const std::string& id) -> std::optional<v1::Job> {
+                               auto live = find_live(id);  // the live view has the current progress
+                               if (!live) return std::nullopt;
+                               std::lock_guard lock(live->mu);
+                               return live->job;
+                             });
 }
 
 v1::Job JobManager::cancel(const std::string& name) {

@@ -66,6 +66,10 @@ int page_limit(int page_size) {
 
 std::int64_t page_before(const std::string& token) {
   if (token.empty()) return 0;
+  if (token.size() > kMaxPageTokenChars)
+    throw ApiError(ErrorCode::kInvalidArgument, "page_token: " + std::to_string(token.size()) +
+                                                    " characters, at most " + std::to_string(kMaxPageTokenChars) +
+                                                    " (a next_page_token of ListJobs)");
   try {
     if (!token.starts_with(kTokenPrefix)) throw std::invalid_argument("prefix");
     std::size_t used = 0;
@@ -79,7 +83,31 @@ std::int64_t page_before(const std::string& token) {
 
 std::string page_token(std::int64_t seq) { return kTokenPrefix + std::to_string(seq); }
 
+JobPage fill_page(std::vector<std::pair<std::int64_t, v1::Job>> rows, int limit,
+                  const std::function<std::optional<v1::Job>(const std::string& id)>& live_view) {
+  JobPage page;
+  std::size_t bytes = 0;
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    if (static_cast<int>(k) == limit) {  // the row past the page: there is a next one
+      page.next_page_token = page_token(rows[k - 1].first);
+      break;
+    }
+    v1::Job job = std::move(rows[k].second);
+    if (auto live = live_view(wire::parse_job_name(job.name()))) job = std::move(*live);
+    bytes += job.ByteSizeLong();
+    if (!page.jobs.empty() && bytes > kMaxPageBytes) {  // full by size: this job opens the next page
+      page.next_page_token = page_token(rows[k - 1].first);
+      break;
+    }
+    page.jobs.push_back(std::move(job));
+  }
+  return page;
+}
+
 void check_states(const std::vector<int>& states) {
+  if (states.size() > kMaxStates)
+    throw ApiError(ErrorCode::kInvalidArgument, "states: " + std::to_string(states.size()) + " entries, at most " +
+                                                    std::to_string(kMaxStates));
   for (int s : states)
     if (!v1::JobState_IsValid(s) || s == v1::JOB_STATE_UNSPECIFIED)
       throw ApiError(ErrorCode::kInvalidArgument, "states: " + std::to_string(s) + " is not a job state");

@@ -59,11 +59,22 @@ std::optional<v1::Job> replay(const Jobs& jobs, const std::optional<std::string>
 // The id in a job name; kInvalidArgument naming the field when it is not one.
 std::string job_id(const std::string& name);
 // ListJobs: page size (0 = 50, at most 1000), the seq a page token continues before (0 =
-// from the newest), the states filter; kInvalidArgument for bad ones.
+// from the newest; a token has at most 64 characters), the states filter (at most 16 entries);
+// kInvalidArgument for bad ones.
+inline constexpr std::size_t kMaxPageTokenChars = 64;
+inline constexpr std::size_t kMaxStates = 16;
+// A page's jobs in at most this many serialized bytes (whatever its size says; one job at
+// least), under the 4-MiB message limit of gRPC's clients by default.
+inline constexpr std::size_t kMaxPageBytes = std::size_t{2} << 20;
 int page_limit(int page_size);
 std::int64_t page_before(const std::string& token);
 std::string page_token(std::int64_t seq);
 void check_states(const std::vector<int>& states);
+// A page from the store's rows (newest first; `limit` + 1 asked for, so that one more says there
+// is a next page), each job replaced by its live view where it has one, cut at `limit` jobs or
+// kMaxPageBytes, whichever comes first; the token then continues after the last job given.
+JobPage fill_page(std::vector<std::pair<std::int64_t, v1::Job>> rows, int limit,
+                  const std::function<std::optional<v1::Job>(const std::string& id)>& live_view);
 // A fresh job id: 12 hex digits from the OS's entropy.
 std::string new_id();
 // The record of a job just admitted (state QUEUED), before its id is chosen.

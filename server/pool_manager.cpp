@@ -233,17 +233,8 @@ JobPage PoolManager::list(const std::vector<int>& states, int page_size, const s
   const int limit = requests::page_limit(page_size);
   const std::int64_t before = requests::page_before(token);
   requests::check_states(states);
-  auto rows = through_store([&] { return store_.list(states, before, limit + 1); });
-  JobPage page;
-  if (static_cast<int>(rows.size()) > limit) {
-    rows.pop_back();
-    page.next_page_token = requests::page_token(rows.back().first);
-  }
-  for (auto& row : rows) {
-    auto live = overlay(wire::parse_job_name(row.second.name()));
-    page.jobs.push_back(live ? std::move(*live) : std::move(row.second));
-  }
-  return page;
+  return requests::fill_page(through_store([&] { return store_.list(states, before, limit + 1); }), limit,
+                             [this](const std::string& id) { return overlay(id); });
 }
 
 v1::Job PoolManager::cancel(const std::string& name) {

@@ -13,6 +13,7 @@ namespace metachron::spec {
 
 // Limits a spec may not exceed; the daemon may impose tighter ones of its own.
 inline constexpr std::size_t kMaxContentBytes = std::size_t{64} << 20;  // lammps_data.content
+inline constexpr std::size_t kMaxPathChars = 4096;                    // lammps_data.path (PATH_MAX)
 inline constexpr double kMaxDurationS = 1e4;
 inline constexpr double kMaxTimeStepS = 1e-3;
 inline constexpr double kMaxFrames = 1e7;

@@ -80,6 +80,8 @@ void validate_lammps(const v1::LammpsData& g, Checker& c) {
   const bool has_path = !g.path().empty(), has_content = !g.content().empty();
   if (has_path == has_content)
     c.add(p, has_path ? "set only one of path and content" : "missing: set path or content");
+  if (g.path().size() > kMaxPathChars)
+    c.add(p + ".path", std::to_string(g.path().size()) + " characters, at most " + std::to_string(kMaxPathChars));
   if (g.content().size() > kMaxContentBytes)
     c.add(p + ".content", std::to_string(g.content().size()) + " bytes, at most " +
                               std::to_string(kMaxContentBytes) + " (64 MiB); use path instead");

@@ -47,7 +47,7 @@ if(METACHRON_BUILD_SERVER)
 
   file(GLOB SERVICE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/service/*.cpp)
   add_executable(service_tests ${SERVICE_TEST_SOURCES})
-  target_link_libraries(service_tests PRIVATE metachron_wire metachron_spec service_test_protos GTest::gtest_main)
+  target_link_libraries(service_tests PRIVATE metachrond_lib metachron_wire metachron_spec service_test_protos GTest::gtest_main)
   target_compile_definitions(service_tests PRIVATE
     METACHROND_PATH="$<TARGET_FILE:metachrond>"
     METACHRON_CLI_PATH="$<TARGET_FILE:metachron>"

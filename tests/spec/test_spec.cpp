@@ -327,6 +327,9 @@ TEST(SpecValidate, MalformedSpecsReportTheFieldPath) {
       {"content too large", [](JobSpec& s) {
          s.mutable_geometry()->mutable_lammps_data()->set_content(std::string(kMaxContentBytes + 1, 'x'));
        }, "geometry.lammps_data.content", "64 MiB"},
+      {"path too long", [](JobSpec& s) {
+         s.mutable_geometry()->mutable_lammps_data()->set_path(std::string(kMaxPathChars + 1, 'a'));
+       }, "geometry.lammps_data.path", "4097 characters, at most 4096"},
       {"inverted region", [](JobSpec& s) {
          s.mutable_geometry()->mutable_lammps_data()->set_path("a.lam");
          s.mutable_geometry()->mutable_lammps_data()->mutable_magnetic_region_min_m()->set_z(0.005);
