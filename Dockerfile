@@ -28,10 +28,10 @@ RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=Release \
 
 FROM debian:bookworm-slim AS runtime
 # Runtime libraries of the build packages: gRPC 1.51 (with reflection), protobuf 3.21,
-# spdlog 1.10 + fmt 9, OpenMP, SQLite, libpq (a pool's PostgreSQL store, deploy/).
+# spdlog 1.10 + fmt 9, OpenMP, SQLite, libpq (a pool's PostgreSQL store, deploy/), OpenSSL.
 RUN apt-get update \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends \
-      libgrpc++1.51 libgrpc29 libprotobuf32 libspdlog1.10 libfmt9 libgomp1 libsqlite3-0 libpq5 ca-certificates \
+      libgrpc++1.51 libgrpc29 libprotobuf32 libspdlog1.10 libfmt9 libgomp1 libsqlite3-0 libpq5 libssl3 ca-certificates \
  && rm -rf /var/lib/apt/lists/*
 RUN useradd --system --create-home --home-dir /home/metachron --uid 10001 metachron \
  && mkdir -p /data && chown metachron:metachron /data

@@ -9,9 +9,10 @@ PACKAGES=(
   build-essential cmake g++
   libeigen3-dev libspdlog-dev libgtest-dev libgmock-dev
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc
-  libsqlite3-dev
+  libsqlite3-dev libssl-dev  # libssl: the pool auth record's PBKDF2 (server/pool_auth.cpp)
   libpq-dev postgresql-15  # the pool's shared job store; its tests start a throwaway server
   python3 python3-grpcio python3-protobuf python3-numpy python3-matplotlib
+  python3-yaml  # tests/python/test_deploy.py reads deploy/'s files
   openssl  # the service tests make throwaway TLS certificates
   python3-vtk9  # the VTK test reads metachron's .vtu files with VTK's own reader
 )

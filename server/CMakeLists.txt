@@ -6,6 +6,7 @@
 #   metachrond       options, signals, health, reflection
 find_package(gRPC CONFIG REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(OpenSSL REQUIRED)  # the pool auth record's PBKDF2 (pool_auth.cpp)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
 
@@ -20,9 +21,9 @@ target_link_libraries(metachron_pg_store PUBLIC metachron_wire metachron_grpc Pk
 add_library(metachrond_lib STATIC
   admission.cpp work_pool.cpp auth.cpp job_data.cpp job_execution.cpp job_manager.cpp job_requests.cpp job_runner.cpp
   job_stream.cpp
-  options.cpp pool_manager.cpp service.cpp store.cpp)
+  options.cpp pool_auth.cpp pool_manager.cpp service.cpp store.cpp)
 target_link_libraries(metachrond_lib PUBLIC metachron_wire metachron_spec metachron_grpc metachron_pg_store SQLite::SQLite3
-                      spdlog::spdlog)
+                      OpenSSL::Crypto spdlog::spdlog)
 
 add_executable(metachrond main.cpp)
 # grpc++_reflection registers itself from a static initializer: with --as-needed (Debian's

@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "server/options.h"
+#include "server/pool_auth.h"
 #include "server/service.h"
 
 namespace ms = metachron::server;
@@ -139,6 +140,10 @@ int serve(const ms::DaemonOptions& o, Signals& signals) {
       spdlog::warn("--store: the URL carries a password, which every user of this host can read in `ps`; give it "
                    "in PGPASSWORD or a password file (~/.pgpass, PGPASSFILE) instead");
     pool_store = std::make_unique<ms::PgStore>(o.store);
+    ms::join_pool_auth(*pool_store,
+                       {o.token_file.empty() ? "" : ms::TokenAuth::read_token_file(o.token_file), !o.tls_cert.empty(),
+                        !o.tls_client_ca.empty()},
+                       o.pool_adopt_auth);
     jobs_owner = std::make_unique<ms::PoolManager>(*pool_store, o.manager, o.pool);
   } else {
     std::filesystem::create_directories(o.data_dir);
@@ -177,9 +182,32 @@ int serve(const ms::DaemonOptions& o, Signals& signals) {
   builder.SetMaxSendMessageSize(int(std::max(lim.max_frame_bytes, lim.max_content_bytes) + (std::size_t{1} << 20)));
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) throw std::runtime_error("cannot listen on " + o.listen + " (address in use or invalid)");
-  auto* health = server->GetHealthCheckService();
-  health->SetServingStatus(true);  // "" (the whole server)
-  health->SetServingStatus(metachron::v1::Simulator::service_full_name(), true);
+  // --health-listen: grpc.health.v1 alone, in plaintext and without the token, for probes that
+  // speak neither (Kubernetes' gRPC probes); it reports what the main port's health service does.
+  std::unique_ptr<grpc::Server> health_server;
+  if (!o.health_listen.empty()) {
+    grpc::ServerBuilder hb;
+    int health_port = 0;
+    hb.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+    hb.AddListeningPort(o.health_listen, grpc::InsecureServerCredentials(), &health_port);
+    health_server = hb.BuildAndStart();
+    if (!health_server || health_port == 0)
+      throw std::runtime_error("--health-listen: cannot listen on " + o.health_listen + " (address in use or invalid)");
+    spdlog::info("serving grpc.health.v1 alone on {} (port {}, plaintext)", o.health_listen, health_port);
+  }
+  std::vector<grpc::HealthCheckServiceInterface*> healths = {server->GetHealthCheckService()};
+  if (health_server) healths.push_back(health_server->GetHealthCheckService());
+  struct Health {
+    std::vector<grpc::HealthCheckServiceInterface*> services;
+    void SetServingStatus(bool serving) const {  // every service, "" included
+      for (auto* h : services) h->SetServingStatus(serving);
+    }
+  } health_all{healths};
+  auto* health = &health_all;
+  for (auto* h : healths) {
+    h->SetServingStatus(true);  // "" (the whole server)
+    h->SetServingStatus(metachron::v1::Simulator::service_full_name(), true);
+  }
   if (!o.port_file.empty()) write_port_file(o.port_file, port);
   if (!is_loopback(o.listen) && (o.tls_cert.empty() || !auth.enabled()))
     spdlog::warn("serving on {} {}: anyone who can reach it can submit and delete jobs", o.listen,
@@ -223,6 +251,7 @@ int serve(const ms::DaemonOptions& o, Signals& signals) {
     // In-flight calls get a second to finish. (gRPC also waits this long for idle client
     // connections to go, so a longer grace would only delay the exit.)
     server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(1));
+    if (health_server) health_server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(1));
   });
   server->Wait();
   signal_thread.join();

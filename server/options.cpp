@@ -68,6 +68,9 @@ std::string daemon_usage() {
 Usage: metachrond [options]
   --listen ADDR              address to serve on (default 127.0.0.1:50051; port 0 = pick a free one)
   --port-file FILE           write the port actually bound to FILE once serving
+  --health-listen ADDR       also serve grpc.health.v1 alone on ADDR, in plaintext and without
+                             the token (for probes that speak neither TLS nor tokens, such as
+                             Kubernetes' gRPC probes); it reports the main port's status
   --data-dir DIR             jobs and frames (default ./metachrond-data); survives restarts
   --store STORE              where jobs live: "sqlite" (default: an index and frame files in
                              --data-dir, this daemon's alone) or a PostgreSQL URI
@@ -78,6 +81,9 @@ Usage: metachrond [options]
   --lease-s S                a pool's claim on a running job lasts S s unless renewed
                              (default 10, 1..3600): a daemon killed outright loses its jobs to
                              the others after at most S s
+  --adopt-pool-auth          make this daemon's --token-file, --tls-cert and --tls-client-ca
+                             settings the pool's (a pool's daemons must all have the pool's:
+                             one that differs refuses to start, naming the difference)
   --workers N                jobs run in parallel (default 1)
   --threads-per-job N        threads of a job whose spec leaves solver.threads at 0 (default 1)
   --max-threads-per-job N    cap on solver.threads (default: the number of cores)
@@ -153,6 +159,10 @@ DaemonOptions parse_options(int argc, const char* const* argv) {
           o.pool.daemon_name.find_first_of(" /\t\n") != std::string::npos)
         throw OptionError("--daemon-name: '" + o.pool.daemon_name.substr(0, 80) +
                           "' must be 1..64 characters without spaces or '/'");
+    } else if (arg == "--health-listen") {
+      o.health_listen = parse_listen(value());
+    } else if (arg == "--adopt-pool-auth") {
+      o.pool_adopt_auth = true;
     } else if (arg == "--lease-s") {
       o.pool.lease = std::chrono::milliseconds(std::llround(parse_double(arg, value(), 1, 3600) * 1000));
     } else if (arg == "--workers") {
@@ -212,6 +222,7 @@ DaemonOptions parse_options(int argc, const char* const* argv) {
     char host[256] = {};
     o.pool.daemon_name = ::gethostname(host, sizeof host - 1) == 0 && host[0] ? host : "metachrond";
   }
+  if (o.pool_adopt_auth && !o.pooled()) throw OptionError("--adopt-pool-auth is for a pool's daemons (--store URL)");
   if (o.tls_cert.empty() != o.tls_key.empty()) throw OptionError("--tls-cert and --tls-key go together");
   if (!o.tls_client_ca.empty() && o.tls_cert.empty())
     throw OptionError("--tls-client-ca needs --tls-cert and --tls-key");

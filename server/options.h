@@ -13,11 +13,13 @@ struct DaemonOptions {
   std::string listen = "127.0.0.1:50051";  // loopback unless asked otherwise
   std::string data_dir = "metachrond-data";
   std::string port_file;                         // write the bound port here (for --listen HOST:0)
+  std::string health_listen;                     // grpc.health.v1 alone, plaintext (probes); "" = none
   std::string tls_cert, tls_key, tls_client_ca;  // TLS; a client CA turns on mTLS
   std::string token_file;                        // bearer token required by every Simulator call
   std::string log_level = "info";
   std::string store = "sqlite";  // or a PostgreSQL connection string: a pool (pool_manager.h)
   PoolOptions pool;
+  bool pool_adopt_auth = false;  // --adopt-pool-auth (pool_auth.h)
   ManagerOptions manager;
   int admission_threads = 2;       // threads that admit submissions (admission_pool.h)
   int max_admitting = 32;          // submissions waiting for them; more are refused

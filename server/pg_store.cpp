@@ -58,6 +58,13 @@ CREATE TABLE checkpoints (
     R"sql(
 ALTER TABLE frames ADD COLUMN crc bigint;
 )sql",
+    // 4: settings the pool's daemons share, such as the auth every one of them requires.
+    R"sql(
+CREATE TABLE pool_settings (
+  key   text PRIMARY KEY,
+  value text NOT NULL
+);
+)sql",
 };
 static_assert(std::size(kMigrations) == PgStore::kSchemaVersion, "one migration per schema version");
 
@@ -569,6 +576,25 @@ std::vector<std::string> PgStore::frames(const std::string& id, std::int64_t fir
     out.push_back(std::move(record));
   }
   return out;
+}
+
+std::optional<std::string> PgStore::setting(const std::string& key) const {
+  auto lock = acquire();
+  Result r = run("SELECT value FROM pool_settings WHERE key = $1", {key});
+  if (!r.rows()) return std::nullopt;
+  return r.text(0, 0);
+}
+
+bool PgStore::insert_setting(const std::string& key, const std::string& value) {
+  auto lock = acquire();
+  return run("INSERT INTO pool_settings (key, value) VALUES ($1, $2) ON CONFLICT DO NOTHING", {key, value})
+             .affected() == 1;
+}
+
+void PgStore::put_setting(const std::string& key, const std::string& value) {
+  auto lock = acquire();
+  run("INSERT INTO pool_settings (key, value) VALUES ($1, $2) ON CONFLICT (key) DO UPDATE SET value = $2",
+      {key, value});
 }
 
 std::int64_t PgStore::frame_count(const std::string& id) const {

@@ -75,7 +75,7 @@ class FrameDamaged : public std::runtime_error {
 class PgStore {
  public:
   using Clock = std::chrono::steady_clock;
-  static constexpr int kSchemaVersion = 3;
+  static constexpr int kSchemaVersion = 4;
   // How long a call waits (for the connection, then for the answer) unless the request's
   // deadline (call_deadline.h) is sooner: above the session's 15-s statement timeout, so that a slow statement is ended by
   // the server first.
@@ -137,6 +137,12 @@ class PgStore {
   void save_checkpoint(const Claim& claim, const std::string& record);
   std::optional<std::string> checkpoint(const std::string& id) const;
   void drop_checkpoint(const std::string& id);
+
+  // --- settings the pool's daemons share (pool_auth.h) ------------------------------------------
+  std::optional<std::string> setting(const std::string& key) const;
+  // false (nothing written) when the key has a value already: the first daemon's stays.
+  bool insert_setting(const std::string& key, const std::string& value);
+  void put_setting(const std::string& key, const std::string& value);
 
   // --- frames ---------------------------------------------------------------------------------
   // Frame records (wire.h's serialized Frame) from `first`, in order, under the claim; a record

@@ -82,6 +82,9 @@ if(METACHRON_BUILD_SERVER)
     ENVIRONMENT "PYTHONPATH=${METACHRON_PYTHON_DIR};METACHROND=$<TARGET_FILE:metachrond>")
 endif()
 
+# deploy/'s files secure by default (tests/python/test_deploy.py): Debian's python3-yaml.
+add_test(NAME DeployIsSecureByDefault COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_deploy.py)
+
 # `metachron plot` on a small real run (tests/python/test_plot.py): Debian's /usr/bin/python3
 # with python3-matplotlib and python3-numpy.
 add_test(NAME PythonPlotOfARealRun COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_plot.py)

@@ -12,6 +12,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <thread>
@@ -441,6 +442,54 @@ TEST(PoolDaemons, AHungStoreMakesCallsFailInsteadOfHangingTheDaemon) {
   ASSERT_TRUE(testing::pg_server().thaw());
   auto again = pool_daemon(dir, db, "again");
   EXPECT_EQ(wait_ended(*again->stub(), name, 30s).state(), v1::SUCCEEDED);
+}
+
+std::string token_file(const TempDir& dir, const std::string& name, const std::string& token) {
+  const std::string path = dir / name;
+  std::ofstream(path) << token << "\n";
+  return path;
+}
+
+// The expected start failure of a pool daemon, its message.
+std::string refused_start(const TempDir& dir, const std::string& db, const std::string& name,
+                          std::vector<std::string> extra) {
+  try {
+    pool_daemon(dir, db, name, std::move(extra));
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << name << " started";
+  return "";
+}
+
+// Auth is the pool's, not a daemon's: the first daemon records its settings, and one whose token
+// or TLS differ refuses to start naming the difference (a daemon without the token would answer
+// for every job of the pool); --adopt-pool-auth makes a daemon's settings the pool's.
+TEST(PoolDaemons, ADaemonWithoutThePoolsTokenRefusesToJoin) {
+  METACHRON_NEED_POSTGRES();
+  const std::string db = fresh_database("pool_auth");
+  TempDir dir;
+  const std::string t1 = token_file(dir, "t1", "s3cret-one"), t2 = token_file(dir, "t2", "s3cret-two");
+  auto first = pool_daemon(dir, db, "first", {"--token-file", t1});
+  EXPECT_NE(first->log().find("auth settings recorded"), std::string::npos) << first->log();
+  const std::string none = refused_start(dir, db, "none", {});
+  EXPECT_NE(none.find("--token-file: the pool's daemons require a bearer token; this one has none"), std::string::npos)
+      << none;
+  const std::string other = refused_start(dir, db, "other", {"--token-file", t2});
+  EXPECT_NE(other.find("this daemon's token is not the pool's"), std::string::npos) << other;
+  EXPECT_EQ(other.find("s3cret"), std::string::npos) << other;
+  { auto same = pool_daemon(dir, db, "same", {"--token-file", t1}); }  // joins
+  PGconn* c = PQconnectdb(db.c_str());
+  PGresult* r = PQexec(c, "SELECT value FROM pool_settings WHERE key = 'auth'");
+  ASSERT_EQ(PQntuples(r), 1);
+  EXPECT_EQ(std::string(PQgetvalue(r, 0, 0)).find("s3cret"), std::string::npos) << "the token itself is stored";
+  PQclear(r);
+  PQfinish(c);
+  first.reset();
+  { auto adopting = pool_daemon(dir, db, "adopting", {"--adopt-pool-auth"}); }  // no token from now on
+  const std::string with = refused_start(dir, db, "with", {"--token-file", t1});
+  EXPECT_NE(with.find("the pool's daemons require no token; this one does"), std::string::npos) << with;
+  { auto plain = pool_daemon(dir, db, "plain", {}); }
 }
 
 TEST(PoolDaemons, ADaemonRefusesAStoreWhoseSchemaIsNewerThanItKnows) {
