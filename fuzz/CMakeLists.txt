@@ -12,12 +12,12 @@ endforeach()
 target_link_libraries(fuzz_jobspec PRIVATE metachron_spec)
 target_link_libraries(fuzz_lammps_data PRIVATE metachron_core)
 # The frame file reader without the gRPC runtime: its two sources and the Frame message.
-target_sources(fuzz_frame_log PRIVATE ${PROJECT_SOURCE_DIR}/server/frame_log.cpp ${PROJECT_SOURCE_DIR}/server/crc32c.cpp)
+target_sources(fuzz_frame_log PRIVATE ${PROJECT_SOURCE_DIR}/wire/frame_log.cpp ${PROJECT_SOURCE_DIR}/wire/crc32c.cpp)
 target_include_directories(fuzz_frame_log PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(fuzz_frame_log PRIVATE metachron_grpc)
 
 # The seed inputs (a plain program, though built with the same flags).
-add_executable(make_fuzz_seeds make_seeds.cpp ${PROJECT_SOURCE_DIR}/server/frame_log.cpp
-               ${PROJECT_SOURCE_DIR}/server/crc32c.cpp)
+add_executable(make_fuzz_seeds make_seeds.cpp ${PROJECT_SOURCE_DIR}/wire/frame_log.cpp
+               ${PROJECT_SOURCE_DIR}/wire/crc32c.cpp)
 target_include_directories(make_fuzz_seeds PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(make_fuzz_seeds PRIVATE metachron_spec metachron_grpc)

@@ -1,4 +1,4 @@
-// libFuzzer target: a job's frame-record file (server/frame_log.h) with arbitrary bytes after
+// libFuzzer target: a job's frame-record file (wire/frame_log.h) with arbitrary bytes after
 // its magic (half the inputs) or in place of it. Reading as a stream does (kRead, every record,
 // each parsed as a metachron.v1.Frame) must end in a clean std::runtime_error or a frame, never a
 // crash or an over-read; reopening for append (the daemon's recovery) must drop a damaged tail
@@ -12,9 +12,9 @@
 #include <string>
 
 #include "metachron/v1/simulator.pb.h"
-#include "server/frame_log.h"
+#include "wire/frame_log.h"
 
-using metachron::server::FrameLog;
+using metachron::wire::FrameLog;
 
 namespace {
 const std::string& scratch_path() {

@@ -12,7 +12,7 @@
 #include "spec/spec_io.h"
 #include "spec/translate.h"
 #include "metachron/v1/simulator.pb.h"
-#include "server/frame_log.h"
+#include "wire/frame_log.h"
 
 using namespace metachron;
 namespace fs = std::filesystem;
@@ -52,7 +52,7 @@ void export_data(const std::string& preset, const fs::path& out) {
 
 void frame_file(const fs::path& p, int frames, int cilia, bool full_state) {
   fs::remove(p);
-  server::FrameLog log(p.string(), server::FrameLog::Mode::kAppend);
+  wire::FrameLog log(p.string(), wire::FrameLog::Mode::kAppend);
   for (int i = 0; i < frames; ++i) {
     v1::Frame f;
     f.set_index(i);

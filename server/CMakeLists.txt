@@ -1,6 +1,5 @@
-# The daemon metachrond and its pieces (docs/service.md "The daemon"):
-#   metachron_wire   core <-> API message conversion and the frame record file (also used by the
-#                    CLI's `results` for its resumable download, and by the tests)
+# The daemon metachrond and its pieces (docs/service.md "The daemon"; the wire library it shares
+# with the CLI is ../wire):
 #   metachrond_lib   store (SQLite index + frame files), job manager, admission, service
 #   metachron_pg_store  the pool's shared job store in PostgreSQL (libpq; issue 20)
 #   metachrond       options, signals, health, reflection
@@ -9,10 +8,6 @@ find_package(SQLite3 REQUIRED)
 find_package(OpenSSL REQUIRED)  # the pool auth record's PBKDF2 (pool_auth.cpp)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
-
-add_library(metachron_wire STATIC wire.cpp crc32c.cpp frame_log.cpp)
-target_include_directories(metachron_wire PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(metachron_wire PUBLIC metachron_core metachron_grpc)
 
 add_library(metachron_pg_store STATIC pg_store.cpp)
 target_include_directories(metachron_pg_store PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,7 +1,7 @@
 // A single daemon's JobData: the job's frame file and its checkpoint file (job_live.h).
 #include <filesystem>
 
-#include "server/frame_log.h"
+#include "wire/frame_log.h"
 #include "server/job_live.h"
 
 namespace metachron::server {

@@ -12,7 +12,7 @@
 #include "core/solver/forces.h"
 #include "core/util/errors.h"
 #include "core/util/units.h"
-#include "server/wire.h"
+#include "wire/wire.h"
 #include "spec/prepare.h"
 #include "spec/spec_io.h"
 

@@ -14,9 +14,13 @@
 #include "core/checkpoint.h"
 #include "metachron/v1/simulator.pb.h"
 
+namespace metachron::wire {
+class FrameLog;
+}
+
 namespace metachron::server {
 
-class FrameLog;
+using wire::FrameLog;
 
 // Where a running job's frames and checkpoint are kept: the single daemon's frame file and
 // checkpoint file (LocalJobData), or the pool's shared store (pool_manager.cpp). One writer (the

@@ -6,10 +6,10 @@
 #include <set>
 
 #include "server/errors.h"
-#include "server/frame_log.h"
+#include "wire/frame_log.h"
 #include "server/job_live.h"
 #include "server/job_manager.h"
-#include "server/wire.h"
+#include "wire/wire.h"
 
 namespace metachron::server {
 

@@ -27,9 +27,13 @@
 #include "server/jobs.h"
 #include "server/store.h"
 
+namespace metachron::wire {
+class FrameLog;
+}
+
 namespace metachron::server {
 
-class FrameLog;
+using wire::FrameLog;
 struct ActiveJob;
 
 struct ManagerOptions {

@@ -10,7 +10,7 @@
 #include "server/errors.h"
 #include "server/job_live.h"
 #include "server/jobs.h"
-#include "server/wire.h"
+#include "wire/wire.h"
 
 namespace metachron::server::requests {
 

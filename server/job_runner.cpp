@@ -2,7 +2,7 @@
 // the end the job's state, summary or error is committed.
 #include <spdlog/spdlog.h>
 
-#include "server/frame_log.h"
+#include "wire/frame_log.h"
 #include "server/job_execution.h"
 #include "server/job_live.h"
 #include "server/job_manager.h"

@@ -8,7 +8,7 @@
 #include <thread>
 
 #include "server/call_deadline.h"
-#include "server/crc32c.h"
+#include "wire/crc32c.h"
 #include "server/job_row.h"
 
 namespace metachron::server {
@@ -540,7 +540,7 @@ void PgStore::append_frames(const Claim& claim, std::int64_t first, const std::v
     for (std::size_t k = 0; k < records.size(); ++k) {
       if (k == 1 && stall_in_frames_transaction_.count() > 0) std::this_thread::sleep_for(stall_in_frames_transaction_);
       const std::string idx = std::to_string(first + static_cast<std::int64_t>(k));
-      const std::string crc = std::to_string(crc32c(records[k].data(), records[k].size()));
+      const std::string crc = std::to_string(wire::crc32c(records[k].data(), records[k].size()));
       Result ins = run("INSERT INTO frames (job_id, idx, record, crc) SELECT id, $2, $3, $4 FROM jobs "
                        "WHERE id = $1 AND claim_no = $5 AND owner IS NOT NULL ON CONFLICT DO NOTHING",
                        {claim.job_id, idx, records[k], crc, number}, 0b100);
@@ -567,7 +567,7 @@ std::vector<std::string> PgStore::frames(const std::string& id, std::int64_t fir
   for (int i = 0; i < r.rows() && r.integer(i, 0) == first + i; ++i) {
     std::string record = r.bytes(i, 1);
     if (!r.null(i, 2)) {
-      const std::int64_t stored = r.integer(i, 2), actual = crc32c(record.data(), record.size());
+      const std::int64_t stored = r.integer(i, 2), actual = wire::crc32c(record.data(), record.size());
       if (stored != actual && !out.empty()) break;  // the good ones first; the next call throws
       if (stored != actual)
         throw FrameDamaged(first + i, "its bytes do not match their checksum (CRC-32C " + std::to_string(actual) +

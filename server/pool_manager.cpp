@@ -9,7 +9,7 @@
 #include "server/errors.h"
 #include "server/job_execution.h"
 #include "server/job_live.h"
-#include "server/wire.h"
+#include "wire/wire.h"
 
 namespace metachron::server {
 

@@ -2,7 +2,7 @@
 // The core works in the reference's LAMMPS "lj" units: mass 1 mg, length 1 mm, time 1 ms
 // (force 1 mN, stress 1 kPa, density 1 g/cm^3, acceleration 1e3 m/s^2, stiffness 1 N/m).
 // The API speaks SI; these factors convert at the boundary (spec/ on the way in;
-// core/observe/ and server/wire.cpp on the way out), nowhere else.
+// core/observe/ and wire/wire.cpp on the way out), nowhere else.
 namespace metachron::units {
 
 inline constexpr double kLengthPerM = 1e3;        // m -> mm

@@ -17,7 +17,7 @@
 
 #include "core/model/compile.h"
 #include "spec/translate.h"
-#include "server/wire.h"
+#include "wire/wire.h"
 
 extern char** environ;
 

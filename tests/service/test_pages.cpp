@@ -4,7 +4,7 @@
 
 #include "server/errors.h"
 #include "server/jobs.h"
-#include "server/wire.h"
+#include "wire/wire.h"
 
 namespace metachron::test {
 namespace {

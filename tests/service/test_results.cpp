@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "core/observe/summary.h"
-#include "server/wire.h"
+#include "wire/wire.h"
 #include "tests/service/harness.h"
 
 namespace metachron::test {

@@ -3,7 +3,7 @@
 // full-state frames).
 //
 // The download is resumable: frames land first in DIR/.frames (the daemon's own record format,
-// server/frame_log.h: one checksummed record per frame, a torn tail dropped on reopen), so a
+// wire/frame_log.h: one checksummed record per frame, a torn tail dropped on reopen), so a
 // lost connection, a daemon restart or a killed `results` continue from the next frame, in
 // this invocation (automatic reconnects) or the next one. The CSV files are written from that
 // cache once the stream is complete; DIR/.job records which job DIR holds.
@@ -21,14 +21,14 @@
 #include "clients/cli/remote/remote_cmds.h"
 #include "core/observe/output.h"
 #include "spec/spec_io.h"
-#include "server/frame_log.h"
-#include "server/wire.h"
+#include "wire/frame_log.h"
+#include "wire/wire.h"
 
 namespace metachron::cli {
 
 namespace {
 
-using server::FrameLog;
+using wire::FrameLog;
 
 v1::Job get_full(Remote& remote, const std::string& name) {
   grpc::ClientContext ctx;

@@ -4,7 +4,7 @@
 
 #include "clients/cli/cli.h"
 #include "clients/cli/remote/client.h"
-#include "server/frame_log.h"
+#include "wire/frame_log.h"
 
 namespace metachron::cli {
 
@@ -20,7 +20,7 @@ int cmd_results(const Args& args);
 int watch_job(Remote& remote, const std::string& name, bool quiet);
 
 // DIR/vtk/ from the full-state frames, like `run` (nothing when the spec has none).
-void write_results_vtk(const v1::JobSpec& spec, const server::FrameLog& frames, const std::string& dir);
+void write_results_vtk(const v1::JobSpec& spec, const wire::FrameLog& frames, const std::string& dir);
 
 // The one JOB argument of status, cancel, delete and results, as "jobs/ID".
 std::string one_job(const Args& args, const std::string& command);

@@ -6,12 +6,12 @@
 #include "core/model/compile.h"
 #include "core/observe/vtk.h"
 #include "spec/translate.h"
-#include "server/wire.h"
+#include "wire/wire.h"
 #include "spec/prepare.h"
 
 namespace metachron::cli {
 
-void write_results_vtk(const v1::JobSpec& spec, const server::FrameLog& frames, const std::string& dir) {
+void write_results_vtk(const v1::JobSpec& spec, const wire::FrameLog& frames, const std::string& dir) {
   if (spec.output().full_state_every() == 0) return;
   if (spec.geometry().has_lammps_data() && !spec.geometry().lammps_data().path().empty()) {
     spdlog::warn(

@@ -1,4 +1,4 @@
-#include "server/frame_log.h"
+#include "wire/frame_log.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -8,9 +8,9 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "server/crc32c.h"
+#include "wire/crc32c.h"
 
-namespace metachron::server {
+namespace metachron::wire {
 
 namespace {
 
@@ -149,4 +149,4 @@ void FrameLog::sync() {
   if (::fdatasync(fd_) != 0) fail(path_, "fdatasync failed");
 }
 
-}  // namespace metachron::server
+}  // namespace metachron::wire

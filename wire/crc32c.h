@@ -4,8 +4,8 @@
 #include <cstddef>
 #include <cstdint>
 
-namespace metachron::server {
+namespace metachron::wire {
 
 std::uint32_t crc32c(const void* data, std::size_t size);
 
-}  // namespace metachron::server
+}  // namespace metachron::wire

@@ -1,8 +1,8 @@
-#include "server/crc32c.h"
+#include "wire/crc32c.h"
 
 #include <array>
 
-namespace metachron::server {
+namespace metachron::wire {
 
 namespace {
 
@@ -27,4 +27,4 @@ std::uint32_t crc32c(const void* data, std::size_t size) {
   return c ^ 0xFFFFFFFFu;
 }
 
-}  // namespace metachron::server
+}  // namespace metachron::wire

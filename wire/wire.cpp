@@ -1,4 +1,4 @@
-#include "server/wire.h"
+#include "wire/wire.h"
 #include "core/util/units.h"
 
 #include <cmath>

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-namespace metachron::server {
+namespace metachron::wire {
 
 class FrameLog {
  public:
@@ -54,4 +54,4 @@ class FrameLog {
   std::vector<Slot> slots_;
 };
 
-}  // namespace metachron::server
+}  // namespace metachron::wire
