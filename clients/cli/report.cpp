@@ -43,7 +43,8 @@ void print_summary(std::ostream& out, const std::string& job_name, const Summary
     if (std::isfinite(s.displacement_per_cycle)) {
       out << ", " << fmt("%+.5g", s.displacement_per_cycle) << " mm per field cycle";
     } else {
-      out << " (speed per cycle needs at least one full field cycle)";
+      out << " (a speed per cycle needs one full field cycle; the field turned " << fmt("%.4g", s.field_cycles)
+          << " times: set solver.duration_s to the field's start plus a whole number of periods)";
     }
   }
   out << "\n";

@@ -162,7 +162,7 @@ Summary SummaryBuilder::finish(const Model& m) const {
   s.displacement_x = last_.centroid.x - first_.centroid.x;
   // A speed per cycle from a fraction of a cycle would mostly be the stroke's phase, not
   // locomotion: reported only over at least one full field cycle (NaN -> null otherwise).
-  s.displacement_per_cycle = s.field_cycles >= 1.0 - 1e-9
+  s.displacement_per_cycle = s.field_cycles >= 1.0 - kFullCycleShortfall
                                  ? (last_.centroid.x - start_centroid_.x) / s.field_cycles
                                  : NAN;
   s.has_body = !m.body_nodes.empty();

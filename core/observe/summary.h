@@ -9,6 +9,11 @@
 
 namespace metachron {
 
+// How far short of a whole field cycle a run may end and still count it: a thousandth of a turn
+// (12 ms at the decks' 12.0005-s period), so that a user's 12-s window after the robots' 0.3-s
+// start (0.99996 of that period) has a speed per cycle.
+inline constexpr double kFullCycleShortfall = 1e-3;
+
 struct Summary {
   // false: the run was stopped before its end (cancelled, interrupted); the figures are those of
   // the part that ran (summary.json "complete": false).
@@ -31,8 +36,8 @@ struct Summary {
   Vec3 centroid_field_start;               // mm, at the frame nearest to the field's start
   double displacement_x = 0;               // mm, centroid, whole run
   // mm per field cycle (crawl speed; sign = direction): the centroid's x displacement since the
-  // field started over field_cycles. NaN (null) below one full cycle: a fraction of a cycle
-  // measures the stroke's phase, not locomotion.
+  // field started over field_cycles. NaN (null) below one full cycle (kFullCycleShortfall
+  // short of it counts as one): a fraction of a cycle measures the stroke's phase, not locomotion.
   double displacement_per_cycle = 0;
   std::vector<Vec3> tip_start, tip_end;    // per cilium, mm
   std::vector<double> tip_excursion;       // per cilium: max distance from its start, mm

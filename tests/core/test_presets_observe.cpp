@@ -106,6 +106,20 @@ TEST(PresetsObserve, SummaryDetectsRollingAndCountsCyclesFromTheFieldStart) {
   EXPECT_NE(json.find("\"mean_friction_n\": [0.0005, 0]"), std::string::npos) << json;
 }
 
+// A window a thousandth of a turn short of a whole cycle still has a speed per cycle (the decks'
+// 12.0005-s period over a user's 12 s); a tenth short has none.
+TEST(PresetsObserve, ACycleShortByLessThanAThousandthCounts) {
+  const Model m = small_robot();  // the field on from 0.3 s, 1-s period
+  for (const auto& [end_ms, speed] : std::vector<std::pair<double, bool>>{{1299.6, true}, {1200.0, false}}) {
+    SummaryBuilder b;
+    for (double t = 0; t < end_ms; t += 50) b.add(frame_at(m, t, 0, {t < 300 ? 0.0 : 2.0 * (t - 300) / 1000, 0, 0}, 1));
+    b.add(frame_at(m, end_ms, 0, {2.0 * (end_ms - 300) / 1000, 0, 0}, 1));
+    const Summary s = b.finish(m);
+    EXPECT_EQ(std::isfinite(s.displacement_per_cycle), speed) << end_ms << " ms: " << s.field_cycles << " cycles";
+    if (speed) EXPECT_NEAR(s.displacement_per_cycle, 2.0, 1e-9);
+  }
+}
+
 // A lift-off is a frame in which a cilium touching the floor at the previous frame touches it
 // nowhere; the count survives a checkpoint, and only an IMPLICIT run is warned about it (its tips
 // leave the explicit solver's path there, docs/solvers.md).
