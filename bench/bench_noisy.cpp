@@ -24,7 +24,7 @@ using namespace metachron::paper;
 
 namespace {
 
-constexpr double kCycleS = 12.0005;  // the decks' field period
+constexpr double kCycleS = spec::kDecksFieldPeriodS;
 
 Model compile_preset(const std::string& name, const std::string& ref, bool multi_rate, int threads) {
   return spec::prepare(preset(name,

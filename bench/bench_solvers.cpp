@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "bench/bench_args.h"
+#include "bench/field_sets.h"
 #include "bench/paper_runs.h"
 
 using namespace metachron;
@@ -50,16 +51,10 @@ bool case_sets(const std::string& name, std::vector<std::string>& sets) {
 
 Result run_one(const std::string& preset_name, const std::string& ref, const std::string& method, double period_s,
                double start_s, int threads, const std::vector<std::string>& extra) {
-  const double rate = 360.0 / period_s;
-  char buf[6][96];
-  std::snprintf(buf[0], sizeof buf[0], "field.rotation_rate_deg_per_s=%.9g", rate);
-  std::snprintf(buf[1], sizeof buf[1], "field.start_time_s=%.9g", start_s);
-  std::snprintf(buf[2], sizeof buf[2], "solver.duration_s=%.9g", start_s + period_s * (1 + 1e-9));
-  std::snprintf(buf[3], sizeof buf[3], "output.frame_interval_s=%.9g", period_s / 120);
-  std::snprintf(buf[4], sizeof buf[4], "solver.threads=%d", threads);
-  std::snprintf(buf[5], sizeof buf[5], "solver.method=%s", method.c_str());
-  std::vector<std::string> sets = {"solver.temperature=0", "solver.time_step_s=0"};
-  for (auto& b : buf) sets.push_back(b);
+  std::vector<std::string> sets = {"solver.temperature=0", "solver.time_step_s=0",
+                                   "solver.threads=" + std::to_string(threads), "solver.method=" + method};
+  for (auto& s : bench::field_period_sets(period_s, start_s, bench::end_of_cycles(period_s, start_s, 1), 120))
+    sets.push_back(s);
   sets.insert(sets.end(), extra.begin(), extra.end());
   Result r{run_spec(preset(preset_name, sets, ref))};
   const auto cycle = window(r.run, 0, r.run.period_ms);
@@ -72,7 +67,7 @@ Result run_one(const std::string& preset_name, const std::string& ref, const std
 int main(int argc, char** argv) {
   std::string ref = "../shared/reference", preset_name = "crawl-anti-6d", only, floor_case = "deck";
   std::vector<std::string> extra, implicit_extra;
-  double period_s = 12.0005, start_s = 0.05;
+  double period_s = spec::kDecksFieldPeriodS, start_s = 0.05;
   int threads = 1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];

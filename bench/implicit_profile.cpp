@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "bench/field_sets.h"
 #include "bench/lift_off_deck.h"
 #include "bench/paper_runs.h"
 #include "core/solver/implicit_euler.h"
@@ -66,7 +67,7 @@ bool load(State& s, const std::string& path) {
 
 int profile(int argc, char** argv) {
   std::string ref = "../shared/reference", preset_name = "crawl-anti-6d";
-  double period_s = 12.0005, start_s = 0.05, duration_s = -1;
+  double period_s = spec::kDecksFieldPeriodS, start_s = 0.05, duration_s = -1;
   int windows = 24, threads = 1;
   std::string save_path, load_path, tips_path;
   std::vector<std::string> extra_sets;  // --set path=value, applied after the profile's own
@@ -121,14 +122,9 @@ int profile(int argc, char** argv) {
     return 2;
   }
   if (duration_s <= 0) duration_s = start_s + period_s;
-  char buf[3][96];
-  std::snprintf(buf[0], sizeof buf[0], "field.rotation_rate_deg_per_s=%.9g", 360.0 / period_s);
-  std::snprintf(buf[1], sizeof buf[1], "field.start_time_s=%.9g", start_s);
-  std::snprintf(buf[2], sizeof buf[2], "solver.duration_s=%.9g", duration_s);
   std::vector<std::string> sets = {"solver.temperature=0", "solver.time_step_s=0", "solver.method=IMPLICIT",
-                                   "output.frame_interval_s=" + std::to_string(period_s / 120),
                                    "solver.threads=" + std::to_string(threads)};
-  for (auto& b : buf) sets.push_back(b);
+  for (auto& s : bench::field_period_sets(period_s, start_s, duration_s, 120)) sets.push_back(s);
   sets.insert(sets.end(), extra_sets.begin(), extra_sets.end());
   const Model m = spec::prepare(paper::preset(preset_name, sets, ref)).model;
   State s = initial_state(m);

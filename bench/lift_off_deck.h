@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/field_sets.h"
 #include "bench/paper_runs.h"
 
 namespace metachron::bench {
@@ -17,10 +18,8 @@ inline Model lift_off_model(const std::string& preset, const std::string& ref, d
                             double end_s, const char* method, const std::vector<std::string>& extra) {
   std::vector<std::string> sets = {"solver.temperature=0", "solver.time_step_s=0",
                                    "contact.wall.cohesion_j_per_m2=0.015",
-                                   "field.rotation_rate_deg_per_s=" + std::to_string(360 / period_s),
-                                   "field.start_time_s=" + std::to_string(start_s),
-                                   "solver.duration_s=" + std::to_string(end_s),
                                    std::string("solver.method=") + method};
+  for (auto& s : field_period_sets(period_s, start_s, end_s)) sets.push_back(s);
   sets.insert(sets.end(), extra.begin(), extra.end());
   return spec::prepare(paper::preset(preset, sets, ref)).model;
 }

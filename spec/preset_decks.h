@@ -5,6 +5,7 @@
 #include <string>
 
 #include "metachron/v1/jobspec.pb.h"
+#include "spec/presets.h"
 
 namespace metachron::spec::detail {
 
@@ -17,9 +18,7 @@ enum class Scenario { kSingle, kMetachronal, kRolling, kCrawling };
 // rolling 1440 Pa -> 0.036 T, crawling 720 Pa -> 0.018 T.
 inline constexpr double kMagnetizationAPerM = 40e3;
 
-// LAMMPS vdisplace slope 0.00008333 revolutions per ms (docs/model.md §7.2): 29.9988 deg/s, a
-// period of 12.0005 s; kept to the digit because the decks' durations are counted in steps.
-inline constexpr double kRotationRateDegPerS = 29.9988;  // = 0.00008333 * 360 * 1000
+inline constexpr double kRotationRateDegPerS = kDecksRotationRateDegPerS;  // spec/presets.h
 
 inline constexpr double kPitchM = 4e-3;            // cilium centre spacing of every deck
 inline constexpr double kDragTimeS = 1e-3;         // fix langevin damp 1.0 (ms)

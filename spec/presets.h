@@ -19,6 +19,12 @@
 
 namespace metachron::spec {
 
+// The decks' field: LAMMPS vdisplace slope 0.00008333 revolutions per ms (docs/model.md §7.2),
+// 29.9988 deg/s, kept to the digit because the decks' durations are counted in steps; its period,
+// 12.00048 s ("12.0005 s" in the docs), is the presets' and the benchmarks' default.
+inline constexpr double kDecksRotationRateDegPerS = 29.9988;  // = 0.00008333 * 360 * 1000
+inline constexpr double kDecksFieldPeriodS = 360.0 / kDecksRotationRateDegPerS;
+
 struct PresetInfo {
   std::string name;            // e.g. "crawl-anti-6d" (docs/service.md: a contract)
   std::string scenario;        // "single-cilium", "metachronal", "rolling", "crawling"

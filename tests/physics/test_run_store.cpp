@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "bench/field_sets.h"
 #include "bench/paper_runs.h"
 #include "bench/run_store.h"
 #include "core/observe/output.h"
@@ -121,3 +122,19 @@ TEST_F(RunStore, ABrokenSummaryIsAnErrorNamingTheFile) {
 
 }  // namespace
 }  // namespace metachron::paper
+
+namespace metachron::test {
+namespace {
+// The benchmarks' period overrides keep nine digits: the 1.20005-s period's frame interval is
+// 0.0100004167 s, not std::to_string's 0.010000; the decks' period is stated once.
+TEST(BenchFieldSets, PeriodOverridesKeepTheirDigits) {
+  const auto sets = bench::field_period_sets(1.20005, 0.05, bench::end_of_cycles(1.20005, 0.05, 2), 120);
+  ASSERT_EQ(sets.size(), 4u);
+  EXPECT_EQ(sets[0], "field.rotation_rate_deg_per_s=299.987501");
+  EXPECT_EQ(sets[1], "field.start_time_s=0.05");
+  EXPECT_EQ(sets[2], "solver.duration_s=2.4501");
+  EXPECT_EQ(sets[3], "output.frame_interval_s=0.0100004167");
+  EXPECT_NEAR(spec::kDecksFieldPeriodS, 12.00048, 1e-5);
+}
+}  // namespace
+}  // namespace metachron::test
