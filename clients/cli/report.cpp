@@ -25,11 +25,17 @@ void print_summary(std::ostream& out, const std::string& job_name, const Summary
   out << (cancelled ? " (stopped early)" : "") << "\n";
   out << "  mesh        " << s.nodes << " nodes, " << s.elements << " elements, " << s.cilia
       << (s.cilia == 1 ? " cilium" : " cilia") << "\n";
-  out << "  time step   " << fmt("%.4g", s.time_step * 1e3) << " us used, stable limit "
-      << fmt("%.4g", s.stable_time_step * 1e3) << " us";
-  if (s.time_step > 0 && s.stable_time_step > 0)
-    out << " (" << fmt("%.3g", s.stable_time_step / s.time_step) << "x margin)";
-  out << "\n";
+  if (s.solver.rfind("implicit", 0) == 0) {
+    // The implicit solver picks its own steps; the explicit stability limit says nothing of them.
+    out << "  time step   " << fmt("%.4g", s.time_step * 1e3) << " us on average (" << s.solver
+        << ": steps chosen by its convergence, no explicit stability limit)\n";
+  } else {
+    out << "  time step   " << fmt("%.4g", s.time_step * 1e3) << " us used, stable limit "
+        << fmt("%.4g", s.stable_time_step * 1e3) << " us";
+    if (s.time_step > 0 && s.stable_time_step > 0)
+      out << " (" << fmt("%.3g", s.stable_time_step / s.time_step) << "x margin)";
+    out << "\n";
+  }
   const double node_steps = double(s.steps) * s.nodes;
   out << "  steps       " << s.steps << " in " << format_duration(s.wall_seconds) << " ("
       << fmt("%.3f", s.wall_seconds) << " s wall, "

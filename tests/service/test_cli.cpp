@@ -302,6 +302,23 @@ TEST(ServiceCli, ProgressLogWorksOffATerminal) {
   EXPECT_NE(bad.err.find("auto, bar, log or none"), std::string::npos) << bad.err;
 }
 
+// The printout names what matters for the solver that ran: the explicit step against its
+// stability limit, and for the implicit solver (which picks its own steps) no such limit.
+TEST(ServiceCli, AnImplicitRunPrintsNoExplicitStabilityMargin) {
+  TempDir tmp;
+  spec::save_spec_file(tiny_spec(0.01, 0.001), tmp / "spec.json");
+  Cli expl = cli(tmp, "run " + quote(tmp / "spec.json") + " --out " + quote(tmp / "e") + " --progress=none");
+  ASSERT_EQ(expl.code, 0) << expl.err;
+  EXPECT_NE(expl.out.find("x margin"), std::string::npos) << expl.out;
+  Cli impl = cli(tmp, "run " + quote(tmp / "spec.json") + " --out " + quote(tmp / "i") +
+                          " --progress=none --set solver.method=IMPLICIT --set solver.temperature=0 "
+                          "--set solver.time_step_s=0");
+  ASSERT_EQ(impl.code, 0) << impl.err;
+  EXPECT_EQ(impl.out.find("margin"), std::string::npos) << impl.out;
+  EXPECT_EQ(impl.out.find("stable limit"), std::string::npos) << impl.out;
+  EXPECT_NE(impl.out.find("us on average (implicit-euler"), std::string::npos) << impl.out;
+}
+
 TEST(ServiceCli, ErrorsAreOneLineWithExitCodes) {
   TempDir tmp;
   Daemon daemon(tmp / "data");
