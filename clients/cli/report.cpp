@@ -45,7 +45,9 @@ void print_summary(std::ostream& out, const std::string& job_name, const Summary
   out << "  simulated   " << fmt("%.6g", s.duration * units::kSPerTime) << " s = "
       << fmt("%.4g", s.field_cycles) << " field cycles\n";
   out << "  centroid    dx " << fmt("%+.5g", s.displacement_x) << " mm";
-  if (s.field_cycles > 0) {
+  if (s.clamped) {
+    out << " (clamped: it bends in place, so no crawl; the tips' excursion below is what it does)";
+  } else if (s.field_cycles > 0) {
     if (std::isfinite(s.displacement_per_cycle)) {
       out << ", " << fmt("%+.5g", s.displacement_per_cycle) << " mm per field cycle";
     } else {

@@ -166,6 +166,7 @@ Summary SummaryBuilder::finish(const Model& m) const {
                                  ? (last_.centroid.x - start_centroid_.x) / s.field_cycles
                                  : NAN;
   s.has_body = !m.body_nodes.empty();
+  s.clamped = std::find(m.lock_mask.begin(), m.lock_mask.end(), std::uint8_t{7}) != m.lock_mask.end();
   s.body_rotation = rotation_;
   s.max_abs_body_rotation = max_rotation_;
   s.rolled = s.has_body && max_rotation_ > kRolledAngle;

@@ -39,6 +39,9 @@ struct Summary {
   // field started over field_cycles. NaN (null) below one full cycle (kFullCycleShortfall
   // short of it counts as one): a fraction of a cycle measures the stroke's phase, not locomotion.
   double displacement_per_cycle = 0;
+  // Some node is held in place (a clamped cilium's root, a carpet's substrate): the structure
+  // cannot travel, and its centroid's shift is its bending, not a crawl.
+  bool clamped = false;
   std::vector<Vec3> tip_start, tip_end;    // per cilium, mm
   std::vector<double> tip_excursion;       // per cilium: max distance from its start, mm
 

@@ -302,14 +302,17 @@ TEST(ServiceCli, ProgressLogWorksOffATerminal) {
   EXPECT_NE(bad.err.find("auto, bar, log or none"), std::string::npos) << bad.err;
 }
 
-// The printout names what matters for the solver that ran: the explicit step against its
-// stability limit, and for the implicit solver (which picks its own steps) no such limit.
+// The printout says what matters for the run: the explicit step against its stability limit,
+// for the implicit solver (which picks its own steps) no such limit; no crawl for a clamped cilium.
 TEST(ServiceCli, AnImplicitRunPrintsNoExplicitStabilityMargin) {
   TempDir tmp;
   spec::save_spec_file(tiny_spec(0.01, 0.001), tmp / "spec.json");
   Cli expl = cli(tmp, "run " + quote(tmp / "spec.json") + " --out " + quote(tmp / "e") + " --progress=none");
   ASSERT_EQ(expl.code, 0) << expl.err;
   EXPECT_NE(expl.out.find("x margin"), std::string::npos) << expl.out;
+  // A clamped cilium bends in place: no crawl speed is printed for it.
+  EXPECT_NE(expl.out.find("clamped: it bends in place"), std::string::npos) << expl.out;
+  EXPECT_EQ(expl.out.find("per field cycle"), std::string::npos) << expl.out;
   Cli impl = cli(tmp, "run " + quote(tmp / "spec.json") + " --out " + quote(tmp / "i") +
                           " --progress=none --set solver.method=IMPLICIT --set solver.temperature=0 "
                           "--set solver.time_step_s=0");
