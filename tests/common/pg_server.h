@@ -6,14 +6,14 @@
 // runuser. Without the package the tests that need it skip with one line saying so, unless
 // METACHRON_REQUIRE_POSTGRES is set (CI), where they fail.
 #include <gtest/gtest.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+
+#include "tests/common/free_port.h"
 
 namespace metachron::testing {
 
@@ -25,7 +25,7 @@ class PgServer {
     char tmpl[] = "/tmp/metachron-pg-XXXXXX";
     if (!mkdtemp(tmpl)) return;
     dir_ = tmpl;
-    port_ = free_port();
+    port_ = free_loopback_port();
     if (geteuid() == 0) {
       as_ = "runuser -u postgres -- ";
       if (std::system(("chown postgres " + dir_).c_str()) != 0) return;
@@ -89,20 +89,6 @@ class PgServer {
       if (std::filesystem::exists(b + "/initdb") && std::filesystem::exists(b + "/pg_ctl")) return b;
     }
     return "";
-  }
-  static int free_port() {
-    const int s = socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    a.sin_port = 0;
-    socklen_t n = sizeof a;
-    int port = 0;
-    if (s >= 0 && bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
-        getsockname(s, reinterpret_cast<sockaddr*>(&a), &n) == 0)
-      port = ntohs(a.sin_port);
-    if (s >= 0) close(s);
-    return port;
   }
   std::string bin_, dir_, as_;
   int port_ = 0;

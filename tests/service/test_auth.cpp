@@ -2,14 +2,10 @@
 // server reflection registered (grpcurl works).
 #include <gtest/gtest.h>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
 #include <cstdlib>
 #include <fstream>
 
+#include "tests/common/free_port.h"
 #include "tests/service/harness.h"
 #include "tests/service/proto/health_min.grpc.pb.h"
 #include "tests/service/proto/reflection_min.grpc.pb.h"
@@ -135,28 +131,13 @@ TEST(ServiceAuth, TlsAndMutualTls) {
   EXPECT_NE(slurp(err).find("add --tls"), std::string::npos) << slurp(err);
 }
 
-// A loopback port free now (bound, read, released) for an option that takes a fixed address.
-int free_port() {
-  const int s = socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t n = sizeof a;
-  int port = 0;
-  if (s >= 0 && bind(s, reinterpret_cast<sockaddr*>(&a), sizeof a) == 0 &&
-      getsockname(s, reinterpret_cast<sockaddr*>(&a), &n) == 0)
-    port = ntohs(a.sin_port);
-  if (s >= 0) close(s);
-  return port;
-}
-
 // --health-listen: with TLS and a token on the main port, a plaintext port that answers
 // grpc.health.v1 without the token (for Kubernetes' gRPC probes) and nothing else.
 TEST(ServiceAuth, AHealthPortServesHealthAloneInPlaintext) {
   TempDir tmp;
   if (!make_certs(tmp)) GTEST_SKIP() << "openssl is not available to make test certificates";
   std::ofstream(tmp / "token") << "s3cret-token\n";
-  const std::string health_addr = "127.0.0.1:" + std::to_string(free_port());
+  const std::string health_addr = "127.0.0.1:" + std::to_string(testing::free_loopback_port());
   Daemon daemon(tmp / "data", {"--tls-cert", tmp / "server.pem", "--tls-key", tmp / "server.key", "--token-file",
                                tmp / "token", "--health-listen", health_addr});
   auto channel = grpc::CreateChannel(health_addr, grpc::InsecureChannelCredentials());
