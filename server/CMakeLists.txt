@@ -1,6 +1,7 @@
 # The daemon metachrond and its pieces (docs/service.md "The daemon"; the wire library it shares
 # with the CLI is ../wire):
-#   metachrond_lib   store (SQLite index + frame files), job manager, admission, service
+#   metachrond_lib   the job engine over its two stores (a single daemon's SQLite index + frame files,
+#                    a pool's PostgreSQL store), admission, service
 #   metachron_pg_store  the pool's shared job store in PostgreSQL (libpq; issue 20)
 #   metachrond       options, signals, health, reflection
 find_package(gRPC CONFIG REQUIRED)
@@ -14,9 +15,8 @@ target_include_directories(metachron_pg_store PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(metachron_pg_store PUBLIC metachron_wire metachron_grpc PkgConfig::LIBPQ)
 
 add_library(metachrond_lib STATIC
-  admission.cpp work_pool.cpp auth.cpp job_data.cpp job_execution.cpp job_manager.cpp job_requests.cpp job_runner.cpp
-  job_stream.cpp
-  options.cpp pool_auth.cpp pool_manager.cpp service.cpp store.cpp)
+  admission.cpp work_pool.cpp auth.cpp job_engine.cpp job_engine_workers.cpp job_execution.cpp job_requests.cpp
+  local_job_store.cpp options.cpp pool_auth.cpp pool_job_store.cpp service.cpp store.cpp)
 target_link_libraries(metachrond_lib PUBLIC metachron_wire metachron_spec metachron_grpc metachron_pg_store SQLite::SQLite3
                       OpenSSL::Crypto spdlog::spdlog)
 

@@ -104,7 +104,6 @@ JobEnd execute_job(ActiveJob& live, const std::optional<std::string>& spec_bytes
     p->set_phase(phase);
     p->set_compile_time_s(compile_s);
     p->set_wall_time_s(compile_s);
-    live.cv.notify_all();
   };
   std::optional<JobFailure> failure;
   bool cancelled_compiling = false, wall_exceeded = false, interrupted_by_data = false;
@@ -175,8 +174,7 @@ JobEnd execute_job(ActiveJob& live, const std::optional<std::string>& spec_bytes
       p->set_simulated_time_s(f.time * units::kSPerTime);
       p->set_steps(f.step);
       if (p->duration_s() > 0) p->set_fraction(std::clamp(p->simulated_time_s() / p->duration_s(), 0.0, 1.0));
-      live.cv.notify_all();
-    };
+      };
     hooks.on_progress = [&](const Progress& p) {
       std::lock_guard lock(live.mu);
       set_progress(live.job.mutable_progress(), p, data.visible(), compile_s);

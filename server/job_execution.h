@@ -1,5 +1,5 @@
 #pragma once
-// The run of one job, the same in a single daemon and in a pool (job_runner.cpp, pool_manager.cpp):
+// The run of one job, the same in a single daemon and in a pool (job_engine_workers.cpp):
 // the stored spec compiled to a model, run with its frames handed to the job's JobData (a rerun
 // checks the stored ones bit for bit), checkpoints taken and resumed from, progress kept in the
 // job's live view, and how it ended. What the end is recorded as is the caller's.
@@ -9,7 +9,7 @@
 #include <string>
 
 #include "server/job_live.h"
-#include "server/job_manager.h"
+#include "server/job_engine.h"
 
 namespace metachron::server {
 

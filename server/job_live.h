@@ -1,10 +1,9 @@
 #pragma once
-// Internal to the job managers (job_*.cpp, pool_*.cpp): an active job's in-memory record and
-// where its frames and checkpoint go while it runs.
+// Internal to the job engine (job_engine*.cpp, *_job_store.cpp): a running job's in-memory
+// record and where its frames and checkpoint go while it runs.
 #include <google/protobuf/util/time_util.h>
 
 #include <atomic>
-#include <condition_variable>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -13,18 +12,14 @@
 
 #include "core/checkpoint.h"
 #include "metachron/v1/simulator.pb.h"
-
-namespace metachron::wire {
-class FrameLog;
-}
+#include "server/job_engine.h"
 
 namespace metachron::server {
 
-using wire::FrameLog;
-
-// Where a running job's frames and checkpoint are kept: the single daemon's frame file and
-// checkpoint file (LocalJobData), or the pool's shared store (pool_manager.cpp). One writer (the
-// job's worker); count() and read() may be called from streams concurrently.
+// Where a running job's frames and checkpoint are kept (JobStore::open_data): the single daemon's
+// frame file and checkpoint file (local_job_store.cpp), or the pool's shared store
+// (pool_job_store.cpp). One writer (the job's worker); count() and read() may be called
+// concurrently.
 class JobData {
  public:
   virtual ~JobData() = default;
@@ -41,32 +36,24 @@ class JobData {
   virtual void drop_checkpoint() = 0;
 };
 
-// A frame file plus a checkpoint file beside it (atomically replaced).
-class LocalJobData final : public JobData {
- public:
-  LocalJobData(std::shared_ptr<FrameLog> log, std::string checkpoint_path)
-      : log_(std::move(log)), checkpoint_path_(std::move(checkpoint_path)) {}
-  std::int64_t count() const override;
-  std::string read(std::int64_t i) const override;
-  void append(const std::string& record) override;
-  void sync() override;
-  std::optional<Checkpoint> checkpoint() const override;
-  void save_checkpoint(const Checkpoint& c) override;
-  void drop_checkpoint() override;
-
- private:
-  std::shared_ptr<FrameLog> log_;
-  std::string checkpoint_path_;
-};
-
 struct ActiveJob {
   std::string id;
-  mutable std::mutex mu;  // guards job; streams wait on cv for frames / state
-  std::condition_variable cv;
+  mutable std::mutex mu;  // guards job
   v1::Job job;                      // BASIC view, always current; the store has it as of the last change
   std::atomic<bool> cancel{false};  // CancelJob on a running job
-  std::shared_ptr<FrameLog> log;    // the single daemon's frame file (null in a pool)
   std::shared_ptr<JobData> data;    // where the run keeps its frames and checkpoint
+};
+
+// A job claimed by this daemon: running, or ended with its end not yet written (record_end).
+struct JobEngine::Running {
+  std::shared_ptr<ActiveJob> live;
+  Claim claim;
+  std::atomic<bool> lost{false};  // another daemon holds the job now: stop, write nothing
+  std::mutex write_mu;            // the keeper's writes against the worker's
+  bool started = false;           // its start was written, or tried (under write_mu)
+  bool done = false;              // the attempt has ended (under write_mu)
+  v1::Job end;                    // its end, to be written while done (under write_mu)
+  bool end_logged = false;        // an unrecorded end was logged (under write_mu)
 };
 
 inline bool is_terminal(v1::JobState s) { return s == v1::SUCCEEDED || s == v1::FAILED || s == v1::CANCELLED; }

@@ -1,7 +1,6 @@
 #pragma once
-// What the gRPC service asks of a daemon's jobs, whichever store holds them: a single daemon's
-// own (JobManager over store.h) or a pool's shared one (PoolManager over pg_store.h). Every
-// method throws ApiError; names are "jobs/{id}" or the bare id.
+// What the gRPC service asks of a daemon's jobs (answered by the one job engine, job_engine.h,
+// whichever store holds them). Every method throws ApiError; names are "jobs/{id}" or the bare id.
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -48,7 +47,7 @@ class Jobs {
   virtual void join() = 0;
 };
 
-// The pieces of a request both kinds check and build the same way (job_requests.cpp).
+// The pieces of the engine's requests (job_requests.cpp).
 namespace requests {
 // SubmitJob's own checks: the daemon is not draining, the request id is well formed.
 void check_submission(bool stopping, const std::string& request_id);

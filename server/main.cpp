@@ -19,8 +19,10 @@
 #include <mutex>
 #include <thread>
 
+#include "server/local_job_store.h"
 #include "server/options.h"
 #include "server/pool_auth.h"
+#include "server/pool_job_store.h"
 #include "server/service.h"
 
 namespace ms = metachron::server;
@@ -134,6 +136,7 @@ int serve(const ms::DaemonOptions& o, Signals& signals) {
   int lock_fd = -1;
   std::unique_ptr<ms::Store> local_store;
   std::unique_ptr<ms::PgStore> pool_store;
+  std::unique_ptr<ms::JobStore> job_store;
   std::unique_ptr<ms::Jobs> jobs_owner;
   if (o.pooled()) {
     if (ms::store_url_has_password(o.store))
@@ -144,12 +147,16 @@ int serve(const ms::DaemonOptions& o, Signals& signals) {
                        {o.token_file.empty() ? "" : ms::TokenAuth::read_token_file(o.token_file), !o.tls_cert.empty(),
                         !o.tls_client_ca.empty()},
                        o.pool_adopt_auth);
-    jobs_owner = std::make_unique<ms::PoolManager>(*pool_store, o.manager, o.pool);
+    job_store = std::make_unique<ms::PoolJobStore>(*pool_store);
+    jobs_owner = std::make_unique<ms::JobEngine>(*job_store, o.manager, o.pool);
   } else {
     std::filesystem::create_directories(o.data_dir);
     lock_fd = lock_data_dir(o.data_dir);
     local_store = std::make_unique<ms::Store>(o.data_dir);
-    jobs_owner = std::make_unique<ms::JobManager>(*local_store, o.manager);
+    job_store = std::make_unique<ms::LocalJobStore>(*local_store);
+    ms::PoolOptions alone = o.pool;
+    alone.poll = std::chrono::seconds(5);  // every submission is this daemon's and wakes a worker
+    jobs_owner = std::make_unique<ms::JobEngine>(*job_store, o.manager, alone);
   }
   ms::Jobs& jobs = *jobs_owner;
   jobs.start();

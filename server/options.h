@@ -4,8 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "server/job_manager.h"
-#include "server/pool_manager.h"
+#include "server/job_engine.h"
 
 namespace metachron::server {
 
@@ -17,7 +16,7 @@ struct DaemonOptions {
   std::string tls_cert, tls_key, tls_client_ca;  // TLS; a client CA turns on mTLS
   std::string token_file;                        // bearer token required by every Simulator call
   std::string log_level = "info";
-  std::string store = "sqlite";  // or a PostgreSQL connection string: a pool (pool_manager.h)
+  std::string store = "sqlite";  // or a PostgreSQL connection string: a pool (pool_job_store.h)
   PoolOptions pool;
   bool pool_adopt_auth = false;  // --adopt-pool-auth (pool_auth.h)
   ManagerOptions manager;

@@ -36,41 +36,11 @@
 #include <vector>
 
 #include "metachron/v1/simulator.pb.h"
+#include "server/job_store.h"
 
 struct pg_conn;
 
 namespace metachron::server {
-
-// The claim a daemon holds on a job: refused writes mean another daemon has taken the job over.
-struct Claim {
-  std::string job_id;
-  std::string owner;
-  std::int64_t number = 0;  // increases with every claim of the job: the fencing token
-  v1::Job job;
-};
-
-class LostClaim : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-// The store answered with an error that retrying does not cure — a full disk (SQLSTATE class 53),
-// a constraint (23), a data or schema error (22, 42), a server-side I/O error (58) — as opposed
-// to one that does (the connection lost, a serialization failure or deadlock, a timeout, the
-// server shutting down), which stays a plain std::runtime_error. `sqlstate` is the server's code.
-class PermanentStoreError : public std::runtime_error {
- public:
-  PermanentStoreError(const std::string& why, std::string code) : std::runtime_error(why), sqlstate(std::move(code)) {}
-  std::string sqlstate;
-};
-
-// A stored frame whose bytes do not match the checksum stored with them: damaged in the
-// database. `index` is the frame's.
-class FrameDamaged : public std::runtime_error {
- public:
-  FrameDamaged(std::int64_t frame_index, const std::string& why) : std::runtime_error(why), index(frame_index) {}
-  std::int64_t index;
-};
 
 class PgStore {
  public:
@@ -99,7 +69,7 @@ class PgStore {
   // inserted under one transaction-scoped advisory lock, so daemons admitting at once never pass
   // the limit together. kQueueFull (nothing written) when `max_queued` jobs wait already;
   // `queued` gets the count seen.
-  enum class Admission { kInserted, kTaken, kQueueFull };
+  using Admission = JobStore::Admission;
   Admission insert_queued(const std::string& id, const v1::Job& job, const std::string& spec, std::int64_t max_queued,
                           std::int64_t& queued);
   void update(const std::string& id, const v1::Job& job);

@@ -193,7 +193,7 @@ grpc::ServerUnaryReactor* SimulatorService::DeleteJob(grpc::CallbackServerContex
 
 namespace {
 
-// StreamFrames as a write reactor whose frame loop (JobManager::stream, which blocks while it
+// StreamFrames as a write reactor whose frame loop (Jobs::stream, which blocks while it
 // waits for the job's next frame) runs on a thread of its own: each frame is handed to gRPC with
 // StartWrite and the loop waits for OnWriteDone before the next, so at most one write is in
 // flight and a slow client slows only its own stream. The thread's last use of the reactor is

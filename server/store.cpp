@@ -28,7 +28,7 @@ class Stmt {
  public:
   Stmt(sqlite3* db, const char* sql) : db_(db) {
     if (sqlite3_prepare_v2(db, sql, -1, &s_, nullptr) != SQLITE_OK)
-      throw std::runtime_error(std::string("index database: ") + sqlite3_errmsg(db));
+      throw IndexError(std::string("index database: ") + sqlite3_errmsg(db), sqlite3_errcode(db));
   }
   ~Stmt() { sqlite3_finalize(s_); }
   Stmt(const Stmt&) = delete;
@@ -43,7 +43,7 @@ class Stmt {
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
     if (rc == SQLITE_CONSTRAINT) throw ConstraintError();
-    throw std::runtime_error(std::string("index database: ") + sqlite3_errmsg(db_));
+    throw IndexError(std::string("index database: ") + sqlite3_errmsg(db_), rc);
   }
   std::string column_blob(int i) const {
     const void* p = sqlite3_column_blob(s_, i);
@@ -58,7 +58,7 @@ class Stmt {
 
  private:
   void check(int rc) {
-    if (rc != SQLITE_OK) throw std::runtime_error(std::string("index database: ") + sqlite3_errmsg(db_));
+    if (rc != SQLITE_OK) throw IndexError(std::string("index database: ") + sqlite3_errmsg(db_), rc);
   }
   sqlite3* db_;
   sqlite3_stmt* s_ = nullptr;
@@ -96,7 +96,7 @@ void Store::exec(const char* sql) const {
   if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
     const std::string msg = err ? err : sqlite3_errmsg(db_);
     sqlite3_free(err);
-    throw std::runtime_error("index database: " + msg);
+    throw IndexError("index database: " + msg, sqlite3_errcode(db_));
   }
 }
 

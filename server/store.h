@@ -11,6 +11,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,13 @@
 struct sqlite3;
 
 namespace metachron::server {
+
+// An error of the index database; `code` is SQLite's (SQLITE_FULL for a full disk).
+class IndexError : public std::runtime_error {
+ public:
+  IndexError(const std::string& why, int sqlite_code) : std::runtime_error(why), code(sqlite_code) {}
+  int code;
+};
 
 class Store {
  public:

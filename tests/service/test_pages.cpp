@@ -1,5 +1,5 @@
-// ListJobs' pages are bounded by bytes as well as by count (requests::fill_page, which both job
-// managers use), and its other inputs by size.
+// ListJobs' pages are bounded by bytes as well as by count (requests::fill_page, the job
+// engine's), and its other inputs by size.
 #include <gtest/gtest.h>
 
 #include "server/errors.h"
