@@ -46,7 +46,9 @@ constexpr const char* kPlot =
     "  contact map per cilium, as PNG and SVG in DIR (default RUN_DIR/plots), with plots.json\n"
     "  holding the plotted data. Given a study folder of run folders instead (a sweep,\n"
     "  paper_checks crawl --out), it draws the crawl per field cycle against the wave vector,\n"
-    "  one point per preset and period with the seeds' sd as error bars (study_crawl).\n"
+    "  one point per group of runs that differ only in their seed (every other spec\n"
+    "  parameter that differs between runs names a group in the legend), the seeds' sd as\n"
+    "  error bars (study_crawl).\n"
     "  Runs /usr/bin/python3 -m metachron.plot (python3-matplotlib; METACHRON_PYTHON picks\n"
     "  another interpreter).\n";
 constexpr const char* kCommon =

@@ -193,6 +193,35 @@ class PlotOfAStudy(unittest.TestCase):
         for p in points.values():
             self.assertAlmostEqual(p["period_s"], PERIOD_S, places=6)
 
+    def test_runs_that_differ_in_a_parameter_are_not_averaged_as_seeds(self):
+        # Two seeds at the preset's field and one at another field magnitude: two points, the
+        # other magnitude named in the legend and in the point's parameters.
+        study = os.path.join(self.root, "magnitudes")
+        for run in ("crawl-anti-6d-seed1", "crawl-anti-6d-seed2"):
+            shutil.copytree(os.path.join(self.study, run), os.path.join(study, run))
+        strong = os.path.join(study, "crawl-anti-6d-strong")
+        shutil.copytree(os.path.join(self.study, "crawl-anti-6d-seed1"), strong)
+        with open(os.path.join(strong, "spec.json")) as f:
+            spec = json.load(f)
+        spec.setdefault("field", {})["magnitude_t"] = 0.123
+        spec.setdefault("output", {})["frame_interval_s"] = 0.5  # how it was written: not a parameter
+        with open(os.path.join(strong, "spec.json"), "w") as f:
+            json.dump(spec, f)
+        out = os.path.join(self.root, "magnitudes-plots")
+        subprocess.run([CLI, "plot", study, "--out", out], check=True, capture_output=True)
+        with open(os.path.join(out, "plots.json")) as f:
+            points = json.load(f)["study_crawl"]["points"]
+        self.assertEqual(len(points), 2, points)
+        by_n = {p["n"]: p for p in points}
+        self.assertEqual(sorted(by_n), [1, 2])
+        self.assertEqual(by_n[1]["runs"], ["crawl-anti-6d-strong"])
+        self.assertEqual(by_n[1]["parameters"], {"field.magnitude_t": 0.123})
+        self.assertEqual(by_n[1]["series"], "magnitude_t=0.123")
+        self.assertEqual(sorted(by_n[2]["runs"]), ["crawl-anti-6d-seed1", "crawl-anti-6d-seed2"])
+        self.assertNotEqual(by_n[2]["parameters"]["field.magnitude_t"], 0.123)
+        svg = open(os.path.join(out, "study_crawl.svg"), encoding="utf-8").read()
+        self.assertIn("magnitude_t=0.123", svg)
+
     def test_a_stopped_run_is_left_out_and_listed(self):
         self.assertEqual(self.data["left_out"], [
             {"run": "crawl-anti-0d-seed2", "why": "no summary.json (still running, or stopped early)"},

@@ -231,8 +231,31 @@ def _wave_vector(spec):
     return None
 
 
+# Spec paths that say how a run was made, not what was simulated: runs that differ only in these
+# are replicas of one point.
+_NOT_PARAMETERS = ("solver.seed", "solver.threads", "solver.replicas", "display_name")
+
+
+def _flat_spec(spec, prefix=""):
+    """A spec as {path: value as JSON}, leaves only; a data file by its file name (a study made on
+    two machines names the same deck by two absolute paths)."""
+    out = {}
+    for key, value in spec.items():
+        path = prefix + key
+        if isinstance(value, dict):
+            out.update(_flat_spec(value, path + "."))
+        elif path.startswith("output.") or path in _NOT_PARAMETERS:
+            continue
+        else:
+            if path == "geometry.lammps_data.path" and isinstance(value, str):
+                value = os.path.basename(value)
+            out[path] = json.dumps(value, sort_keys=True)
+    return out
+
+
 def study_runs(study_dir):
-    """The run folders of a study (one level down, with a summary.json): (runs, left_out)."""
+    """The run folders of a study (one level down, with a summary.json): (runs, left_out). Each run
+    carries its spec's parameters (`_flat_spec`)."""
     runs, left_out = [], []
     for name in sorted(os.listdir(study_dir)):
         d = os.path.join(study_dir, name)
@@ -261,12 +284,40 @@ def study_runs(study_dir):
         rate = float(spec.get("field", {}).get("rotation_rate_deg_per_s", 0) or 0)
         runs.append({"run": name, "preset": spec.get("preset") or name, "wave_vector_rad_per_m": k,
                      "period_s": round(360.0 / abs(rate), 4) if rate else None,
-                     "seed": str(spec.get("solver", {}).get("seed", "")), "crawl_mm_per_cycle": float(per_cycle)})
+                     "seed": str(spec.get("solver", {}).get("seed", "")), "crawl_mm_per_cycle": float(per_cycle),
+                     "_parameters": _flat_spec(spec)})
     return runs, left_out
 
 
+def group_runs(runs):
+    """Runs grouped by every spec parameter that differs between any two of them (the seed, the
+    threads and the output aside): [(parameters, runs)], each group's parameters as
+    {path: value} over those paths. The magnetization and the preset name are what the x axis
+    and the labels show; the other differing paths name the group in the legend."""
+    paths = sorted({p for r in runs for p in r["_parameters"]})
+    differing = [p for p in paths if len({r["_parameters"].get(p) for r in runs}) > 1]
+    groups = {}
+    for r in runs:
+        key = tuple(r["_parameters"].get(p) for p in differing)
+        groups.setdefault(key, []).append(r)
+    out = []
+    for key, rs in groups.items():
+        out.append(({p: (json.loads(v) if v is not None else None) for p, v in zip(differing, key)}, rs))
+    return out
+
+
+def _series_label(parameters):
+    """The legend entry of a group: its differing parameters other than the magnetization and the
+    preset's name (those are the x axis and the point's label)."""
+    shown = {p: v for p, v in parameters.items()
+             if not p.startswith("magnetization.") and p != "preset"}
+    return ", ".join(f"{p.split('.')[-1]}={'default' if v is None else v}" for p, v in sorted(shown.items())) \
+        or "all runs alike"
+
+
 def plot_study(study_dir, out_dir=None):
-    """Crawl per cycle against the wave vector over a study's runs; returns the files written."""
+    """Crawl per cycle against the wave vector over a study's runs, one point per group of runs
+    that differ only in their seed (`group_runs`); returns the files written."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -276,26 +327,26 @@ def plot_study(study_dir, out_dir=None):
     if not runs:
         raise ValueError(f"{study_dir}: no complete run folders with a whole field cycle"
                          + (f" (left out: {left_out})" if left_out else ""))
-    groups = {}
-    for r in runs:
-        groups.setdefault((r["period_s"], r["wave_vector_rad_per_m"], r["preset"]), []).append(r)
     points = []
-    for (period, k, preset), rs in sorted(groups.items(), key=lambda g: (g[0][0] or 0, g[0][1], g[0][2])):
+    for parameters, rs in group_runs(runs):
         v = [r["crawl_mm_per_cycle"] for r in rs]
         n = len(v)
         mean = sum(v) / n
         sd = math.sqrt(sum((x - mean) ** 2 for x in v) / (n - 1)) if n > 1 else None
-        points.append({"preset": preset, "period_s": period, "wave_vector_rad_per_m": k, "n": n,
-                       "seeds": [r["seed"] for r in rs], "mean_mm": mean, "sd_mm": sd,
-                       "runs": [r["run"] for r in rs]})
+        points.append({"preset": rs[0]["preset"], "period_s": rs[0]["period_s"],
+                       "wave_vector_rad_per_m": rs[0]["wave_vector_rad_per_m"], "parameters": parameters,
+                       "series": _series_label(parameters), "n": n, "seeds": [r["seed"] for r in rs],
+                       "mean_mm": mean, "sd_mm": sd, "runs": [r["run"] for r in rs]})
+    points.sort(key=lambda p: (p["series"], p["wave_vector_rad_per_m"], p["preset"]))
+    for r in runs:
+        del r["_parameters"]
     fig, ax = plt.subplots(figsize=(8, 5))
     ax.scatter([r["wave_vector_rad_per_m"] for r in runs], [r["crawl_mm_per_cycle"] for r in runs], s=8,
                color="0.55", zorder=1, label="single runs")
-    for period in sorted({p["period_s"] for p in points}, key=lambda x: x or 0):
-        ps = [p for p in points if p["period_s"] == period]
+    for series in sorted({p["series"] for p in points}):
+        ps = [p for p in points if p["series"] == series]
         ax.errorbar([p["wave_vector_rad_per_m"] for p in ps], [p["mean_mm"] for p in ps],
-                    yerr=[p["sd_mm"] or 0 for p in ps], fmt="o", capsize=4,
-                    label=f"period {period:g} s" if period else "no field rotation")
+                    yerr=[p["sd_mm"] or 0 for p in ps], fmt="o", capsize=4, label=series)
         for p in ps:
             ax.annotate(f"{p['preset']} (n={p['n']})", (p["wave_vector_rad_per_m"], p["mean_mm"]),
                         textcoords="offset points", xytext=(4, 4), fontsize=7)
