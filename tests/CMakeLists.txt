@@ -80,6 +80,9 @@ if(METACHRON_BUILD_SERVER)
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_pool_sweep.py)
   set_tests_properties(PythonSweepOverAPool PROPERTIES TIMEOUT 180 SKIP_RETURN_CODE 77 LABELS pool
     ENVIRONMENT "PYTHONPATH=${METACHRON_PYTHON_DIR};METACHROND=$<TARGET_FILE:metachrond>")
+  # `metachron optimize` on a cheap study (tests/python/test_optimize.py): Debian's python3-optuna.
+  add_test(NAME PythonOptimizeStudies COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_optimize.py)
+  set_tests_properties(PythonOptimizeStudies PROPERTIES TIMEOUT 600 ENVIRONMENT "METACHRON=$<TARGET_FILE:metachron>")
 endif()
 
 # deploy/'s files secure by default (tests/python/test_deploy.py): Debian's python3-yaml.

@@ -9,6 +9,8 @@ target_compile_definitions(metachron PRIVATE METACHRON_PYTHON_PACKAGE_DIR="${PRO
 # the gRPC client; without the server build they answer with an error (remote/off/).
 target_sources(metachron PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/remote/remote_args.cpp)
 if(METACHRON_BUILD_SERVER)
+  # `metachron optimize` needs the package with its generated stubs (proto/CMakeLists.txt).
+  target_compile_definitions(metachron PRIVATE METACHRON_PYTHON_STUBS_DIR="${METACHRON_PYTHON_DIR}")
   file(GLOB CLI_REMOTE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/remote/*.cpp)
   list(REMOVE_ITEM CLI_REMOTE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/remote/remote_args.cpp)
   target_sources(metachron PRIVATE ${CLI_REMOTE_SOURCES})

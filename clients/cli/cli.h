@@ -56,6 +56,11 @@ int cmd_export_lammps(const Args& args);
 int cmd_presets(const Args& args);  // list the presets
 int cmd_preset(const Args& args);   // print one preset's spec JSON
 int cmd_plot(const Args& args);     // figures from a run folder (the Python package)
+// `metachron optimize ...`: its arguments handed to the Python package as they are.
+int cmd_optimize(int argc, const char* const* argv);
+// /usr/bin/python3 -m metachron.MODULE ARGS with PACKAGE_DIR first on PYTHONPATH; its exit status
+// as the CLI's (2 bad input).
+int run_python(const std::string& module, const std::string& package_dir, const std::vector<std::string>& args);
 // The figures of run_dir into out (default run_dir/plots); the exit code of the plotter.
 int draw_plots(const std::string& run_dir, const std::optional<std::string>& out);
 

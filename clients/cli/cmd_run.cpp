@@ -343,7 +343,8 @@ int cmd_run(const Args& args) {
   const std::string out_dir = require_out(args, "run");
   const Job job = load_job(args, "run");
   const Model model = prepare_with_notice(args, job);
-  if (model.stable_time_step > 0 && model.time_step > model.stable_time_step)
+  if (model.solver.method == SolverMethod::kExplicit && model.stable_time_step > 0 &&
+      model.time_step > model.stable_time_step)
     spdlog::warn("warning: solver.time_step_s: {:g} s is above the estimated stability limit {:g} s; "
                  "the run may diverge (0 = automatic)",
                  model.time_step * units::kSPerTime, model.stable_time_step * units::kSPerTime);

@@ -63,6 +63,14 @@ int dispatch(int argc, const char* const* argv) {
     // Logging is a convenience; without it errors still reach stderr below.
   }
   try {
+    // Its own options (the study's runner): passed through, not parsed here.
+    if (argc >= 2 && std::string(argv[1]) == "optimize") {
+      if (argc == 2 || std::string(argv[2]) == "--help") {
+        std::cout << usage("optimize");
+        return argc == 2 ? kExitBadInput : kExitOk;
+      }
+      return cmd_optimize(argc, argv);
+    }
     return route(parse_args(argc, argv));
   } catch (const UsageError& e) {
     spdlog::error("{} (see metachron --help)", e.what());

@@ -51,6 +51,13 @@ constexpr const char* kPlot =
     "  error bars (study_crawl).\n"
     "  Runs /usr/bin/python3 -m metachron.plot (python3-matplotlib; METACHRON_PYTHON picks\n"
     "  another interpreter).\n";
+constexpr const char* kOptimize =
+    "metachron optimize STUDY.json [--out DIR] [--local N | --server A,B,... [--pool]] [--resume]\n"
+    "  A design study (docs/design.md): the parameters of STUDY.json varied by Optuna (TPE,\n"
+    "  CMA-ES or random), each trial run locally with this CLI (--local N at once) or as jobs\n"
+    "  on daemons, its objective read from the runs' summary.json; the study's state in\n"
+    "  DIR/study.db (default: STUDY's folder / its name), so --resume goes on after Ctrl-C or a\n"
+    "  crash. Writes DIR/trials.csv, DIR/best_spec.json, history and slices plots.\n";
 constexpr const char* kCommon =
     "Options:\n"
     "  --set path=value  override a spec field by its protobuf path, e.g.\n"
@@ -73,11 +80,12 @@ std::string usage(const std::string& command) {
   if (command == "export-lammps") return std::string(kExport) + "\n" + kCommon;
   if (command == "presets" || command == "preset") return std::string(kPresets);
   if (command == "plot") return std::string(kPlot);
+  if (command == "optimize") return std::string(kOptimize);
   if (is_remote_command(command)) return remote_usage(command);
   return std::string(
              "metachron: a fast simulator of magnetic cilia carpets.\n\n"
              "Commands:\n") +
-         kRun + kValidate + kExport + kPresets + kPlot + remote_usage("") + "\n" + kCommon;
+         kRun + kValidate + kExport + kPresets + kPlot + kOptimize + remote_usage("") + "\n" + kCommon;
 }
 
 }  // namespace metachron::cli

@@ -320,6 +320,12 @@ TEST(ServiceCli, AnImplicitRunPrintsNoExplicitStabilityMargin) {
   EXPECT_EQ(impl.out.find("margin"), std::string::npos) << impl.out;
   EXPECT_EQ(impl.out.find("stable limit"), std::string::npos) << impl.out;
   EXPECT_NE(impl.out.find("us on average (implicit-euler"), std::string::npos) << impl.out;
+  // A maximum implicit step far above the explicit limit is no warning either.
+  Cli big = cli(tmp, "run " + quote(tmp / "spec.json") + " --out " + quote(tmp / "b") +
+                         " --progress=none --set solver.method=IMPLICIT --set solver.temperature=0 "
+                         "--set solver.time_step_s=0.001");
+  ASSERT_EQ(big.code, 0) << big.err;
+  EXPECT_EQ(big.err.find("stability limit"), std::string::npos) << big.err;
 }
 
 TEST(ServiceCli, ErrorsAreOneLineWithExitCodes) {

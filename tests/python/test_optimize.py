@@ -1,0 +1,181 @@
+"""metachron optimize (clients/python/metachron/optimize.py) on a cheap study: a clamped cilium in a
+static field along +x, its tip excursion against its magnetization angle (0.2-0.4 s per run,
+IMPLICIT). The optimum is first found on a 5-degree grid; the study must come within 3 % of it in 30
+trials; a study killed with SIGKILL and resumed ends with its budget of completed trials, none
+lost, none twice; bad studies fail before any trial, naming the field; a trial whose spec the
+validator refuses is recorded as infeasible with the validator's words."""
+import csv
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+CLI = os.environ["METACHRON"]
+KEEP = os.environ.get("METACHRON_KEEP_TMP")
+
+SPEC = {
+    "name": "static-tip",
+    "geometry": {"single_cilium": {"length_m": 0.004, "diameter_m": 0.0008, "mesh_size_m": 0.0004},
+                 "placement_offset_m": {"x": 0.004, "y": 0.004, "z": 0.001}},
+    "magnetization": {"magnitude_a_per_m": 40000, "uniform_angle_deg": 90},
+    "field": {"magnitude_t": 0.04, "rotation_rate_deg_per_s": 0, "initial_angle_deg": 0},
+    "solver": {"method": "IMPLICIT", "duration_s": 0.05, "time_step_s": 0.001, "drag_time_s": 0.001},
+}
+OBJECTIVE = "cilia_results[0].tip_excursion_m"
+
+
+def study(**changes):
+    doc = {"name": "tip-angle", "base": {"spec": "spec.json"},
+           "parameters": [{"path": "magnetization.uniform_angle_deg", "float": [0, 180]}],
+           "objective": {"path": OBJECTIVE, "direction": "maximize"},
+           "budget": {"trials": 30}, "sampler": {"name": "tpe", "seed": 3}}
+    doc.update(changes)
+    return doc
+
+
+def tip_excursion(root, angle):
+    out = os.path.join(root, "grid", f"{angle:g}")
+    subprocess.run([CLI, "run", os.path.join(root, "spec.json"), "--set", f"magnetization.uniform_angle_deg={angle}",
+                    "--out", out, "--quiet"], check=True)
+    with open(os.path.join(out, "summary.json")) as f:
+        return json.load(f)["cilia_results"][0]["tip_excursion_m"]
+
+
+def completed(out_dir):
+    """(trial number, state) of every trial in the study's storage."""
+    import sqlite3
+
+    db = os.path.join(out_dir, "study.db")
+    if not os.path.exists(db):
+        return []
+    try:
+        with sqlite3.connect(db, timeout=1) as c:
+            return c.execute("SELECT number, state FROM trials ORDER BY number").fetchall()
+    except sqlite3.Error:
+        return []
+
+
+class Optimize(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.root = tempfile.mkdtemp(prefix="metachron-optimize-")
+        with open(os.path.join(cls.root, "spec.json"), "w") as f:
+            json.dump(SPEC, f)
+
+    @classmethod
+    def tearDownClass(cls):
+        if not KEEP:
+            shutil.rmtree(cls.root, ignore_errors=True)
+
+    def write(self, name, doc):
+        path = os.path.join(self.root, name)
+        with open(path, "w") as f:
+            json.dump(doc, f)
+        return path
+
+    def optimize(self, study_path, *args, **kw):
+        return subprocess.run([CLI, "optimize", study_path, *args], capture_output=True, text=True, **kw)
+
+    def test_it_finds_the_grid_optimum_within_30_trials(self):
+        grid = {a: tip_excursion(self.root, a) for a in range(0, 181, 5)}
+        best_angle = max(grid, key=grid.get)
+        self.assertTrue(30 <= best_angle <= 175, grid)  # an interior optimum: the test tests
+        out = os.path.join(self.root, "found")
+        # One at a time: the sampler then sees the trials in one order, and the study is repeatable.
+        p = self.optimize(self.write("found.json", study()), "--out", out, "--local", "1")
+        self.assertEqual(p.returncode, 0, p.stderr + p.stdout)
+        with open(os.path.join(out, "trials.csv")) as f:
+            rows = list(csv.DictReader(f))
+        self.assertEqual(len(rows), 30)
+        self.assertEqual(sorted(int(r["trial"]) for r in rows), list(range(30)))
+        best = max(float(r["value"]) for r in rows if r["state"] == "COMPLETE")
+        self.assertGreaterEqual(best, 0.97 * grid[best_angle], (best, best_angle, grid[best_angle]))
+        # The best spec runs and gives the best value again (deterministic: no noise).
+        with open(os.path.join(out, "best_spec.json")) as f:
+            best_spec = json.load(f)
+        check = os.path.join(self.root, "best-run")
+        subprocess.run([CLI, "run", os.path.join(out, "best_spec.json"), "--out", check, "--quiet"], check=True)
+        with open(os.path.join(check, "summary.json")) as f:
+            self.assertAlmostEqual(json.load(f)["cilia_results"][0]["tip_excursion_m"], best, places=12)
+        self.assertIn("uniform_angle_deg", json.dumps(best_spec))
+        for name in ("history.png", "history.svg", "slices.png", "slices.svg"):
+            self.assertGreater(os.path.getsize(os.path.join(out, name)), 1000, name)
+        self.assertIn("best: trial", p.stdout)
+
+    def test_a_killed_study_resumes_without_losing_or_repeating_trials(self):
+        out = os.path.join(self.root, "killed")
+        path = self.write("killed.json", study(budget={"trials": 14}))
+        proc = subprocess.Popen([CLI, "optimize", path, "--out", out, "--local", "1"], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL, start_new_session=True)
+        deadline = time.monotonic() + 120
+        while sum(1 for _, s in completed(out) if s == "COMPLETE") < 5 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        os.killpg(proc.pid, signal.SIGKILL)  # the optimizer and its trial's run, as a crash would
+        proc.wait()
+        before = completed(out)
+        done_before = sum(1 for _, s in before if s == "COMPLETE")
+        self.assertGreaterEqual(done_before, 5, before)
+        self.assertLess(done_before, 14, "the study ended before it was killed: the test does not test")
+        p = self.optimize(path, "--out", out, "--local", "1", "--resume")
+        self.assertEqual(p.returncode, 0, p.stderr + p.stdout)
+        after = completed(out)
+        self.assertEqual(sum(1 for _, s in after if s == "COMPLETE"), 14, after)
+        numbers = [n for n, _ in after]
+        self.assertEqual(len(numbers), len(set(numbers)))
+        with open(os.path.join(out, "trials.csv")) as f:
+            rows = list(csv.DictReader(f))
+        self.assertEqual([int(r["trial"]) for r in rows], sorted(numbers))
+        interrupted = [r for r in rows if r["state"] == "FAIL"]
+        self.assertLessEqual(len(interrupted), 1)  # the one in flight, rerun as a new trial
+        for r in interrupted:
+            self.assertIn("interrupted", r["error"])
+        # A second --out without --resume refuses to mix studies.
+        again = self.optimize(path, "--out", out, "--local", "1")
+        self.assertEqual(again.returncode, 2)
+        self.assertIn("--resume", again.stderr)
+
+    def test_bad_studies_fail_before_any_trial_naming_the_field(self):
+        cases = [
+            (study(parameters=[{"path": "field.magnitud_t", "float": [0, 1]}]), "parameters[0].path"),
+            (study(parameters=[{"path": "field.magnitude_t", "float": [0.05, 0.05]}]), "parameters[0].float"),
+            (study(parameters=[{"path": "field.magnitude_t", "log": [0, 0.1]}]), "parameters[0].log"),
+            (study(budget={"trials": 0}), "budget.trials"),
+            (study(objective={"path": "tip_excursion_mm", "direction": "maximize"}), "objective.path"),
+            (study(objective={"path": OBJECTIVE, "direction": "up"}), "objective.direction"),
+            (study(constraints=[{"path": "rolling.rolls", "equals": False}]), "constraints[0].path"),
+            (study(seeds={"count": 3}), "seeds.count"),  # no noise: three seeds are one run
+            (study(sampler={"name": "annealing"}), "sampler.name"),
+        ]
+        for i, (doc, field) in enumerate(cases):
+            out = os.path.join(self.root, f"bad-{i}")
+            p = self.optimize(self.write(f"bad-{i}.json", doc), "--out", out)
+            self.assertEqual(p.returncode, 2, (field, p.stdout, p.stderr))
+            self.assertIn(field, p.stderr)
+            self.assertFalse(os.path.exists(os.path.join(out, "study.db")), field)
+
+    def test_a_trial_the_validator_refuses_is_infeasible_not_a_crash(self):
+        out = os.path.join(self.root, "infeasible")
+        doc = study(parameters=[{"path": "magnetization.uniform_angle_deg", "float": [0, 180]},
+                                {"path": "field.magnitude_t", "choice": [-0.01, 0.04]}],
+                    budget={"trials": 12}, sampler={"name": "random", "seed": 5})
+        p = self.optimize(self.write("infeasible.json", doc), "--out", out, "--local", "2")
+        self.assertEqual(p.returncode, 0, p.stderr + p.stdout)
+        with open(os.path.join(out, "trials.csv")) as f:
+            rows = list(csv.DictReader(f))
+        refused = [r for r in rows if r["field.magnitude_t"] == "-0.01"]
+        self.assertTrue(refused, rows)
+        for r in refused:
+            self.assertEqual(r["state"], "FAIL")
+            self.assertEqual(r["value"], "")
+            self.assertIn("field.magnitude_t", r["error"])
+            self.assertIn("must be >= 0", r["error"])
+        self.assertTrue(any(r["state"] == "COMPLETE" for r in rows))
+
+
+if __name__ == "__main__":
+    unittest.main(argv=sys.argv[:1] + sys.argv[1:])
