@@ -27,12 +27,3 @@ target_link_libraries(tangent_factor PRIVATE metachron_spec)
 add_executable(bench_noisy bench_noisy.cpp)
 target_link_libraries(bench_noisy PRIVATE metachron_spec)
 
-# One cilium's tip face letting go of the adhesive floor, node by node, explicit against
-# implicit (docs/solvers.md): build/bench/tip_peel [REF_DIR] [--cilium C] [--max-step-ms H] ...
-add_executable(tip_peel tip_peel.cpp)
-target_link_libraries(tip_peel PRIVATE metachron_spec)
-
-# Implicit steps between floor-contact events, explicit steps through them (a probe, issue 18;
-# docs/solvers.md): build/bench/hybrid_probe [REF_DIR] [--marginal F] [--quiet-ms W] [--tips FILE] ...
-add_executable(hybrid_probe hybrid_probe.cpp)
-target_link_libraries(hybrid_probe PRIVATE metachron_spec)

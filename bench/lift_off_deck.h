@@ -1,6 +1,6 @@
 #pragma once
-// Shared by the issue-18 probes (tip_peel, hybrid_probe, implicit_profile --tips): the
-// low-adhesion crawler they study, and the tip rows they write for scripts/tips_rms.py.
+// The low-adhesion crawler implicit_profile studies (docs/solvers.md, issue 18), and the tip rows
+// it writes for scripts/tips_rms.py.
 #include <algorithm>
 #include <cstdio>
 #include <string>
