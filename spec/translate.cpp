@@ -105,7 +105,7 @@ Scene to_scene(const v1::JobSpec& spec, const TranslateOptions& options) {
 
   Scene scene;
   scene.element_magnetization = translate_magnetization(spec, g, errors);
-  scene.element_material = translate_materials(spec, g);
+  scene.element_material = translate_materials(spec, g, errors);
   if (spec.solver().has_lame_lambda_scale()) {  // the reduced bulk stiffness, wherever the moduli come from
     const double scale = spec.solver().lame_lambda_scale();
     for (Material& m : scene.element_material) m.lame_lambda *= scale;

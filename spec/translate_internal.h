@@ -29,7 +29,10 @@ std::vector<Vec3> translate_magnetization(const v1::JobSpec& spec, const Geometr
                                           std::vector<FieldError>& errors);
 
 // Per-element material (core units) from `materials` with defaults, or the file's moduli.
-std::vector<Material> translate_materials(const v1::JobSpec& spec, const GeometryOut& g);
+// The cilia's and the substrate's materials per element, then materials.regions over them; a
+// region that selects no element is an error in `errors`.
+std::vector<Material> translate_materials(const v1::JobSpec& spec, const GeometryOut& g,
+                                          std::vector<FieldError>& errors);
 
 // A spec NodeBox in mm (absent bounds unbounded).
 Box to_box(const v1::NodeBox& box);

@@ -70,7 +70,17 @@ Material material(const v1::Material& m, double mu_pa, double lambda_pa, double 
 }
 }  // namespace
 
-std::vector<Material> translate_materials(const v1::JobSpec& spec, const GeometryOut& g) {
+namespace {
+// A region's fields over an element's material: only those the region sets.
+void apply_region(const v1::Material& r, Material& m) {
+  if (r.has_shear_modulus_pa()) m.shear_modulus = r.shear_modulus_pa() * units::kStressPerPa;
+  if (r.has_lame_lambda_pa()) m.lame_lambda = r.lame_lambda_pa() * units::kStressPerPa;
+  if (r.has_density_kg_m3()) m.density = r.density_kg_m3() * units::kDensityPerKgM3;
+}
+}  // namespace
+
+std::vector<Material> translate_materials(const v1::JobSpec& spec, const GeometryOut& g,
+                                          std::vector<FieldError>& errors) {
   using namespace defaults;
   const Material cilia = material(spec.materials().cilia(), kCiliaShearModulusPa,
                                   kCiliaLameLambdaPa, kCiliaDensityKgM3);
@@ -85,6 +95,22 @@ std::vector<Material> translate_materials(const v1::JobSpec& spec, const Geometr
       out[e].shear_modulus = g.file->element_coeff[e].shear_modulus;
       out[e].lame_lambda = g.file->element_coeff[e].lame_lambda;
     }
+  }
+  // Regions in order, so that a later one wins where boxes overlap (validated against file
+  // coefficients, which they cannot change).
+  const auto& regions = spec.materials().regions();
+  const double tol = defaults::kSelectToleranceM * units::kLengthPerM;
+  for (int i = 0; i < regions.size(); ++i) {
+    const Box box = to_box(regions[i].box());
+    int selected = 0;
+    for (int e = 0; e < g.mesh.element_count(); ++e)
+      if (box.contains(g.mesh.centroid(e), tol)) {
+        apply_region(regions[i].material(), out[e]);
+        ++selected;
+      }
+    if (selected == 0)
+      errors.push_back({"materials.regions[" + std::to_string(i) + "].box",
+                        "selects no element (an element is in it when its centroid is)"});
   }
   return out;
 }

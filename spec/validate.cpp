@@ -1,6 +1,7 @@
 #include "spec/validate.h"
 
 #include "spec/checks.h"
+#include "spec/defaults.h"
 
 #include <cmath>
 
@@ -56,6 +57,32 @@ void validate_field(const v1::JobSpec& spec, Checker& c) {
 
 void validate_node_box(const v1::NodeBox& box, const std::string& path, Checker& c) {
   check_bounds(box.min_m(), box.max_m(), path + ".min_m", path + ".max_m", c);
+}
+
+constexpr int kMaxMaterialRegions = 64;
+
+void validate_material_regions(const v1::JobSpec& spec, Checker& c) {
+  const auto& regions = spec.materials().regions();
+  if (regions.empty()) return;
+  if (regions.size() > kMaxMaterialRegions) {
+    c.add("materials.regions", std::to_string(regions.size()) + " regions; at most " +
+                                   std::to_string(kMaxMaterialRegions));
+    return;
+  }
+  const auto& geometry = spec.geometry();
+  if (geometry.has_lammps_data() &&
+      (geometry.lammps_data().has_use_file_coefficients() ? geometry.lammps_data().use_file_coefficients()
+                                                          : defaults::kUseFileCoefficients))
+    c.add("materials.regions", "with geometry.lammps_data.use_file_coefficients=true the file's springs carry its "
+                               "own moduli (allowed: regions with use_file_coefficients=false, or none)");
+  for (int i = 0; i < regions.size(); ++i) {
+    const std::string path = "materials.regions[" + std::to_string(i) + "]";
+    validate_node_box(regions[i].box(), path + ".box", c);
+    validate_material(regions[i].material(), path + ".material", c);
+    const auto& m = regions[i].material();
+    if (!m.has_shear_modulus_pa() && !m.has_lame_lambda_pa() && !m.has_density_kg_m3())
+      c.add(path + ".material", "sets nothing: give shear_modulus_pa, lame_lambda_pa or density_kg_m3");
+  }
 }
 
 // Each box is a pass over every node when the model is built: a list this long is a mistake,
@@ -179,6 +206,7 @@ std::vector<FieldError> validate(const v1::JobSpec& spec) {
   validate_geometry(spec, out);
   validate_material(spec.materials().cilia(), "materials.cilia", c);
   validate_material(spec.materials().substrate(), "materials.substrate", c);
+  validate_material_regions(spec, c);
   validate_magnetization(spec, c);
   validate_field(spec, c);
   if (spec.gravity().has_g_m_per_s2())

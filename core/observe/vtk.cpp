@@ -79,6 +79,13 @@ std::string vtu_file(const Model& m, const std::vector<double>& x, double time_s
     }
   const std::vector<std::int32_t> node_part = node_parts(m);
   std::vector<std::int32_t> cell_part(ne), connectivity(8 * static_cast<size_t>(ne)), offsets(ne);
+  // Each element's moduli as the model has them (materials.regions show here), in Pa.
+  std::vector<double> shear_pa(ne), lambda_pa(ne);
+  const auto& volume = m.volume.elements();
+  for (int e = 0; e < ne && e < static_cast<int>(volume.size()); ++e) {
+    shear_pa[e] = volume[e].shear_modulus / units::kStressPerPa;
+    lambda_pa[e] = volume[e].lame_lambda / units::kStressPerPa;
+  }
   std::vector<std::uint8_t> types(ne, kVtkHexahedron);
   for (int e = 0; e < ne; ++e) {
     const int p = m.mesh.element_part.empty() ? kSubstratePart : m.mesh.element_part[e];
@@ -101,7 +108,8 @@ std::string vtu_file(const Model& m, const std::vector<double>& x, double time_s
     << arrays.array("Float64", "displacement_m", 3, displacement)
     << arrays.array("Int32", "part", 1, node_part)
     << "</PointData>\n<CellData Scalars=\"part\">\n"
-    << arrays.array("Int32", "part", 1, cell_part) << "</CellData>\n<Cells>\n"
+    << arrays.array("Int32", "part", 1, cell_part) << arrays.array("Float64", "shear_modulus_pa", 1, shear_pa)
+    << arrays.array("Float64", "lame_lambda_pa", 1, lambda_pa) << "</CellData>\n<Cells>\n"
     << arrays.array("Int32", "connectivity", 1, connectivity) << arrays.array("Int32", "offsets", 1, offsets)
     << arrays.array("UInt8", "types", 1, types) << "</Cells>\n</Piece>\n</UnstructuredGrid>\n"
     << "<AppendedData encoding=\"raw\">\n_";

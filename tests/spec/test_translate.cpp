@@ -8,6 +8,7 @@
 #include <gmock/gmock.h>
 
 #include "core/model/compile.h"
+#include "core/observe/vtk.h"
 #include "core/simulation.h"
 #include "core/solver/forces.h"
 #include "spec/presets.h"
@@ -268,6 +269,60 @@ TEST(SpecTranslate, LameLambdaScaleReducesTheBulkStiffnessAndLengthensTheStep) {
   const double lambda = to_scene(deck).file->element_coeff[0].lame_lambda;
   apply_override(deck, "solver.lame_lambda_scale=0.2");
   EXPECT_DOUBLE_EQ(to_scene(deck).file->element_coeff[0].lame_lambda, 0.2 * lambda);
+}
+
+// materials.regions: the elements whose centroid lies in a box take its fields (the rest of
+// their material kept), the later of two overlapping boxes wins, the model's springs and volume
+// term use them, the VTK output shows them per cell; a box that selects no element, a region
+// that sets nothing and regions over a file's own coefficients are refused naming the field.
+TEST(SpecTranslate, MaterialRegionsGiveTheirElementsTheirMaterial) {
+  JobSpec s = make_preset("crawl-anti-6d");
+  apply_override(s, "geometry.carpet.cilia_count=3");
+  apply_override(s, "solver.multi_rate=true");  // stable_time_step: the lattice's own
+  const Scene plain = to_scene(s);
+  double x_min = INFINITY;
+  for (const Vec3& p : plain.mesh.nodes) x_min = std::min(x_min, p.x);
+  const double end_m = (x_min + 2.0) * 1e-3;  // the first 2 mm of the body (mesh units: mm)
+  apply_override(s, "materials.regions[0].box.max_m.x=" + std::to_string(end_m));
+  apply_override(s, "materials.regions[0].material.shear_modulus_pa=1e6");
+  // The first millimetre: inside region 0's box too, later, so it wins there.
+  apply_override(s, "materials.regions[1].box.max_m.x=" + std::to_string((x_min + 1.0) * 1e-3));
+  apply_override(s, "materials.regions[1].material.shear_modulus_pa=2e6");
+  const Scene scene = to_scene(s);
+  int in = 0, first = 0;
+  for (int e = 0; e < scene.mesh.element_count(); ++e) {
+    const Vec3 c = scene.mesh.centroid(e);
+    const Material& m = scene.element_material[e];
+    const Material& was = plain.element_material[e];
+    EXPECT_EQ(m.lame_lambda, was.lame_lambda) << e;  // not set by the regions: kept
+    EXPECT_EQ(m.density, was.density) << e;
+    if (c.x > x_min + 2.0 + 1e-6) {
+      EXPECT_EQ(m.shear_modulus, was.shear_modulus) << e;
+    } else if (c.x <= x_min + 1.0 + 1e-6) {
+      EXPECT_DOUBLE_EQ(m.shear_modulus, 2e3) << e;  // kPa
+      ++first;
+    } else {
+      EXPECT_DOUBLE_EQ(m.shear_modulus, 1e3) << e;
+      ++in;
+    }
+  }
+  EXPECT_GT(in, 0);
+  EXPECT_GT(first, 0);
+  const Model model = compile(scene);
+  EXPECT_LT(model.stable_time_step, compile(plain).stable_time_step);  // stiffer ends, shorter step
+  const std::string vtu = vtu_file(model, std::vector<double>(3 * model.node_count, 0.0), 0.0);
+  EXPECT_THAT(vtu, ::testing::HasSubstr("Name=\"shear_modulus_pa\""));
+  EXPECT_THAT(vtu, ::testing::HasSubstr("Name=\"lame_lambda_pa\""));
+
+  JobSpec nothing = s;
+  apply_override(nothing, "materials.regions[1].box.min_m.y=1");  // 1 m: beside the body
+  EXPECT_TRUE(has_error(errors_of([&] { to_scene(nothing); }), "materials.regions[1].box", "selects no element"));
+  JobSpec unset = s;
+  unset.mutable_materials()->mutable_regions(0)->clear_material();
+  EXPECT_TRUE(has_error(errors_of([&] { to_scene(unset); }), "materials.regions[0].material", "sets nothing"));
+  JobSpec file = s;
+  apply_override(file, "geometry.lammps_data.path=robot.data");
+  EXPECT_TRUE(has_error(errors_of([&] { to_scene(file); }), "materials.regions", "use_file_coefficients"));
 }
 
 TEST(SpecTranslate, NativeGeometries) {
