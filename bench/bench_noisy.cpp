@@ -6,9 +6,7 @@
 // what a design loop sees: robot-cycles per hour on the whole machine, with one run on two
 // threads and with two one-thread runs (replicas, solver.replicas) side by side, measured at
 // once.
-//   build/bench/bench_noisy [REF_DIR] [--window-ms W] [--settle-ms S] [--only PRESET] [--lambda-scale S]
-// --lambda-scale (default 0.2; 1 leaves it out) adds the multi-rate step with the reduced bulk
-// stiffness (solver.lame_lambda_scale), its ratios and its design-loop throughput.
+//   build/bench/bench_noisy [REF_DIR] [--window-ms W] [--settle-ms S] [--only PRESET]
 // The robot is first settled onto the floor (S ms of gravity, multi-rate, two threads; the tips
 // land within ~20 ms), then each configuration runs W simulated ms from that state.
 #include <chrono>
@@ -16,10 +14,8 @@
 #include <cstdlib>
 #include <string>
 #include <thread>
-#include <vector>
 
 #include "bench/bench_args.h"
-#include "bench/field_sets.h"
 #include "bench/paper_runs.h"
 #include "core/solver/integrator.h"
 
@@ -30,14 +26,13 @@ namespace {
 
 constexpr double kCycleS = spec::kDecksFieldPeriodS;
 
-// lambda_scale < 1: the reduced bulk stiffness (solver.lame_lambda_scale, docs/solvers.md).
-Model compile_preset(const std::string& name, const std::string& ref, bool multi_rate, int threads,
-                     double lambda_scale = 1) {
-  std::vector<std::string> sets = {"solver.time_step_s=0", "field.start_time_s=0.05",
-                                   std::string("solver.multi_rate=") + (multi_rate ? "true" : "false"),
-                                   "solver.threads=" + std::to_string(threads)};
-  if (lambda_scale < 1) sets.push_back(bench::set_number("solver.lame_lambda_scale", lambda_scale));
-  return spec::prepare(preset(name, sets, ref)).model;
+Model compile_preset(const std::string& name, const std::string& ref, bool multi_rate, int threads) {
+  return spec::prepare(preset(name,
+                              {"solver.time_step_s=0", "field.start_time_s=0.05",
+                               std::string("solver.multi_rate=") + (multi_rate ? "true" : "false"),
+                               "solver.threads=" + std::to_string(threads)},
+                              ref))
+      .model;
 }
 
 // Wall seconds per simulated second over `window` ms from `start`; `rebuilds` gets the pair-list
@@ -73,7 +68,7 @@ double side_by_side(const Model& m, const State& start, double window) {
 
 int main(int argc, char** argv) {
   std::string ref = "../shared/reference", only;
-  double window_ms = 3, settle_ms = 30, lambda_scale = 0.2;
+  double window_ms = 3, settle_ms = 30;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&] {
@@ -82,10 +77,9 @@ int main(int argc, char** argv) {
     if (a == "--window-ms") window_ms = std::stod(value());
     else if (a == "--settle-ms") settle_ms = std::stod(value());
     else if (a == "--only") only = value();
-    else if (a == "--lambda-scale") lambda_scale = std::stod(value());
     else if (!a.empty() && a[0] != '-') ref = a;
     else {
-      std::fprintf(stderr, "usage: bench_noisy [REF_DIR] [--window-ms W] [--settle-ms S] [--only PRESET] [--lambda-scale S]\n");
+      std::fprintf(stderr, "usage: bench_noisy [REF_DIR] [--window-ms W] [--settle-ms S] [--only PRESET]\n");
       return 2;
     }
   }
@@ -120,26 +114,11 @@ int main(int argc, char** argv) {
         std::printf("             multi-rate dt %.3f us / %d sub-steps: %.0f wall s per simulated s (%.0f min per 12-s "
                     "cycle): %.2fx single-rate, %.2fx single-rate on 1 thread\n",
                     fast.time_step * 1e3, fast.substeps, wf, wf * kCycleS / 60, we / wf, exact1 / wf);
-        double wr = 0;
-        if (lambda_scale < 1) {
-          const Model reduced = compile_preset(name, ref, true, threads, lambda_scale);
-          wr = wall_per_sim_s(reduced, landed, window_ms);
-          std::printf("             reduced bulk (lame_lambda_scale %g) dt %.3f us / %d sub-steps: %.0f wall s per "
-                      "simulated s (%.0f min per 12-s cycle): %.2fx multi-rate, %.2fx single-rate on 1 thread\n",
-                      lambda_scale, reduced.time_step * 1e3, reduced.substeps, wr, wr * kCycleS / 60, wf / wr,
-                      exact1 / wr);
-        }
         if (threads == 2) {
           const double pair = side_by_side(compile_preset(name, ref, true, 1), landed, window_ms);
           std::printf("             design loop: %.2f robot-cycles per hour with one run on two threads, %.2f with two "
                       "one-thread replicas side by side (%.0f wall s per simulated s each, measured at once)\n",
                       3600 / (wf * kCycleS), 2 * 3600 / (pair * kCycleS), pair);
-          if (lambda_scale < 1) {
-            const double rpair = side_by_side(compile_preset(name, ref, true, 1, lambda_scale), landed, window_ms);
-            std::printf("             design loop, reduced bulk: %.2f robot-cycles per hour with one run on two "
-                        "threads, %.2f with two one-thread replicas (%.0f wall s per simulated s each)\n",
-                        3600 / (wr * kCycleS), 2 * 3600 / (rpair * kCycleS), rpair);
-          }
         }
       }
     }

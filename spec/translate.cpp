@@ -106,12 +106,6 @@ Scene to_scene(const v1::JobSpec& spec, const TranslateOptions& options) {
   Scene scene;
   scene.element_magnetization = translate_magnetization(spec, g, errors);
   scene.element_material = translate_materials(spec, g, errors);
-  if (spec.solver().has_lame_lambda_scale()) {  // the reduced bulk stiffness, wherever the moduli come from
-    const double scale = spec.solver().lame_lambda_scale();
-    for (Material& m : scene.element_material) m.lame_lambda *= scale;
-    if (g.file)
-      for (auto& c : g.file->element_coeff) c.lame_lambda *= scale;
-  }
   if (g.file_coefficients) apply_mass_source(spec.geometry().lammps_data(), scene.element_material, g);
   scene.constraints = translate_constraints(spec, g, errors);
   if (!errors.empty()) throw SpecError(std::move(errors));

@@ -156,9 +156,6 @@ void validate_solver_output(const v1::JobSpec& spec, Checker& c) {
     c.add("solver.implicit_order", std::to_string(s.implicit_order()) +
                                        " with solver.method=EXPLICIT: the order is the implicit solver's (allowed 0 "
                                        "with EXPLICIT; 0..2 with IMPLICIT)");
-  if (s.has_lame_lambda_scale() && !(s.lame_lambda_scale() > 0 && s.lame_lambda_scale() <= 1))
-    c.add("solver.lame_lambda_scale", format_number(s.lame_lambda_scale()) +
-                                          " is not a reduction of the bulk stiffness (allowed (0, 1]; unset = 1)");
   validate_replicas(s, c);
   if (s.threads() > static_cast<unsigned>(kMaxThreads))
     c.add("solver.threads", std::to_string(s.threads()) + " must be <= " +

@@ -239,38 +239,6 @@ TEST(SpecTranslate, DerivedCoefficientsUseMaterialsAndDefaults) {
   EXPECT_NEAR(scene.element_material[4000].density, 1.07, 1e-12);
 }
 
-// solver.lame_lambda_scale (docs/solvers.md, "Reduced bulk stiffness"): every element's lambda,
-// from the materials or from a data file's coefficients, scaled; the shear modulus and the springs
-// untouched; the lattice's stable step longer; values outside (0, 1] refused naming the field.
-TEST(SpecTranslate, LameLambdaScaleReducesTheBulkStiffnessAndLengthensTheStep) {
-  JobSpec s = make_preset("crawl-anti-6d");
-  apply_override(s, "geometry.carpet.cilia_count=3");
-  apply_override(s, "solver.time_step_s=0");
-  apply_override(s, "solver.multi_rate=true");  // stable_time_step is then the lattice's own
-  const Scene full = to_scene(s);
-  apply_override(s, "solver.lame_lambda_scale=0.2");
-  const Scene reduced = to_scene(s);
-  ASSERT_EQ(full.element_material.size(), reduced.element_material.size());
-  for (std::size_t e = 0; e < full.element_material.size(); ++e) {
-    EXPECT_DOUBLE_EQ(reduced.element_material[e].lame_lambda, 0.2 * full.element_material[e].lame_lambda);
-    EXPECT_EQ(reduced.element_material[e].shear_modulus, full.element_material[e].shear_modulus);
-  }
-  const Model a = compile(full), b = compile(reduced);
-  EXPECT_EQ(a.springs.pair_count(), b.springs.pair_count());
-  // lambda = 49 mu: the compression waves set the step; at 0.2 it is ~2.2x longer.
-  EXPECT_GT(b.stable_time_step, 1.8 * a.stable_time_step);
-  for (const char* bad : {"0", "-0.5", "1.5", "nan"}) {
-    JobSpec t = s;
-    apply_override(t, std::string("solver.lame_lambda_scale=") + bad);
-    EXPECT_TRUE(has_error(errors_of([&] { to_scene(t); }), "solver.lame_lambda_scale")) << bad;
-  }
-  if (!have_reference()) return;  // the decks' own coefficients: below
-  JobSpec deck = crawl_spec();
-  const double lambda = to_scene(deck).file->element_coeff[0].lame_lambda;
-  apply_override(deck, "solver.lame_lambda_scale=0.2");
-  EXPECT_DOUBLE_EQ(to_scene(deck).file->element_coeff[0].lame_lambda, 0.2 * lambda);
-}
-
 // materials.regions: the elements whose centroid lies in a box take its fields (the rest of
 // their material kept), the later of two overlapping boxes wins, the model's springs and volume
 // term use them, the VTK output shows them per cell; a box that selects no element, a region
