@@ -80,7 +80,8 @@ class JobEngine final : public Jobs {
  private:
   struct Running;
   void worker_loop();
-  void run_claimed(const Claim& claim);
+  // Runs a claimed job to the end of its attempt; false when it could not be started.
+  bool run_claimed(const Claim& claim);
   // The job's row as it starts: false (the claim released) when it cannot be started here.
   bool start_attempt(Running& r, std::optional<std::string>& spec);
   // The attempt's end closed and written (record_end): true when nothing is left to do.

@@ -22,10 +22,9 @@ void JobEngine::worker_loop() {
       if (!store_down) spdlog::error("cannot claim jobs: {}", e.what());
       store_down = true;
     }
-    if (claim) {
-      run_claimed(*claim);
-      continue;
-    }
+    // A job that could not be started is claimable again at once: wait before the next claim
+    // rather than spin on it.
+    if (claim && run_claimed(*claim)) continue;
     std::unique_lock lock(mu_);
     const std::uint64_t seen = submitted_;
     wake_.wait_for(lock, pool_.poll, [&] { return stopping_.load() || submitted_ != seen; });
@@ -77,7 +76,7 @@ bool JobEngine::start_attempt(Running& r, std::optional<std::string>& spec) {
   return true;
 }
 
-void JobEngine::run_claimed(const Claim& claim) {
+bool JobEngine::run_claimed(const Claim& claim) {
   auto r = std::make_shared<Running>();
   r->claim = claim;
   r->live = std::make_shared<ActiveJob>();
@@ -95,18 +94,19 @@ void JobEngine::run_claimed(const Claim& claim) {
   std::optional<std::string> spec;
   if (!start_attempt(*r, spec)) {
     forget();
-    return;
+    return false;
   }
   const JobEnd end = execute_job(*r->live, spec, opt_, [&] { return stopping_.load() || r->lost.load(); });
   if (r->lost) {
     spdlog::warn("{}: taken over by another daemon of the pool; stopped here", describe(r->live->job));
     forget();
-    return;
+    return true;
   }
   if (finish(*r, end.state, end.error ? &*end.error : nullptr)) forget();  // else kept: the keeper writes it
   wake_streams();
   requests::log_attempt_end(r->end, store_.shared() ? "interrupted; released to the pool"
                                                     : "interrupted by shutdown; resumes at the next start");
+  return true;
 }
 
 bool JobEngine::finish(Running& r, v1::JobState state, const v1::JobError* error) {
