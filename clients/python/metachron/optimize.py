@@ -564,6 +564,8 @@ def _plots(study, trials, out_dir):
     import matplotlib.pyplot as plt
     import optuna
 
+    from metachron.plot import save_figure
+
     done = [t for t in trials if t.state == optuna.trial.TrialState.COMPLETE]
     if not done:
         return []
@@ -589,10 +591,7 @@ def _plots(study, trials, out_dir):
     ax.set_title(f"{study.name}: optimization history ({study.direction})")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    for ext in ("png", "svg"):
-        p = os.path.join(out_dir, f"history.{ext}")
-        fig.savefig(p)
-        out.append(p)
+    save_figure(fig, out_dir, "history", out)
     plt.close(fig)
     n = len(study.parameters)
     fig, axes = plt.subplots(1, n, figsize=(4 * n, 3.6), squeeze=False)
@@ -609,10 +608,7 @@ def _plots(study, trials, out_dir):
         ax.set_ylabel(study.objective_path)
     fig.suptitle(f"{study.name}: the objective against each parameter (colour: trial number)")
     fig.tight_layout()
-    for ext in ("png", "svg"):
-        p = os.path.join(out_dir, f"slices.{ext}")
-        fig.savefig(p)
-        out.append(p)
+    save_figure(fig, out_dir, "slices", out)
     plt.close(fig)
     return out
 

@@ -119,7 +119,8 @@ def _select(ts, t0, t1):
     return [i for i, t in enumerate(ts) if t0 - 1e-9 <= t <= t1 + 1e-9]
 
 
-def _save(fig, out_dir, name, written):
+def save_figure(fig, out_dir, name, written):
+    """NAME.png and NAME.svg in out_dir, their paths appended to `written` (the figures' one style)."""
     for ext in ("png", "svg"):
         path = os.path.join(out_dir, f"{name}.{ext}")
         fig.savefig(path, dpi=120)
@@ -164,7 +165,7 @@ def plot_tip_paths(run, plt, out_dir, written, data):
     what = "last field cycle" if whole else "whole run (under one field cycle)"
     ax.set_title(f"Tip paths, {what}: {t0:.3g}-{t1:.3g} s" + _partial(run))
     fig.tight_layout()
-    _save(fig, out_dir, "tip_paths", written)
+    save_figure(fig, out_dir, "tip_paths", written)
     plt.close(fig)
     data["tip_paths"] = entry
 
@@ -186,7 +187,7 @@ def plot_tip_x(run, plt, out_dir, written, data):
     a2.set_xlabel("time (s)")
     a1.set_title("Tip x per cilium; centroid x (dashed: field cycle starts)" + _partial(run))
     fig.tight_layout()
-    _save(fig, out_dir, "tip_x", written)
+    save_figure(fig, out_dir, "tip_x", written)
     plt.close(fig)
     data["tip_x"] = entry
 
@@ -215,7 +216,7 @@ def plot_friction(run, plt, np, out_dir, written, data):
         for a in (a1, a2):
             a.set_yticks(cilia)
     fig.tight_layout()
-    _save(fig, out_dir, "friction", written)
+    save_figure(fig, out_dir, "friction", written)
     plt.close(fig)
     data["friction"] = {"t_s": t, "cilia": cilia, "fx_mn": fx.tolist(), "contact_nodes": contact.tolist(),
                         "color_limit_mn": lim}
@@ -359,7 +360,7 @@ def plot_study(study_dir, out_dir=None):
     out_dir = out_dir or os.path.join(study_dir, "plots")
     os.makedirs(out_dir, exist_ok=True)
     written = []
-    _save(fig, out_dir, "study_crawl", written)
+    save_figure(fig, out_dir, "study_crawl", written)
     plt.close(fig)
     path = os.path.join(out_dir, "plots.json")
     with open(path, "w") as f:
