@@ -83,6 +83,10 @@ if(METACHRON_BUILD_SERVER)
   # `metachron optimize` on a cheap study (tests/python/test_optimize.py): Debian's python3-optuna.
   add_test(NAME PythonOptimizeStudies COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_optimize.py)
   set_tests_properties(PythonOptimizeStudies PROPERTIES TIMEOUT 600 ENVIRONMENT "METACHRON=$<TARGET_FILE:metachron>")
+  # Its trials as jobs on a pool of two daemons, the study in the pool's PostgreSQL (python3-psycopg2).
+  add_test(NAME PythonOptimizeOverAPool COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_optimize_pool.py)
+  set_tests_properties(PythonOptimizeOverAPool PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 LABELS pool
+    ENVIRONMENT "PYTHONPATH=${METACHRON_PYTHON_DIR};METACHROND=$<TARGET_FILE:metachrond>;METACHRON=$<TARGET_FILE:metachron>")
 endif()
 
 # deploy/'s files secure by default (tests/python/test_deploy.py): Debian's python3-yaml.

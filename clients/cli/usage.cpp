@@ -53,11 +53,13 @@ constexpr const char* kPlot =
     "  another interpreter).\n";
 constexpr const char* kOptimize =
     "metachron optimize STUDY.json [--out DIR] [--local N | --server A,B,... [--pool]] [--resume]\n"
+    "                   [--storage postgresql://...]\n"
     "  A design study (docs/design.md): the parameters of STUDY.json varied by Optuna (TPE,\n"
     "  CMA-ES or random), each trial run locally with this CLI (--local N at once) or as jobs\n"
     "  on daemons, its objective read from the runs' summary.json; the study's state in\n"
-    "  DIR/study.db (default: STUDY's folder / its name), so --resume goes on after Ctrl-C or a\n"
-    "  crash. Writes DIR/trials.csv, DIR/best_spec.json, history and slices plots.\n";
+    "  DIR/study.db (default: STUDY's folder / its name) or the --storage database (a pool's\n"
+    "  PostgreSQL), so --resume goes on after Ctrl-C or a crash. Writes DIR/trials.csv,\n"
+    "  DIR/best_spec.json, history and slices plots.\n";
 constexpr const char* kCommon =
     "Options:\n"
     "  --set path=value  override a spec field by its protobuf path, e.g.\n"

@@ -8,7 +8,7 @@ and told back; the study's state is Optuna's storage (a SQLite file in the study
 so an interrupted study resumes where it stopped (`--resume`), rerunning only the trials that
 were in flight. What it writes: trials.csv, best_spec.json and the plots.
 
-    metachron optimize STUDY.json [--out DIR] [--server A,B,...] [--local N] [--resume]
+    metachron optimize STUDY.json [--out DIR] [--server A,B,...] [--local N] [--resume] [--storage URL]
     python3 -m metachron.optimize STUDY.json ...
 """
 import argparse
@@ -325,8 +325,11 @@ class ServiceRunner:
     def __init__(self, addresses, pool=False):
         from metachron.client import Client
 
+        import threading
+
         self.clients = [Client(list(addresses))] if pool else [Client(a) for a in addresses]
         self.turn = 0
+        self.lock = threading.Lock()
 
     def run(self, spec, label):
         import grpc
@@ -334,8 +337,9 @@ class ServiceRunner:
         from metachron.client import summary as job_summary
         from metachron.v1 import simulator_pb2
 
-        client = self.clients[self.turn % len(self.clients)]
-        self.turn += 1
+        with self.lock:  # the daemons in turn
+            client = self.clients[self.turn % len(self.clients)]
+            self.turn += 1
         try:
             name = client.submit(spec, request_id=None)
         except grpc.RpcError as e:
@@ -413,15 +417,35 @@ def _constraints_func(trial):
     return trial.user_attrs.get("constraint_values", [0.0])
 
 
-def open_study(study, out_dir, resume):
+def _storage_holds(url, name):
+    import optuna
+
+    try:
+        return name in [x.study_name for x in optuna.study.get_all_study_summaries(url, include_best_trial=False)]
+    except Exception as e:  # the database cannot be reached, or is not Optuna's
+        raise StudyError("--storage", f"cannot read the study storage: {type(e).__name__}: {e}") from None
+
+
+def open_study(study, out_dir, resume, storage_url=None):
+    """The study in its storage: OUT/study.db (SQLite) by default, or `storage_url` (an SQLAlchemy
+    URL, e.g. the pool's postgresql://...: the daemons' database holds the study beside its jobs)."""
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    db = os.path.join(out_dir, "study.db")
-    if os.path.exists(db) and not resume:
-        raise StudyError("--out", f"{out_dir} holds a study already (study.db): --resume it, or give another --out")
-    if resume and not os.path.exists(db):
-        raise StudyError("--resume", f"{out_dir} holds no study (no study.db) to resume")
+    if storage_url is None:
+        db = os.path.join(out_dir, "study.db")
+        if os.path.exists(db) and not resume:
+            raise StudyError("--out", f"{out_dir} holds a study already (study.db): --resume it, or give another --out")
+        if resume and not os.path.exists(db):
+            raise StudyError("--resume", f"{out_dir} holds no study (no study.db) to resume")
+        storage_url = f"sqlite:///{db}"
+    else:
+        held = _storage_holds(storage_url, study.name)
+        if held and not resume:
+            raise StudyError("--storage", f"the storage holds a study named '{study.name}' already: --resume it, "
+                                          "or rename the study")
+        if resume and not held:
+            raise StudyError("--resume", f"the storage holds no study named '{study.name}' to resume")
     seed = study.sampler_seed
     if study.sampler == "cmaes":
         sampler = optuna.samplers.CmaEsSampler(seed=seed)
@@ -429,7 +453,7 @@ def open_study(study, out_dir, resume):
         sampler = optuna.samplers.RandomSampler(seed=seed)
     else:
         sampler = optuna.samplers.TPESampler(seed=seed, constraints_func=_constraints_func if study.constraints else None)
-    storage = optuna.storages.RDBStorage(f"sqlite:///{db}")
+    storage = optuna.storages.RDBStorage(storage_url)
     s = optuna.create_study(storage=storage, study_name=study.name, direction=study.direction, sampler=sampler,
                             load_if_exists=True)
     # Trials in flight when the study stopped (Ctrl-C, a crash, a lost daemon): failed, and their
@@ -463,11 +487,11 @@ def best_trial(s):
     return max(good, key=lambda t: sign * t.value)
 
 
-def run_study(study, runner, out_dir, resume=False, log=print):
+def run_study(study, runner, out_dir, resume=False, log=print, storage_url=None):
     import optuna
 
     os.makedirs(out_dir, exist_ok=True)
-    s = open_study(study, out_dir, resume)
+    s = open_study(study, out_dir, resume, storage_url)
     start = time.monotonic()
     done_at_start = _finished(s)
     in_flight = {}
@@ -620,7 +644,9 @@ def main(argv=None):
     ap.add_argument("--server", help="daemons to run the trials on, A,B,... (default: local runs)")
     ap.add_argument("--pool", action="store_true", help="the --server daemons share one store (a pool)")
     ap.add_argument("--local", type=int, help="run N trials at once locally with the CLI (default: the study's parallel)")
-    ap.add_argument("--resume", action="store_true", help="go on with the study in --out")
+    ap.add_argument("--resume", action="store_true", help="go on with the study in --out (or --storage)")
+    ap.add_argument("--storage", help="keep the study in this database (an SQLAlchemy URL such as the pool's "
+                                      "postgresql://...) instead of OUT/study.db")
     ap.add_argument("--cli", default=os.environ.get("METACHRON_CLI", "metachron"), help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
     try:
@@ -641,7 +667,8 @@ def main(argv=None):
         out_dir = a.out or os.path.join(os.path.dirname(os.path.abspath(a.study)), study.name)
         runner = (ServiceRunner([x for x in a.server.split(",") if x], pool=a.pool) if a.server
                   else LocalRunner(a.cli, out_dir))
-        s = run_study(study, runner, out_dir, resume=a.resume, log=lambda m: print(m, flush=True))
+        s = run_study(study, runner, out_dir, resume=a.resume, log=lambda m: print(m, flush=True),
+                      storage_url=a.storage)
         if isinstance(runner, ServiceRunner):
             runner.close()
         for p in write_results(study, s, out_dir):
