@@ -13,8 +13,8 @@ PACKAGES=(
   libpq-dev postgresql-15  # the pool's shared job store; its tests start a throwaway server
   python3 python3-grpcio python3-protobuf python3-numpy python3-matplotlib
   python3-yaml  # tests/python/test_deploy.py reads deploy/'s files
-  python3-optuna python3-psycopg2  # metachron optimize (clients/python/metachron/optimize.py); its
-                                  # study in a pool's PostgreSQL
+  python3-optuna python3-psycopg2 python3-sklearn  # metachron optimize (optimize.py): its study
+                                                   # in a pool's PostgreSQL, parameter importance
   openssl  # the service tests make throwaway TLS certificates
   python3-vtk9  # the VTK test reads metachron's .vtu files with VTK's own reader
 )

@@ -59,7 +59,7 @@ constexpr const char* kOptimize =
     "  on daemons, its objective read from the runs' summary.json; the study's state in\n"
     "  DIR/study.db (default: STUDY's folder / its name) or the --storage database (a pool's\n"
     "  PostgreSQL), so --resume goes on after Ctrl-C or a crash. Writes DIR/trials.csv,\n"
-    "  DIR/best_spec.json, history and slices plots.\n";
+    "  DIR/best_spec.json, history, slices and importance plots.\n";
 constexpr const char* kCommon =
     "Options:\n"
     "  --set path=value  override a spec field by its protobuf path, e.g.\n"

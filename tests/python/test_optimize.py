@@ -103,8 +103,12 @@ class Optimize(unittest.TestCase):
         with open(os.path.join(check, "summary.json")) as f:
             self.assertAlmostEqual(json.load(f)["cilia_results"][0]["tip_excursion_m"], best, places=12)
         self.assertIn("uniform_angle_deg", json.dumps(best_spec))
-        for name in ("history.png", "history.svg", "slices.png", "slices.svg"):
+        for name in ("history.png", "history.svg", "slices.png", "slices.svg", "importance.png", "importance.svg"):
             self.assertGreater(os.path.getsize(os.path.join(out, name)), 1000, name)
+        with open(os.path.join(out, "importance.json")) as f:
+            importance = json.load(f)
+        self.assertEqual(importance["completed_trials"], 30)
+        self.assertAlmostEqual(importance["importance"]["magnetization.uniform_angle_deg"], 1.0)
         self.assertIn("best: trial", p.stdout)
 
     def test_a_killed_study_resumes_without_losing_or_repeating_trials(self):

@@ -578,7 +578,41 @@ def write_results(study, s, out_dir):
             f.write(json_format.MessageToJson(spec, preserving_proto_field_name=True) + "\n")
         written.append(path)
     written += _plots(study, trials, out_dir)
+    written += _importance(study, s, out_dir)
     return written
+
+
+def _importance(study, s, out_dir):
+    """importance.json and a bar chart: each parameter's share of the objective's variance over the
+    completed trials (Optuna's fANOVA, seed 0; python3-sklearn), once two trials have completed."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import optuna
+
+    from metachron.plot import save_figure
+
+    done = s.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
+    if len(done) < 2:
+        return []
+    shares = optuna.importance.get_param_importances(
+        s, evaluator=optuna.importance.FanovaImportanceEvaluator(seed=0))
+    out = []
+    path = os.path.join(out_dir, "importance.json")
+    with open(path, "w") as f:
+        json.dump({"evaluator": "fanova", "completed_trials": len(done), "importance": dict(shares)}, f, indent=1)
+    out.append(path)
+    fig, ax = plt.subplots(figsize=(7, 0.6 * len(shares) + 1.6))
+    names = list(shares)[::-1]
+    ax.barh(names, [shares[n] for n in names], color="C0")
+    ax.set_xlim(0, 1)
+    ax.set_xlabel(f"share of the variance of {study.objective_path} (fANOVA)")
+    ax.set_title(f"{study.name}: parameter importance over {len(done)} completed trials")
+    fig.tight_layout()
+    save_figure(fig, out_dir, "importance", out)
+    plt.close(fig)
+    return out
 
 
 def _plots(study, trials, out_dir):
