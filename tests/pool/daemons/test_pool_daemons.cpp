@@ -426,17 +426,19 @@ TEST(PoolDaemons, AHungStoreMakesCallsFailInsteadOfHangingTheDaemon) {
   std::this_thread::sleep_for(500ms);
   EXPECT_NE(health_of(*d), HealthCheckResponse::UNKNOWN) << "the health check did not answer within 2 s";
   EXPECT_TRUE(health_becomes(*d, HealthCheckResponse::NOT_SERVING, 15s)) << "still SERVING with the store hung";
+  // A daemon starting meanwhile waits for the hung store (its connect timeout is 10 s): SIGTERM
+  // well within that wait, whatever the GetJob calls above are doing.
   auto late = Daemon::starting(dir / "late", {"--store", db, "--daemon-name", "late", "--lease-s", "2"});
   std::this_thread::sleep_for(1s);
+  ::kill(late->pid(), SIGTERM);
+  EXPECT_EQ(late->exited_within(2s), std::optional<int>(0)) << "a daemon starting on the hung store ignored SIGTERM";
+  EXPECT_NE(late->log().find("before the daemon was serving"), std::string::npos) << late->log();
   for (auto& t : threads) t.join();
   for (const auto& call : calls) {
     EXPECT_TRUE(call.code == grpc::StatusCode::UNAVAILABLE || call.code == grpc::StatusCode::DEADLINE_EXCEEDED)
         << "GetJob with the store hung: status " << call.code;
     EXPECT_LT(call.seconds, 20.0) << "GetJob waited for the hung store";
   }
-  ::kill(late->pid(), SIGTERM);  // it waits for the hung store (its connect timeout is 5 s)
-  EXPECT_EQ(late->exited_within(2s), std::optional<int>(0)) << "a daemon starting on the hung store ignored SIGTERM";
-  EXPECT_NE(late->log().find("before the daemon was serving"), std::string::npos) << late->log();
   ::kill(d->pid(), SIGTERM);
   EXPECT_TRUE(d->exited_within(15s).has_value()) << "SIGTERM did not stop the daemon with the store hung";
   ASSERT_TRUE(testing::pg_server().thaw());
