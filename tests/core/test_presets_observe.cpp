@@ -116,7 +116,9 @@ TEST(PresetsObserve, ACycleShortByLessThanAThousandthCounts) {
     b.add(frame_at(m, end_ms, 0, {2.0 * (end_ms - 300) / 1000, 0, 0}, 1));
     const Summary s = b.finish(m);
     EXPECT_EQ(std::isfinite(s.displacement_per_cycle), speed) << end_ms << " ms: " << s.field_cycles << " cycles";
-    if (speed) EXPECT_NEAR(s.displacement_per_cycle, 2.0, 1e-9);
+    if (speed) {
+      EXPECT_NEAR(s.displacement_per_cycle, 2.0, 1e-9);
+    }
   }
 }
 
