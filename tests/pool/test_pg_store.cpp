@@ -9,6 +9,7 @@
 #include <atomic>
 #include <chrono>
 #include <map>
+#include <mutex>
 #include <set>
 #include <thread>
 
@@ -265,6 +266,8 @@ TEST(PgStore, TheQueueLimitHoldsUnderConcurrentAdmissions) {
   std::vector<std::unique_ptr<PgStore>> stores;
   for (int i = 0; i < 4; ++i) stores.push_back(std::make_unique<PgStore>(db));
   std::atomic<int> inserted{0}, full{0}, over{0};
+  std::mutex ids_mu;
+  std::vector<std::string> ids;  // the jobs inserted (which five of the 40 win is the race's)
   std::vector<std::thread> threads;
   for (int t = 0; t < 4; ++t)
     threads.emplace_back([&, t] {
@@ -272,7 +275,13 @@ TEST(PgStore, TheQueueLimitHoldsUnderConcurrentAdmissions) {
         const std::string id = "job-" + std::to_string(t) + "-" + std::to_string(k);
         std::int64_t queued = -1;
         switch (stores[t]->insert_queued(id, queued_job(id), "spec", 5, queued)) {
-          case PgStore::Admission::kInserted: ++inserted; if (queued >= 5) ++over; break;
+          case PgStore::Admission::kInserted: {
+            ++inserted;
+            if (queued >= 5) ++over;
+            std::lock_guard lock(ids_mu);
+            ids.push_back(id);
+            break;
+          }
           case PgStore::Admission::kQueueFull: ++full; if (queued != 5) ++over; break;
           case PgStore::Admission::kTaken: break;
         }
@@ -284,7 +293,8 @@ TEST(PgStore, TheQueueLimitHoldsUnderConcurrentAdmissions) {
   EXPECT_EQ(over, 0);
   EXPECT_EQ(stores[0]->count({v1::QUEUED}), 5);
   std::int64_t queued = 0;
-  EXPECT_EQ(stores[0]->insert_queued("job-0-0", queued_job("job-0-0"), "spec", 100, queued), PgStore::Admission::kTaken);
+  ASSERT_FALSE(ids.empty());
+  EXPECT_EQ(stores[0]->insert_queued(ids[0], queued_job(ids[0]), "spec", 100, queued), PgStore::Admission::kTaken);
   EXPECT_EQ(stores[0]->count({v1::QUEUED}), 5);
 }
 
