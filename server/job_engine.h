@@ -92,6 +92,8 @@ class JobEngine final : public Jobs {
   bool record_end(Running& r);
   void keeper_loop();
   void keep(const std::shared_ptr<Running>& r);
+  // Off the list of jobs claimed here (if it is still this attempt's entry).
+  void forget(const std::shared_ptr<Running>& r);
   std::shared_ptr<Running> find_running(const std::string& id) const;
   std::optional<v1::Job> overlay(const std::string& id) const;  // the live view of a job run here
   void wake_streams() const;

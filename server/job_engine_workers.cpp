@@ -87,22 +87,18 @@ bool JobEngine::run_claimed(const Claim& claim) {
     std::lock_guard lock(mu_);
     running_[claim.job_id] = r;
   }
-  auto forget = [&] {
-    std::lock_guard lock(mu_);
-    if (auto it = running_.find(claim.job_id); it != running_.end() && it->second == r) running_.erase(it);
-  };
   std::optional<std::string> spec;
   if (!start_attempt(*r, spec)) {
-    forget();
+    forget(r);
     return false;
   }
   const JobEnd end = execute_job(*r->live, spec, opt_, [&] { return stopping_.load() || r->lost.load(); });
   if (r->lost) {
     spdlog::warn("{}: taken over by another daemon of the pool; stopped here", describe(r->live->job));
-    forget();
+    forget(r);
     return true;
   }
-  if (finish(*r, end.state, end.error ? &*end.error : nullptr)) forget();  // else kept: the keeper writes it
+  if (finish(*r, end.state, end.error ? &*end.error : nullptr)) forget(r);  // else kept: the keeper writes it
   wake_streams();
   requests::log_attempt_end(r->end, store_.shared() ? "interrupted; released to the pool"
                                                     : "interrupted by shutdown; resumes at the next start");
@@ -149,6 +145,11 @@ bool JobEngine::record_end(Running& r) {
   return true;
 }
 
+void JobEngine::forget(const std::shared_ptr<Running>& r) {
+  std::lock_guard lock(mu_);
+  if (auto it = running_.find(r->claim.job_id); it != running_.end() && it->second == r) running_.erase(it);
+}
+
 void JobEngine::keeper_loop() {
   // A tick of a third of the lease (at most a second: it also carries progress and cancels), so
   // two ticks can fail before the lease runs out.
@@ -171,10 +172,7 @@ void JobEngine::keep(const std::shared_ptr<Running>& r) {
     // Its lease is not renewed: in a pool an end that cannot be written lets the job be rerun.
     if (!record_end(*r)) return;
     write_lock.unlock();
-    {
-      std::lock_guard lock(mu_);
-      if (auto it = running_.find(r->claim.job_id); it != running_.end() && it->second == r) running_.erase(it);
-    }
+    forget(r);
     wake_streams();
     return;
   }
