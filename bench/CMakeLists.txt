@@ -27,3 +27,8 @@ target_link_libraries(tangent_factor PRIVATE metachron_spec)
 add_executable(bench_noisy bench_noisy.cpp)
 target_link_libraries(bench_noisy PRIVATE metachron_spec)
 
+
+# What each kind of non-uniform field source costs a step of the crawler, against the uniform
+# field alone in the same run (docs/fields.md, "Cost"): build/bench/bench_fields [--duration-s S]
+add_executable(bench_fields bench_fields.cpp)
+target_link_libraries(bench_fields PRIVATE metachron_spec)

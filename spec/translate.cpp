@@ -5,6 +5,7 @@
 
 #include "spec/checks.h"
 #include "spec/defaults.h"
+#include "spec/field_sources.h"
 #include "spec/file_masses.h"
 #include "spec/translate_internal.h"
 #include "spec/validate.h"
@@ -31,6 +32,13 @@ std::string mesh_extent(const HexMesh& mesh) {
 }
 
 // A box that selects nothing is almost always a unit slip (mm for m): report it.
+Box placed_bounds(const HexMesh& mesh, const Vec3& offset) {
+  Box b{{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
+  for (const auto& p : mesh.nodes)
+    for (int k = 0; k < 3; ++k) b.lo[k] = std::min(b.lo[k], p[k] + offset[k]), b.hi[k] = std::max(b.hi[k], p[k] + offset[k]);
+  return b;
+}
+
 NodeSelector selector(const v1::NodeBox& box, const std::string& path, const HexMesh& mesh,
                       std::vector<FieldError>& errors) {
   NodeSelector s{to_box(box)};
@@ -113,6 +121,11 @@ Scene to_scene(const v1::JobSpec& spec, const TranslateOptions& options) {
   const auto& off = spec.geometry().placement_offset_m();
   scene.placement_offset = Vec3{off.x(), off.y(), off.z()} * units::kLengthPerM;
   scene.field = translate_field(spec.field());
+  if (spec.field().has_program()) scene.field.program = translate_program(spec.field().program());
+  if (spec.field().sources_size() > 0) {
+    scene.field_sources = translate_field_sources(spec.field(), placed_bounds(g.mesh, scene.placement_offset), options, errors);
+    if (!errors.empty()) throw SpecError(std::move(errors));
+  }
   if (spec.gravity().enabled()) {
     const double g_z = spec.gravity().has_g_m_per_s2() ? spec.gravity().g_m_per_s2()
                                                        : defaults::kGravityMS2;

@@ -38,10 +38,11 @@ bool inside(const fs::path& p, const fs::path& root) {
   return true;
 }
 
-// Reads the data file named by the spec, resolved against the options. nullopt on failure.
-std::optional<std::string> read_data_file(const std::string& spec_path, const TranslateOptions& o,
-                                          std::string& resolved, std::vector<FieldError>& errors) {
-  const std::string field = "geometry.lammps_data.path";
+}  // namespace
+
+std::optional<std::string> read_spec_file(const std::string& spec_path, const std::string& field,
+                                          const TranslateOptions& o, std::string& resolved,
+                                          std::vector<FieldError>& errors) {
   fs::path p(spec_path);
   if (p.is_relative()) {
     if (!o.allowed_root.empty()) p = fs::path(o.allowed_root) / p;
@@ -72,6 +73,8 @@ std::optional<std::string> read_data_file(const std::string& spec_path, const Tr
   return text.str();
 }
 
+namespace {
+
 // Cilium wave positions of an imported mesh: (i - 1) d with d the mean x spacing of
 // consecutive cilia centroids (cilia are numbered by increasing x).
 std::vector<double> imported_wave_positions(const HexMesh& mesh) {
@@ -94,7 +97,7 @@ GeometryOut import_lammps(const v1::LammpsData& g, const TranslateOptions& o,
   out.source_path = from_path ? "geometry.lammps_data.path" : "geometry.lammps_data.content";
   std::string source = "<content>";
   std::optional<std::string> text;
-  if (from_path) text = read_data_file(g.path(), o, source, errors);
+  if (from_path) text = read_spec_file(g.path(), "geometry.lammps_data.path", o, source, errors);
   else text = g.content();
   if (!text) return out;
 

@@ -2,6 +2,7 @@
 // Internal pieces of to_scene() (translate*.cpp). Each appends its problems to `errors` and
 // returns what it could build, so that one call reports everything.
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "core/mesh/hex_mesh.h"
@@ -32,6 +33,12 @@ std::vector<Vec3> translate_magnetization(const v1::JobSpec& spec, const Geometr
 // The cilia's and the substrate's materials per element, then materials.regions over them; a
 // region that selects no element is an error in `errors`.
 std::vector<Material> translate_materials(const v1::JobSpec& spec, const GeometryOut& g,
+                                          std::vector<FieldError>& errors);
+
+// Reads a file the spec names (at `field`), resolved against the options' base directory and
+// kept inside their allowed root; nullopt after adding the problem to `errors`.
+std::optional<std::string> read_spec_file(const std::string& spec_path, const std::string& field,
+                                          const TranslateOptions& options, std::string& resolved,
                                           std::vector<FieldError>& errors);
 
 // A spec NodeBox in mm (absent bounds unbounded).

@@ -2,6 +2,7 @@
 
 #include "spec/checks.h"
 #include "spec/defaults.h"
+#include "spec/field_sources.h"
 
 #include <cmath>
 
@@ -53,6 +54,7 @@ void validate_field(const v1::JobSpec& spec, Checker& c) {
   c.check("field.ramp_time_s", f.ramp_time_s(), non_negative(kMaxDurationS));
   c.check("field.tilt_deg", f.tilt_deg(), magnitude(90));
   c.check("field.start_time_s", f.start_time_s(), non_negative(kMaxDurationS));
+  validate_field_program_and_sources(f, c);
 }
 
 void validate_node_box(const v1::NodeBox& box, const std::string& path, Checker& c) {

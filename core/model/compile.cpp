@@ -258,6 +258,17 @@ void check_start_above_floor(const Model& m) {
   throw ModelError(buf);
 }
 
+// The sources' field must be finite where the body starts, at each source's switch-on time (a
+// node on a magnet's edge or a coil's wire, or outside a table's grid, would fail at the first
+// step with no word of which source).
+void check_field_finite(const Model& m) {
+  for (const FieldSource& src : m.sources.sources())
+    for (const Vec3& p : m.reference) {
+      const std::string why = m.sources.diagnose(p, src.start_ms);
+      if (!why.empty()) throw ModelError(why);
+    }
+}
+
 }  // namespace
 
 Model compile(const Scene& s) {
@@ -276,6 +287,11 @@ Model compile(const Scene& s) {
   build_springs_volume_masses(s, m);
   m.magnetic = MagneticLoad(s.mesh, s.element_magnetization);
   m.field = s.field;
+  if (!s.field_sources.empty()) {
+    m.sources = FieldSources(s.field_sources);
+    m.field_load = FieldLoad(s.mesh, s.element_magnetization);
+    check_field_finite(m);
+  }
   m.gravity_force.assign(3 * m.node_count, 0.0);
   for (int i = 0; i < m.node_count; ++i)
     for (int d = 0; d < 3; ++d) m.gravity_force[3 * i + d] = m.mass[i] * s.gravity[d];

@@ -36,13 +36,16 @@ std::vector<int> MagneticLoad::active_nodes() const { return active_; }
 
 double field_angle(const FieldProgram& field, double t) {
   const double tau = std::max(0.0, t - field.start_ms);
+  if (!field.program.empty())
+    return field.initial_angle_rad + (field.clockwise ? -1.0 : 1.0) * motion_at(field.program, {}, tau).angle_rad;
   return field.initial_angle_rad + (field.clockwise ? -1.0 : 1.0) * field.rate_rad_per_ms * tau;
 }
 
 Vec3 field_vector(const FieldProgram& field, double t) {
   if (t < field.start_ms) return {};
   const double tau = t - field.start_ms;
-  const double b = field.magnitude_t * (field.ramp_ms > 0 && tau < field.ramp_ms ? tau / field.ramp_ms : 1.0);
+  double b = field.magnitude_t * (field.ramp_ms > 0 && tau < field.ramp_ms ? tau / field.ramp_ms : 1.0);
+  if (!field.program.empty()) b *= motion_at(field.program, {}, tau).scale;
   const double phi = field_angle(field, t);
   // In-plane direction (cos phi, 0, sin phi), plane rotated about +x by the tilt.
   const double c = std::cos(phi), s = std::sin(phi);

@@ -6,6 +6,8 @@
 
 #include "core/contact/self_contact.h"
 #include "core/contact/wall_contact.h"
+#include "core/field/field_load.h"
+#include "core/field/field_source.h"
 #include "core/model/lattice_springs.h"
 #include "core/model/magnetic_load.h"
 #include "core/model/volume_term.h"
@@ -28,6 +30,8 @@ struct Model {
   VolumeTerm volume;
   MagneticLoad magnetic;
   FieldProgram field;
+  FieldSources sources;               // non-uniform field sources (empty: the uniform field alone)
+  FieldLoad field_load;               // their load on the magnetic elements (empty without sources)
   WallContact wall;
   SelfContact self;
   std::vector<double> gravity_force;  // 3N, mN (m_a * g)

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/contact/contact_settings.h"
+#include "core/field/field_source.h"
 #include "core/mesh/hex_mesh.h"
 #include "core/mesh/lammps_data.h"
 #include "core/util/vec3.h"
@@ -38,6 +39,10 @@ struct FieldProgram {
   double ramp_ms = 0;           // magnitude rises linearly over this time (0 = at once)
   double tilt_rad = 0;          // rotation plane tilted about +x by this angle (breaks the
                                 // symmetry that makes a single cilium snap to a random side)
+  // When set, the angle and magnitude follow it instead of the constant rate: the angle is
+  // initial_angle_rad +- the program's angle (the sense as `clockwise`), |B| is scaled by its
+  // scale (docs/fields.md, "Programs").
+  MotionProgram program{};
 };
 
 // A set of nodes picked by a box in the mesh's own coordinates (before placement offset).
@@ -85,6 +90,7 @@ struct Scene {
   std::optional<LammpsData> file;    // required when coefficients == kFile
   Vec3 placement_offset;             // mm, added to the reference coordinates at t = 0
   FieldProgram field;
+  std::vector<FieldSource> field_sources;  // non-uniform sources, superposed on `field`
   Vec3 gravity;                      // acceleration, mm/ms^2 (e.g. (0,0,-0.0098))
   Constraints constraints;
   ContactSettings contact;

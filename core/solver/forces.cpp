@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/util/simd.h"
+#include "core/util/units.h"
 
 namespace metachron {
 
@@ -51,7 +52,23 @@ double noise_uniform_keyed(std::uint64_t key, std::uint64_t component) {
 }
 
 ForceWorkspace::ForceWorkspace(const Model& m)
-    : element_scratch(24 * m.volume.element_count()), noise_hash(noise_hash_table(m)) {}
+    : element_scratch(24 * m.volume.element_count()),
+      noise_hash(noise_hash_table(m)),
+      field_scratch(24 * static_cast<size_t>(m.field_load.element_count())) {}
+
+void check_field_finite(const Model& m, ForceWorkspace& ws, const double* x, double time) {
+  if (ws.field_bad < 0) return;
+  const int e = ws.field_bad;
+  ws.field_bad = -1;
+  std::string why;
+  for (int n : m.mesh.elements[e]) {
+    why = m.sources.diagnose({x[3 * n], x[3 * n + 1], x[3 * n + 2]}, time);
+    if (!why.empty()) break;
+  }
+  if (why.empty()) why = "the field of the sources is not finite";
+  throw SimulationError(why + " (element " + std::to_string(e + 1) + ", t = " +
+                        std::to_string(time * units::kSPerTime) + " s)");
+}
 
 double noise_uniform(std::uint64_t seed, std::int64_t step, std::uint64_t component) {
   return noise_uniform_keyed(noise_step_key(seed, step), component);
@@ -91,6 +108,7 @@ struct NodeForceTerms {
   bool drag, noisy, wall;
   const double* pair_f;
   const std::uint64_t* noise_hash;  // ForceWorkspace::noise_hash
+  const double* field_f;            // non-uniform field's element forces, or null
 };
 
 NodeForceTerms node_force_terms(const Model& m, const ForceWorkspace& ws, const ForceInputs& in, double time) {
@@ -104,7 +122,8 @@ NodeForceTerms node_force_terms(const Model& m, const ForceWorkspace& ws, const 
           drag && m.solver.temperature > 0,
           m.wall.enabled && in.contact != nullptr,
           m.self.enabled && in.contact ? in.contact->self.force.data() : nullptr,
-          ws.noise_hash.data()};
+          ws.noise_hash.data(),
+          m.field_load.element_count() > 0 ? ws.field_scratch.data() : nullptr};
 }
 
 // Node i's total force with step dt (noise amplitude, floor history) and noise stream `key`,
@@ -118,6 +137,7 @@ NodeForceTerms node_force_terms(const Model& m, const ForceWorkspace& ws, const 
   f += m.springs.accumulate(i, in.x);
   f += m.volume.gather(i, t.scratch);
   f += m.magnetic.weight()[i] * t.B;
+  if (t.field_f) f += m.field_load.gather(i, t.field_f);
   if (t.drag) {
     // fix langevin: F = -(m/tau) v + sqrt(24 kT m / (tau dt)) (U - 1/2) per component.
     const double mi = m.mass[i], tau = m.solver.drag_time, c = mi / tau;
@@ -157,6 +177,8 @@ void force_pass(const Model& m, ForceWorkspace& ws, const ForceInputs& in, doubl
                 int& inverted) {
   double* scratch = ws.element_scratch.data();
   m.volume.element_forces(in.x, scratch, inverted);  // ends with a barrier
+  if (m.field_load.element_count() > 0)  // ends with a barrier
+    m.field_load.element_forces(m.sources.at(in.time), in.x, ws.field_scratch.data(), ws.field_bad);
   const int n = m.node_count;
   const NodeForceTerms terms = node_force_terms(m, ws, in, in.time);
   const bool noisy = terms.noisy;
@@ -183,6 +205,12 @@ int fine_node_forces(const Model& m, ForceWorkspace& ws, const ForceInputs& in, 
   int inverted = -1;
   for (int e : elements)
     if (!m.volume.element_force(e, in.x, scratch + 24 * e)) inverted = e;
+  if (m.field_load.element_count() > 0) {
+    const FieldSnapshot field = m.sources.at(in.time);
+    for (int e : elements)
+      if (const int k = m.field_load.slot(e); k >= 0 && !m.field_load.element_force(k, field, in.x, ws.field_scratch.data() + 24 * k))
+        ws.field_bad = e;
+  }
   const NodeForceTerms terms = node_force_terms(m, ws, in, in.time);
   const std::uint64_t key = terms.noisy ? noise_substep_key(m.solver.seed, in.fine_step) : 0;
   for (int i : nodes) store_xyz(f + 3 * i, node_force(terms, i, in.fine_dt, key));
@@ -196,6 +224,7 @@ void compute_forces(const Model& m, ForceWorkspace& ws, const ForceInputs& in, d
 #pragma omp parallel num_threads(threads) if (threads > 1)
   force_pass(m, ws, in, f, nullptr, 0.0, inverted);
   check_inverted(inverted);
+  check_field_finite(m, ws, in.x, in.time);
 }
 
 }  // namespace metachron

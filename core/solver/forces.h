@@ -17,7 +17,16 @@ struct ForceWorkspace {
   // For each of the 3N noise components c, the half of a draw's hashing that depends on c alone
   // (noise_uniform_keyed), on models with a thermostat's noise; empty otherwise.
   std::vector<std::uint64_t> noise_hash;
+  // The non-uniform field's element forces (24 per FieldLoad slot), and the mesh element at which
+  // that field was last found not finite (-1: none; written by a force pass, read by
+  // check_field_finite after it).
+  std::vector<double> field_scratch;
+  int field_bad = -1;
 };
+
+// Throws SimulationError naming the source when the last force pass found the non-uniform field
+// not finite at an element (a node reached a magnet or left a table's grid).
+void check_field_finite(const Model& model, ForceWorkspace& ws, const double* x, double time);
 
 struct ForceInputs {
   const double* x;

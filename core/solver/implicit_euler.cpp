@@ -203,7 +203,7 @@ bool ImplicitEuler::Impl::factorize() {
   contact_blocks();
   {
     const PhaseClock tick2(stats.assemble_seconds);
-    tm.assemble(m, x.data(), mass_coeff, tangent_blocks.data(), m.solver.threads);
+    tm.assemble(m, x.data(), mass_coeff, tangent_blocks.data(), m.solver.threads, t1);
   }
   const bool ok = factor.factorize(tm.matrix());
   ++stats.factorizations;
@@ -251,7 +251,7 @@ void ImplicitEuler::Impl::newton_direction(bool fresh) {
   if (!fresh) {
     const PhaseClock tick(stats.assemble_seconds);
     contact_blocks();
-    tm.assemble(m, x.data(), mass_coeff, tangent_blocks.data(), m.solver.threads);
+    tm.assemble(m, x.data(), mass_coeff, tangent_blocks.data(), m.solver.threads, t1);
   }
   const PhaseClock tick(stats.solve_seconds);
   rhs = -Rv;

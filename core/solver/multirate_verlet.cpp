@@ -202,6 +202,7 @@ void MultiRateVerlet::step(State& s) {
   if (inverted >= 0)
     throw SimulationError("element " + std::to_string(inverted + 1) + " inverted at t = " +
                           std::to_string(s.time * units::kSPerTime) + " s: the time step is too large or the loads too strong");
+  check_field_finite(m, ws_, x, s.time);
 }
 
 }  // namespace metachron

@@ -121,7 +121,7 @@ void TangentMatrix::block(int a, int b, double out[9]) const {
 }
 
 void TangentMatrix::assemble(const Model& m, const double* x, double mass_coeff, const double* node_blocks,
-                             int threads) {
+                             int threads, double time) {
   double* val = J_.valuePtr();
   const auto& els = m.volume.elements();
   const int ne = static_cast<int>(els.size());
@@ -169,6 +169,31 @@ void TangentMatrix::assemble(const Model& m, const double* x, double mass_coeff,
       }  // implicit barrier: the batch's Hessians are ready
       for (int e = e0; e < e1; ++e) {
         const double* He = H.data() + static_cast<size_t>(e - e0) * 576;
+        for (int b = 0; b < 8; ++b) {
+          const int nb = els[e].nodes[b];
+          if (nb < b0 || nb >= b1) continue;
+          const int stride = 3 * (nbr_start_[nb + 1] - nbr_start_[nb]);
+          for (int a = 0; a < 8; ++a) {
+            const int base = element_base_[64 * e + 8 * a + b];
+            for (int j = 0; j < 3; ++j)
+              for (int i = 0; i < 3; ++i) val[base + j * stride + i] += He[24 * (3 * a + i) + 3 * b + j];
+          }
+        }
+      }
+#pragma omp barrier
+    }
+    // The non-uniform field's stiffness (core/field/field_load.h), the same way: slot batches
+    // computed in parallel, then each thread adds its own columns in slot order.
+    const int nk = m.field_load.element_count();
+    const FieldSnapshot field = nk > 0 ? m.sources.at(time) : FieldSnapshot{};
+    for (int k0 = 0; k0 < nk; k0 += batch) {
+      const int k1 = std::min(nk, k0 + batch);
+#pragma omp for schedule(static)
+      for (int k = k0; k < k1; ++k)
+        m.field_load.element_stiffness(k, field, x, H.data() + static_cast<size_t>(k - k0) * 576);
+      for (int k = k0; k < k1; ++k) {
+        const double* He = H.data() + static_cast<size_t>(k - k0) * 576;
+        const int e = m.field_load.element(k);
         for (int b = 0; b < 8; ++b) {
           const int nb = els[e].nodes[b];
           if (nb < b0 || nb >= b1) continue;

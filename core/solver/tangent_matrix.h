@@ -17,10 +17,11 @@ class TangentMatrix {
  public:
   explicit TangentMatrix(const Model& model);
 
-  // J = mass_coeff * M + K_springs + K_volume(x) + blocks; constrained dofs get identity rows.
-  // node_blocks: 9 doubles per node (row-major 3x3, added to the diagonal block), or null.
+  // J = mass_coeff * M + K_springs + K_volume(x) + K_field(x, time) + blocks; constrained dofs get
+  // identity rows. node_blocks: 9 doubles per node (row-major 3x3, added to the diagonal block),
+  // or null. K_field: the non-uniform field's stiffness at `time` (ms), when the model has sources.
   void assemble(const Model& model, const double* x, double mass_coeff, const double* node_blocks,
-                int threads);
+                int threads, double time = 0);
   const Eigen::SparseMatrix<double>& matrix() const { return J_; }
   // out = J v (J is symmetric), split over threads with the same result for any count.
   void multiply(const double* v, double* out, int threads) const;
