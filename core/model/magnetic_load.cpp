@@ -34,6 +34,24 @@ void MagneticLoad::add_forces(const Vec3& B, double* f) const {
 
 std::vector<int> MagneticLoad::active_nodes() const { return active_; }
 
+namespace {
+double program_rate(const MotionProgram& p) {
+  double r = 0;
+  for (const auto& s : p.segments)
+    if (s.duration_ms > 0) r = std::max(r, std::abs(s.turn_rad) / s.duration_ms);
+  const auto& t = p.table;
+  for (size_t k = 1; k < t.angle_rad.size() && k < t.time_ms.size(); ++k)
+    r = std::max(r, std::abs(t.angle_rad[k] - t.angle_rad[k - 1]) / (t.time_ms[k] - t.time_ms[k - 1]));
+  return r;
+}
+}  // namespace
+
+double fastest_turn_rate(const FieldProgram& field, const FieldSources& sources) {
+  double r = field.program.empty() ? field.rate_rad_per_ms : program_rate(field.program);
+  for (const FieldSource& s : sources.sources()) r = std::max(r, program_rate(s.program));
+  return r;
+}
+
 double field_angle(const FieldProgram& field, double t) {
   const double tau = std::max(0.0, t - field.start_ms);
   if (!field.program.empty())

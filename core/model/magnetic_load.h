@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/mesh/hex_mesh.h"
+#include "core/field/field_source.h"
 #include "core/scene/scene.h"
 
 namespace metachron {
@@ -24,6 +25,10 @@ class MagneticLoad {
   std::vector<double> q_;
   std::vector<int> active_;  // nodes with q != 0
 };
+
+// The largest rate (rad/ms) at which the uniform field or any source's program turns: the
+// constant rate, or the fastest segment or table interval of a program.
+double fastest_turn_rate(const FieldProgram& field, const FieldSources& sources);
 
 // Field vector (tesla) of a rotating-field program at time t (ms), and its angle (rad).
 double field_angle(const FieldProgram& field, double t);

@@ -155,7 +155,11 @@ Summary SummaryBuilder::finish(const Model& m) const {
   s.frames = last_.index - first_.index + 1;
   // Field-on time: from its start (or the first frame) to the last frame.
   const double on = last_.time - std::max(first_.time, m.field.start_ms);
-  s.field_cycles = m.field.magnitude_t > 0 ? m.field.rate_rad_per_ms * std::max(0.0, on) / (2 * std::numbers::pi) : 0;
+  // With a program, the turns its angle made (pauses count for nothing).
+  const double turned = m.field.program.empty()
+                            ? m.field.rate_rad_per_ms * std::max(0.0, on)
+                            : std::abs(field_angle(m.field, last_.time) - field_angle(m.field, std::max(first_.time, m.field.start_ms)));
+  s.field_cycles = m.field.magnitude_t > 0 ? turned / (2 * std::numbers::pi) : 0;
   s.centroid_start = first_.centroid;
   s.centroid_end = last_.centroid;
   s.centroid_field_start = start_centroid_;

@@ -30,7 +30,7 @@ struct Summary {
   std::int64_t missed_touchdowns = 0;
   double wall_seconds = 0;
   // Rotations of the field while it was on (from FieldProgram::start_ms, the robots' 0.3-s
-  // gravity relaxation excluded).
+  // gravity relaxation excluded); with a field program, the turns its angle made.
   double field_cycles = 0;
   Vec3 centroid_start, centroid_end;       // mm
   Vec3 centroid_field_start;               // mm, at the frame nearest to the field's start

@@ -61,7 +61,10 @@ ImplicitEuler::ImplicitEuler(const Model& model, ImplicitSettings settings)
     : model_(model), cfg_(settings), impl_(nullptr) {
   if (cfg_.order == 0) cfg_.order = model.solver.implicit_order;
   impl_ = std::make_unique<Impl>(model, cfg_, stats_);
-  const double period = model.field.rate_rad_per_ms > 0 ? 2 * std::numbers::pi / model.field.rate_rad_per_ms : 0;
+  // The fastest the field turns (a field program's fastest segment or table interval, or its
+  // sources' programs), as a period.
+  const double rate = fastest_turn_rate(model.field, model.sources);
+  const double period = rate > 0 ? 2 * std::numbers::pi / rate : 0;
   // 1.5 degrees of field per step: 50 ms at the decks' 12-s period (two steps per 0.1-s frame).
   // Against 1/400 the crawl moves by <= 0.02 mm/cycle (the step-sequence spread) and the tips
   // by <= 0.06 mm RMS at the 1.2-s period (docs/solvers.md).

@@ -106,6 +106,22 @@ TEST(PresetsObserve, SummaryDetectsRollingAndCountsCyclesFromTheFieldStart) {
   EXPECT_NE(json.find("\"mean_friction_n\": [0.0005, 0]"), std::string::npos) << json;
 }
 
+// With a field program the cycles are the turns its angle made: a pause counts for nothing.
+TEST(PresetsObserve, AFieldProgramsCyclesAreTheTurnsOfItsAngle) {
+  Model m = small_robot();  // on from 0.3 s
+  m.field.rate_rad_per_ms = 0;
+  m.field.program.segments = {{500, 2 * kPi, false, 1, false, {}}, {500, 0, false, 1, false, {}}};
+  m.field.program.repeat = true;
+  SummaryBuilder b;
+  for (int k = 0; k <= 26; ++k) {  // to 1.3 s: one turn in 0.5 s, then held
+    const double t = 50.0 * k;
+    b.add(frame_at(m, t, 0, {t < 300 ? 0.0 : 3.0 * (t - 300) / 1000, 0, 0}, 1));
+  }
+  const Summary s = b.finish(m);
+  EXPECT_NEAR(s.field_cycles, 1.0, 1e-12);
+  EXPECT_NEAR(s.displacement_per_cycle, 3.0, 1e-9);
+}
+
 // A window a thousandth of a turn short of a whole cycle still has a speed per cycle (the decks'
 // 12.0005-s period over a user's 12 s); a tenth short has none.
 TEST(PresetsObserve, ACycleShortByLessThanAThousandthCounts) {
