@@ -39,6 +39,17 @@ std::string join(const char* what, const std::vector<FieldError>& errors) {
   return out;
 }
 
+std::vector<FieldViolation> violations(const std::vector<FieldError>& errors) {
+  std::vector<FieldViolation> out;
+  for (const auto& e : errors) out.push_back({e.path, e.message});
+  return out;
+}
+
+// ApiError with the joined message and each problem as a field.
+ApiError refused(ErrorCode code, const char* what, const std::vector<FieldError>& errors) {
+  return ApiError(code, join(what, errors), violations(errors));
+}
+
 std::string num(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%g", v);
@@ -68,19 +79,19 @@ Admitted admit(const v1::JobSpec& spec, const AdmissionOptions& o) {
   // Checked before anything reads the content: a huge blob is refused, not parsed.
   const auto& lam = spec.geometry().lammps_data();
   if (spec.geometry().has_lammps_data() && lam.content().size() > lim.max_content_bytes)
-    throw ApiError(ErrorCode::kResourceExhausted,
-                   "job exceeds this daemon's limits: geometry.lammps_data.content: " + mib(lam.content().size()) +
-                       " given; this daemon accepts at most " + mib(lim.max_content_bytes) + " (--max-content-bytes)");
+    throw refused(ErrorCode::kResourceExhausted, "job exceeds this daemon's limits",
+                  {{"geometry.lammps_data.content", mib(lam.content().size()) + " given; this daemon accepts at most " +
+                                                        mib(lim.max_content_bytes) + " (--max-content-bytes)"}});
   // The spec on its own first (cheap, no mesh), so that a nonsensical value is reported with its
   // allowed range rather than as a daemon limit.
   if (auto errors = spec::validate(spec); !errors.empty())
-    throw ApiError(ErrorCode::kInvalidArgument, join("invalid job spec", errors));
+    throw refused(ErrorCode::kInvalidArgument, "invalid job spec", errors);
 
   if (spec.solver().replicas() > 1)
-    throw ApiError(ErrorCode::kInvalidArgument,
-                   "invalid job spec: solver.replicas: " + std::to_string(spec.solver().replicas()) +
-                       ": the daemon runs one noise seed per job (allowed 0 or 1 here; submit one job per "
-                       "solver.seed, or run the replicas with `metachron run`)");
+    throw refused(ErrorCode::kInvalidArgument, "invalid job spec",
+                  {{"solver.replicas", std::to_string(spec.solver().replicas()) +
+                                           ": the daemon runs one noise seed per job (allowed 0 or 1 here; submit one "
+                                           "job per solver.seed, or run the replicas with `metachron run`)"}});
   if (spec.solver().duration_s() > lim.max_duration_s)
     too_big.push_back({"solver.duration_s", num(spec.solver().duration_s()) + " s; this daemon runs at most " +
                                                 num(lim.max_duration_s) + " s per job (--max-duration-s)"});
@@ -99,20 +110,20 @@ Admitted admit(const v1::JobSpec& spec, const AdmissionOptions& o) {
                                                    " per job (--max-steps; 0 = the automatic step)"});
   }
   if (!too_big.empty())
-    throw ApiError(ErrorCode::kResourceExhausted, join("job exceeds this daemon's limits", too_big));
+    throw refused(ErrorCode::kResourceExhausted, "job exceeds this daemon's limits", too_big);
 
   if (spec.geometry().has_lammps_data() && !lam.path().empty() && o.allowed_data_dir.empty())
-    throw ApiError(ErrorCode::kInvalidArgument,
-                   "invalid job spec: geometry.lammps_data.path: this daemon reads no files (it was started "
-                   "without --allowed-data-dir); send the file's bytes in geometry.lammps_data.content");
+    throw refused(ErrorCode::kInvalidArgument, "invalid job spec",
+                  {{"geometry.lammps_data.path", "this daemon reads no files (it was started without "
+                                                 "--allowed-data-dir); send the file's bytes in geometry.lammps_data.content"}});
 
   Scene scene;
   try {
     scene = spec::to_scene(spec, spec::confined_to(o.allowed_data_dir));
   } catch (const spec::SpecError& e) {
-    throw ApiError(ErrorCode::kInvalidArgument, join("invalid job spec", e.errors()));
+    throw refused(ErrorCode::kInvalidArgument, "invalid job spec", e.errors());
   } catch (const std::exception& e) {  // e.g. bad_alloc on a mesh that validation let through
-    throw ApiError(ErrorCode::kInvalidArgument, std::string("invalid job spec: geometry: ") + e.what());
+    throw refused(ErrorCode::kInvalidArgument, "invalid job spec", {{"geometry", e.what()}});
   }
 
   Admitted a;
@@ -146,7 +157,7 @@ Admitted admit(const v1::JobSpec& spec, const AdmissionOptions& o) {
                                             " free"});
   }
   if (!too_big.empty())
-    throw ApiError(ErrorCode::kResourceExhausted, join("job exceeds this daemon's limits", too_big));
+    throw refused(ErrorCode::kResourceExhausted, "job exceeds this daemon's limits", too_big);
 
   const int asked = static_cast<int>(spec.solver().threads());
   a.threads = asked > 0 ? std::min(asked, lim.max_threads_per_job) : o.default_threads;

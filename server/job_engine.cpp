@@ -61,6 +61,23 @@ void JobEngine::wake_streams() const {
   frames_cv_.notify_all();
 }
 
+v1::ValidateSpecResponse JobEngine::validate(const v1::JobSpec& spec) const {
+  v1::ValidateSpecResponse r;
+  try {
+    admit(spec, opt_.admission);
+    r.set_ok(true);
+  } catch (const ApiError& e) {
+    r.set_status(e.code() == ErrorCode::kResourceExhausted ? "RESOURCE_EXHAUSTED" : "INVALID_ARGUMENT");
+    r.set_message(e.what());
+    for (const auto& f : e.fields()) {
+      auto* v = r.add_violations();
+      v->set_field(f.field);
+      v->set_description(f.description);
+    }
+  }
+  return r;
+}
+
 v1::Job JobEngine::submit(const v1::JobSpec& spec, const std::string& request_id) {
   requests::check_submission(stopping_, request_id);
   auto replay = [&] {

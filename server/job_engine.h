@@ -64,6 +64,7 @@ class JobEngine final : public Jobs {
 
   void start() override;
   v1::Job submit(const v1::JobSpec& spec, const std::string& request_id) override;
+  v1::ValidateSpecResponse validate(const v1::JobSpec& spec) const override;
   v1::Job get(const std::string& name, bool with_spec) const override;
   JobPage list(const std::vector<int>& states, int page_size, const std::string& page_token) const override;
   v1::Job cancel(const std::string& name) override;

@@ -24,6 +24,8 @@ class Jobs {
   virtual void start() = 0;
 
   virtual v1::Job submit(const v1::JobSpec& spec, const std::string& request_id) = 0;
+  // What submit() would refuse the spec for, stored nowhere: OK, or the ApiError it would throw.
+  virtual v1::ValidateSpecResponse validate(const v1::JobSpec& spec) const = 0;
   virtual v1::Job get(const std::string& name, bool with_spec) const = 0;
   virtual JobPage list(const std::vector<int>& states, int page_size, const std::string& page_token) const = 0;
   virtual v1::Job cancel(const std::string& name) = 0;

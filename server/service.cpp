@@ -14,6 +14,7 @@
 
 #include "server/call_deadline.h"
 #include "server/errors.h"
+#include "spec/presets.h"
 
 namespace metachron::server {
 
@@ -159,6 +160,41 @@ grpc::ServerUnaryReactor* SimulatorService::SubmitJob(grpc::CallbackServerContex
                      "this daemon is admitting " + std::to_string(admissions_.backlog()) +
                          " submissions already; retry later or submit to another daemon"});
   return reactor;
+}
+
+// As SubmitJob: the mesh is built, so it runs on the admission pool.
+grpc::ServerUnaryReactor* SimulatorService::ValidateSpec(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
+                                                         grpc::ByteBuffer* out) {
+  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
+  auto req = std::make_shared<v1::ValidateSpecRequest>();
+  grpc::Status s = handle(auth_, *ctx, "ValidateSpec", [&] { *req = parse<v1::ValidateSpecRequest>(*in); });
+  if (!s.ok()) {
+    reactor->Finish(s);
+    return reactor;
+  }
+  const bool queued = admissions_.post([this, req, out, reactor] {
+    v1::ValidateSpecResponse resp;
+    const grpc::Status status = guarded("ValidateSpec", [&] { resp = jobs_.validate(req->spec()); });
+    finish(reactor, status, resp, out);
+  });
+  if (!queued)
+    reactor->Finish({grpc::StatusCode::RESOURCE_EXHAUSTED,
+                     "this daemon is admitting " + std::to_string(admissions_.backlog()) +
+                         " submissions already; retry later or ask another daemon"});
+  return reactor;
+}
+
+grpc::ServerUnaryReactor* SimulatorService::GetPreset(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
+                                                      grpc::ByteBuffer* out) {
+  return unary<v1::GetPresetRequest, v1::JobSpec>(calls_, auth_, ctx, in, out, "GetPreset", [&](const auto& req, auto& spec) {
+    if (!spec::find_preset(req.name())) {
+      std::string known;
+      for (const auto& p : spec::preset_list()) known += (known.empty() ? "" : ", ") + p.name;
+      throw ApiError(ErrorCode::kNotFound, "no preset named '" + req.name() + "'; presets: " + known,
+                     {{"name", "no preset named '" + req.name() + "'"}});
+    }
+    spec = spec::make_preset(req.name());
+  });
 }
 
 grpc::ServerUnaryReactor* SimulatorService::GetJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,

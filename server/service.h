@@ -17,8 +17,9 @@ namespace metachron::server {
 // StreamFrames, which waits for frames, on a thread of its own (service.cpp, FrameStream).
 using SimulatorBase = v1::Simulator::WithRawCallbackMethod_SubmitJob<v1::Simulator::WithRawCallbackMethod_GetJob<
     v1::Simulator::WithRawCallbackMethod_ListJobs<v1::Simulator::WithRawCallbackMethod_CancelJob<
-        v1::Simulator::WithRawCallbackMethod_DeleteJob<
-            v1::Simulator::WithRawCallbackMethod_StreamFrames<v1::Simulator::Service>>>>>>;
+        v1::Simulator::WithRawCallbackMethod_DeleteJob<v1::Simulator::WithRawCallbackMethod_StreamFrames<
+            v1::Simulator::WithRawCallbackMethod_ValidateSpec<
+                v1::Simulator::WithRawCallbackMethod_GetPreset<v1::Simulator::Service>>>>>>>>;
 
 class SimulatorService final : public SimulatorBase {
  public:
@@ -45,6 +46,10 @@ class SimulatorService final : public SimulatorBase {
                                       grpc::ByteBuffer* out) override;
   grpc::ServerWriteReactor<grpc::ByteBuffer>* StreamFrames(grpc::CallbackServerContext* ctx,
                                                            const grpc::ByteBuffer* req) override;
+  grpc::ServerUnaryReactor* ValidateSpec(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* req,
+                                         grpc::ByteBuffer* out) override;
+  grpc::ServerUnaryReactor* GetPreset(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* req,
+                                      grpc::ByteBuffer* out) override;
 
  private:
   Jobs& jobs_;

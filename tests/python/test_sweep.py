@@ -177,14 +177,27 @@ class SweepTest(unittest.TestCase):
             self.assertEqual(job.progress.frames, 51)
             self.assertIn(name, [j.name for j in c.list(states=["SUCCEEDED"])])
 
-    def test_bad_spec_is_invalid_argument_with_the_field_path(self):
+    def test_a_spec_with_three_mistakes_raises_one_spec_error_naming_all_three(self):
         bad = tiny_spec(4)
         bad["field"]["magnitude_t"] = -1
+        bad["solver"]["drag_time_s"] = -2
+        bad.setdefault("output", {})["frame_interval_s"] = -0.5
         with metachron.Client(self.daemons[0].address) as c:
-            with self.assertRaises(grpc.RpcError) as err:
+            stored = len(list(c.list()))
+            with self.assertRaises(metachron.SpecError) as err:
                 c.submit(bad)
-            self.assertEqual(err.exception.code(), grpc.StatusCode.INVALID_ARGUMENT)
-            self.assertIn("field.magnitude_t", err.exception.details())
+            paths = [p for p, _ in err.exception.violations]
+            self.assertEqual(err.exception.status, "INVALID_ARGUMENT")
+            for path in ("field.magnitude_t", "solver.drag_time_s", "output.frame_interval_s"):
+                self.assertIn(path, paths, str(err.exception))
+            self.assertIn("field.magnitude_t", str(err.exception))
+            self.assertEqual([p for p, _ in c.validate(bad)], paths)
+            self.assertEqual(c.validate(tiny_spec(4)), [])
+            self.assertEqual(len(list(c.list())), stored, "validate and a refused submit store nothing")
+            self.assertEqual(c.preset("crawl-anti-6d").preset, "crawl-anti-6d")
+            with self.assertRaises(ValueError) as unknown:
+                c.preset("crawl-anti-7d")
+            self.assertIn("crawl-anti-6d", str(unknown.exception))
 
 
 class ExamplesTest(unittest.TestCase):

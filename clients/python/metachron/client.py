@@ -6,7 +6,7 @@ import uuid
 
 import grpc
 
-from metachron.spec import load_spec, set_path
+from metachron.spec import SpecError, load_spec, set_path
 from metachron.v1 import simulator_pb2, simulator_pb2_grpc
 
 _ENDED = (simulator_pb2.SUCCEEDED, simulator_pb2.FAILED, simulator_pb2.CANCELLED)
@@ -102,9 +102,44 @@ class Client:
             try:
                 return self._stub.SubmitJob(req, timeout=300, metadata=self._metadata).name
             except grpc.RpcError as e:
+                if e.code() in (grpc.StatusCode.INVALID_ARGUMENT, grpc.StatusCode.RESOURCE_EXHAUSTED):
+                    self._raise_spec_error(spec, e)
                 if e.code() != grpc.StatusCode.UNAVAILABLE or attempt == 2:
                     raise
                 time.sleep(0.5 * 2 ** attempt)
+
+    def _raise_spec_error(self, spec, error):
+        """SubmitJob refused the spec: SpecError with each problem, from ValidateSpec (the same
+        checks); the RpcError as it was when the refusal is not the spec's (a full queue)."""
+        try:
+            checked = self._stub.ValidateSpec(simulator_pb2.ValidateSpecRequest(spec=spec), timeout=300,
+                                              metadata=self._metadata)
+        except grpc.RpcError:
+            raise error from None
+        if checked.ok:
+            raise error
+        violations = [(v.field, v.description) for v in checked.violations] or [("spec", checked.message)]
+        raise SpecError(None, None, violations, checked.status) from None
+
+    def validate(self, spec, overrides=None):
+        """The problems SubmitJob would refuse the spec for, as [(field path, description)];
+        [] when it would take it. Nothing is stored."""
+        spec = load_spec(spec)
+        for path, value in (overrides or {}).items():
+            set_path(spec, path, value)
+        checked = self._stub.ValidateSpec(simulator_pb2.ValidateSpecRequest(spec=spec), timeout=300,
+                                          metadata=self._metadata)
+        return [(v.field, v.description) for v in checked.violations]
+
+    def preset(self, name):
+        """A preset's spec (JobSpec) from the daemon: no C++ build needed on this side."""
+        try:
+            return self._stub.GetPreset(simulator_pb2.GetPresetRequest(name=name), timeout=self._timeout,
+                                        metadata=self._metadata)
+        except grpc.RpcError as e:
+            if e.code() == grpc.StatusCode.NOT_FOUND:
+                raise ValueError(e.details()) from None
+            raise
 
     def get(self, name, full=False):
         view = simulator_pb2.FULL if full else simulator_pb2.BASIC

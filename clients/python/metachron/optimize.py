@@ -342,6 +342,8 @@ class ServiceRunner:
             self.turn += 1
         try:
             name = client.submit(spec, request_id=None)
+        except SpecError as e:
+            raise Failed(str(e), infeasible=e.status == "INVALID_ARGUMENT") from None
         except grpc.RpcError as e:
             raise Failed(e.details(), infeasible=e.code() == grpc.StatusCode.INVALID_ARGUMENT) from None
         job = client.wait(name)

@@ -22,11 +22,20 @@ def load_spec(spec):
 
 
 class SpecError(ValueError):
-    """A spec path or value that does not fit the schema; `path` names the field."""
+    """A spec path or value that does not fit the schema, or a spec a daemon refuses.
+    `violations` lists every problem as (field path, description); `path` is the first one's.
+    `status` is "INVALID_ARGUMENT" (a bad spec) or "RESOURCE_EXHAUSTED" (a fine spec above the
+    daemon's limits)."""
 
-    def __init__(self, path, message):
-        super().__init__(f"{path}: {message}")
-        self.path = path
+    def __init__(self, path, message, violations=None, status="INVALID_ARGUMENT"):
+        self.violations = list(violations) if violations else [(path, message)]
+        self.path = self.violations[0][0]
+        self.status = status
+        if len(self.violations) == 1:
+            text = f"{self.path}: {self.violations[0][1]}"
+        else:
+            text = f"{len(self.violations)} problems:" + "".join(f"\n  {f}: {d}" for f, d in self.violations)
+        super().__init__(text)
 
 
 class UnknownEnumValue(SpecError):
