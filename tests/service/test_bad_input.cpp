@@ -3,6 +3,7 @@
 #include <grpcpp/impl/client_unary_call.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -432,4 +433,57 @@ TEST(ServiceBadInput, ListenAddressWithABadPortIsRefused) {
   }
 }
 }  // namespace
+// ValidateSpec answers what SubmitJob would refuse, every problem as its own field, and stores
+// nothing; a spec over the daemon's limits is RESOURCE_EXHAUSTED there too. GetPreset serves the
+// presets by name.
+TEST(ServiceBadInput, ValidateSpecListsEveryProblemAndStoresNothing) {
+  TempDir tmp;
+  Daemon daemon(tmp / "data", {"--max-duration-s", "100"});
+  auto stub = daemon.stub();
+  auto validate = [&](const v1::JobSpec& spec) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + 60s);
+    v1::ValidateSpecRequest req;
+    *req.mutable_spec() = spec;
+    v1::ValidateSpecResponse resp;
+    EXPECT_TRUE(stub->ValidateSpec(&ctx, req, &resp).ok());
+    return resp;
+  };
+  EXPECT_TRUE(validate(tiny_spec(0.01, 0.001)).ok());
+  v1::JobSpec bad = tiny_spec(0.01, 0.001);
+  bad.mutable_field()->set_magnitude_t(-1);
+  bad.mutable_solver()->set_drag_time_s(-1);
+  bad.mutable_output()->set_frame_interval_s(-1);
+  const v1::ValidateSpecResponse r = validate(bad);
+  EXPECT_FALSE(r.ok());
+  EXPECT_EQ(r.status(), "INVALID_ARGUMENT");
+  std::vector<std::string> fields;
+  for (const auto& v : r.violations()) fields.push_back(v.field());
+  for (const char* f : {"field.magnitude_t", "solver.drag_time_s", "output.frame_interval_s"})
+    EXPECT_NE(std::find(fields.begin(), fields.end(), f), fields.end()) << f << " in " << r.message();
+  v1::JobSpec long_run = tiny_spec(0.01, 0.001);
+  long_run.mutable_solver()->set_duration_s(500);
+  const v1::ValidateSpecResponse big = validate(long_run);
+  EXPECT_EQ(big.status(), "RESOURCE_EXHAUSTED");
+  ASSERT_GE(big.violations_size(), 1);
+  EXPECT_EQ(big.violations(0).field(), "solver.duration_s") << big.message();
+
+  grpc::ClientContext lctx;
+  v1::ListJobsResponse page;
+  ASSERT_TRUE(stub->ListJobs(&lctx, v1::ListJobsRequest(), &page).ok());
+  EXPECT_EQ(page.jobs_size(), 0) << "ValidateSpec stores nothing";
+
+  grpc::ClientContext pctx;
+  v1::GetPresetRequest preq;
+  preq.set_name("rolling");
+  v1::JobSpec preset;
+  ASSERT_TRUE(stub->GetPreset(&pctx, preq, &preset).ok());
+  EXPECT_EQ(preset.preset(), "rolling");
+  grpc::ClientContext uctx;
+  preq.set_name("rolling-fast");
+  const grpc::Status unknown = stub->GetPreset(&uctx, preq, &preset);
+  EXPECT_EQ(unknown.error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_NE(unknown.error_message().find("crawl-anti-6d"), std::string::npos) << unknown.error_message();
+}
+
 }  // namespace metachron::test
