@@ -147,6 +147,26 @@ class SweepTest(unittest.TestCase):
             d.stop()
         shutil.rmtree(cls.root, ignore_errors=True)
 
+    def test_job_handles_complete_as_they_end_with_their_frames_as_arrays(self):
+        with metachron.Client(self.daemons[0].address) as c:
+            jobs = [c.start(tiny_spec(5, duration_s=0.04)), c.start(tiny_spec(6, duration_s=0.01))]
+            self.assertIsInstance(jobs[0], metachron.Job)
+            done = list(metachron.as_completed(jobs, timeout=90))
+            self.assertEqual(sorted(j.name for j in done), sorted(j.name for j in jobs))
+            self.assertEqual(len(done), 2, "each job once")
+            a = done[0].arrays()
+            frames = done[0].summary()["frames"]
+            self.assertEqual(a["tips_m"].shape, (frames, 1, 3))
+            self.assertEqual(a["centroid_m"].shape, (frames, 3))
+            self.assertEqual(a["contact_nodes"].shape, (frames, 1))
+            self.assertEqual(a["time_s"].shape, (frames,))
+            self.assertAlmostEqual(a["tips_m"][-1, 0, 0], done[0].summary()["cilia_results"][0]["tip_end_m"][0], places=9)
+            cancelled = c.start(tiny_spec(7, duration_s=30))
+            cancelled.cancel()
+            with self.assertRaises(metachron.JobFailed):
+                cancelled.wait(timeout=60)
+            self.assertTrue(cancelled.done())
+
     def test_sweep_of_three_jobs_over_two_daemons(self):
         addresses = [d.address for d in self.daemons]
         # Dicts and JobSpec messages alike; one --set-style override.

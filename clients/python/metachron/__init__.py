@@ -9,6 +9,10 @@
 
     results = metachron.sweep(specs, ["host-a:50051", "host-b:50051"])
 
+    jobs = [c.start(spec, {"solver.seed": s}) for s in range(4)]   # Job handles
+    for j in metachron.as_completed(jobs):
+        tips = j.arrays()["tips_m"]       # numpy, frames x cilia x 3
+
 The package is assembled at build time (BUILD/python/metachron): these modules next to the
 stubs generated from proto/metachron/v1/*.proto (metachron.v1.*_pb2). Debian's python3-grpcio
 and python3-protobuf are all it needs; metachron.plot (figures from a run folder) needs
@@ -21,6 +25,7 @@ _LAZY = {
     "load_spec": "metachron.spec", "set_path": "metachron.spec", "SpecError": "metachron.spec",
     "UnknownEnumValue": "metachron.spec",
     "SweepResult": "metachron.sweep", "sweep": "metachron.sweep",
+    "Job": "metachron.jobs", "as_completed": "metachron.jobs",
 }
 
 __all__ = list(_LAZY)

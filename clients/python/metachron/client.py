@@ -108,6 +108,12 @@ class Client:
                     raise
                 time.sleep(0.5 * 2 ** attempt)
 
+    def start(self, spec, overrides=None, request_id=None):
+        """submit(), returning a metachron.Job handle (wait, summary, frames, arrays, cancel)."""
+        from metachron.jobs import Job
+
+        return Job(self, self.submit(spec, overrides, request_id))
+
     def _raise_spec_error(self, spec, error):
         """SubmitJob refused the spec: SpecError with each problem, from ValidateSpec (the same
         checks); the RpcError as it was when the refusal is not the spec's (a full queue)."""
