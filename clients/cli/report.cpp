@@ -2,8 +2,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
 
 #include "clients/cli/progress.h"
+#include "core/observe/path_metrics.h"
 #include "core/util/units.h"
 
 namespace metachron::cli {
@@ -13,6 +17,39 @@ std::string fmt(const char* f, double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
   return buf;
+}
+// A clamped cilium's tip path over the last field cycle (tips.csv, x-z plane, mm), per cilium:
+// what the paper's Fig. 2 shows. Empty when the file cannot be read.
+std::map<int, std::vector<Point2>> last_cycle_paths(const std::string& out_dir, const Summary& s) {
+  std::map<int, std::vector<Point2>> paths;
+  std::ifstream in(out_dir + "/tips.csv");
+  std::string line;
+  if (!std::getline(in, line)) return paths;
+  const double end = s.duration * units::kSPerTime, from = end - end / std::max(1.0, s.field_cycles);
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    std::string cell[6];
+    for (auto& c : cell) std::getline(row, c, ',');
+    try {
+      if (std::stod(cell[1]) + 1e-12 < from) continue;
+      paths[std::stoi(cell[2])].push_back({std::stod(cell[3]) * units::kLengthPerM, std::stod(cell[5]) * units::kLengthPerM});
+    } catch (const std::exception&) {
+      return {};
+    }
+  }
+  return paths;
+}
+
+void print_tip_paths(std::ostream& out, const std::string& out_dir, const Summary& s) {
+  if (!s.clamped || s.field_cycles < 1.0 - 1e-3 || s.cilia > 8) return;
+  for (const auto& [cilium, path] : last_cycle_paths(out_dir, s)) {
+    if (path.size() < 8) continue;
+    const PathShape shape = path_shape(path);
+    const std::size_t lobes = shape.lobe_areas.size();
+    out << "  tip path    cilium " << cilium << ": encloses " << fmt("%.3g", shape.area_ccw + shape.area_cw)
+        << " mm^2 in the x-z plane over the last field cycle, " << lobes << (lobes == 1 ? " lobe" : " lobes")
+        << (lobes == 1 ? " (a \"D\")" : lobes == 2 ? " (an \"8\")" : "") << "\n";
+  }
 }
 }  // namespace
 
@@ -64,6 +101,7 @@ void print_summary(std::ostream& out, const std::string& job_name, const Summary
     }
     out << "\n";
   }
+  print_tip_paths(out, out_dir, s);
   if (s.has_contact)
     out << "  lift-offs   " << s.liftoffs << " seen in the frames, " << lifted_cilia(s) << " of "
         << s.cilium_liftoffs.size() << " cilia\n";
