@@ -167,6 +167,19 @@ class SweepTest(unittest.TestCase):
                 cancelled.wait(timeout=60)
             self.assertTrue(cancelled.done())
 
+    def test_the_wave_sweep_example_prints_a_speed_per_wave_vector(self):
+        example = os.path.join(os.path.dirname(__file__), "..", "..", "clients", "python", "examples", "wave_sweep.py")
+        out = subprocess.run([sys.executable, example, "--servers", ",".join(d.address for d in self.daemons),
+                              "--cilia", "2", "--period-s", "0.02", "--wavelengths=-6,6", "--seeds", "1,2",
+                              "--set", "geometry.carpet.mesh_size_m=0.0008", "--set", "field.start_time_s=0.005"],
+                             capture_output=True, text=True, timeout=300)
+        self.assertEqual(out.returncode, 0, out.stdout + out.stderr)
+        table = out.stdout.split("wavelength", 1)[1].splitlines()[1:]
+        rows = [line.split() for line in table if line.strip()]
+        self.assertEqual([r[0] for r in rows], ["-6", "+6"], out.stdout)
+        for r in rows:
+            float(r[3]), float(r[5]), self.assertEqual(r[-1], "2")
+
     def test_sweep_of_three_jobs_over_two_daemons(self):
         addresses = [d.address for d in self.daemons]
         # Dicts and JobSpec messages alike; one --set-style override.

@@ -33,6 +33,10 @@ class Job:
             self._ended = job
         return job
 
+    def state(self):
+        """The state's name now: QUEUED, RUNNING, SUCCEEDED, FAILED or CANCELLED."""
+        return self._state_name(self._ended if self._ended is not None else self.status())
+
     def done(self):
         return self._ended is not None or self._is_ended(self.status())
 
