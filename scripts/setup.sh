@@ -15,6 +15,7 @@ PACKAGES=(
   python3-yaml  # tests/python/test_deploy.py reads deploy/'s files
   python3-optuna python3-psycopg2 python3-sklearn  # metachron optimize (optimize.py): its study
                                                    # in a pool's PostgreSQL, parameter importance
+  python3-nbconvert python3-ipykernel  # the notebook test runs examples/first_notebook.ipynb
   openssl  # the service tests make throwaway TLS certificates
   python3-vtk9  # the VTK test reads metachron's .vtu files with VTK's own reader
 )

@@ -1,0 +1,55 @@
+"""examples/first_notebook.ipynb runs top to bottom against a local daemon (nbconvert's
+ExecutePreprocessor on Debian's python3 kernel), every cell without an error, its figures drawn."""
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+import nbformat
+from nbconvert.preprocessors import ExecutePreprocessor
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+NOTEBOOK = os.path.join(HERE, "..", "..", "examples", "first_notebook.ipynb")
+
+
+class NotebookTest(unittest.TestCase):
+    def test_the_notebook_runs_top_to_bottom(self):
+        root = tempfile.mkdtemp(prefix="metachron-nb-")
+        port_file = os.path.join(root, "port")
+        daemon = subprocess.Popen([os.environ["METACHROND"], "--listen", "127.0.0.1:0", "--port-file", port_file,
+                                   "--data-dir", os.path.join(root, "data")], stdout=subprocess.DEVNULL,
+                                  stderr=subprocess.DEVNULL)
+        try:
+            for _ in range(200):
+                if os.path.exists(port_file) and open(port_file).read().strip():
+                    break
+                time.sleep(0.05)
+            os.environ["METACHRON_SERVER"] = "127.0.0.1:" + open(port_file).read().strip()
+            os.environ["MPLBACKEND"] = "Agg"
+            # The kernel is this interpreter (Debian's, with its grpc packages), whatever python3
+            # comes first on PATH: a kernelspec of our own, found through JUPYTER_PATH.
+            spec_dir = os.path.join(root, "jupyter", "kernels", "metachron-python3")
+            os.makedirs(spec_dir)
+            with open(os.path.join(spec_dir, "kernel.json"), "w") as f:
+                json.dump({"argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
+                           "display_name": "metachron", "language": "python"}, f)
+            os.environ["JUPYTER_PATH"] = os.path.join(root, "jupyter")
+            nb = nbformat.read(NOTEBOOK, as_version=4)
+            ExecutePreprocessor(timeout=600, kernel_name="metachron-python3").preprocess(nb, {"metadata": {"path": root}})
+            outputs = [o for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])]
+            text = "".join(o.get("text", "") for o in outputs if o.get("output_type") == "stream")
+            self.assertIn("valid", text)
+            self.assertIn("mm per cycle (mean +- SE, 3 seeds)", text)
+            self.assertFalse([o for o in outputs if o.get("output_type") == "error"])
+        finally:
+            daemon.terminate()
+            daemon.wait(timeout=30)
+            shutil.rmtree(root, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
