@@ -13,8 +13,29 @@ option(METACHRON_BUILD_SERVER "Build the gRPC daemon and service tests" ON)
 # A configuration of its own for the libFuzzer targets (fuzz/, scripts/fuzz.sh): clang, every
 # source of ours with ASan + UBSan and the fuzzer's coverage; no tests, benchmarks or clients.
 option(METACHRON_FUZZ "Build the libFuzzer targets only (needs clang)" OFF)
-set(METACHRON_REFERENCE_DIR "${CMAKE_SOURCE_DIR}/../shared/reference" CACHE PATH
+# The decks' data, found as everything else finds it (spec/reference_dir.h): $METACHRON_REFERENCE_DIR,
+# then scripts/fetch-reference.sh's cache, then ../shared/reference beside the checkout (CI's).
+if(DEFINED ENV{METACHRON_REFERENCE_DIR} AND NOT "$ENV{METACHRON_REFERENCE_DIR}" STREQUAL "")
+  set(_reference_default "$ENV{METACHRON_REFERENCE_DIR}")
+  set(_reference_source "METACHRON_REFERENCE_DIR")
+elseif(DEFINED ENV{XDG_CACHE_HOME} AND IS_DIRECTORY "$ENV{XDG_CACHE_HOME}/metachron/reference/crawling")
+  set(_reference_default "$ENV{XDG_CACHE_HOME}/metachron/reference")
+  set(_reference_source "the fetch script's cache")
+elseif(DEFINED ENV{HOME} AND IS_DIRECTORY "$ENV{HOME}/.cache/metachron/reference/crawling")
+  set(_reference_default "$ENV{HOME}/.cache/metachron/reference")
+  set(_reference_source "the fetch script's cache")
+else()
+  set(_reference_default "${CMAKE_SOURCE_DIR}/../shared/reference")
+  set(_reference_source "beside the checkout")
+endif()
+set(METACHRON_REFERENCE_DIR "${_reference_default}" CACHE PATH
     "Reference data (LAMMPS decks and trajectories); tests read it, never copy it")
+if(IS_DIRECTORY "${METACHRON_REFERENCE_DIR}")
+  message(STATUS "metachron: the decks' data for the tests: ${METACHRON_REFERENCE_DIR}")
+else()
+  message(STATUS "metachron: no decks' data (${METACHRON_REFERENCE_DIR} from ${_reference_source} is not a directory): "
+                 "the tests that need it skip; scripts/fetch-reference.sh fetches it")
+endif()
 
 add_compile_options(-Wall -Wextra)
 # GCC and clang note that a 32-byte SIMD value passed by value changes the ABI without AVX; the

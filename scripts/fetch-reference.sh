@@ -115,5 +115,10 @@ rev=$(git -C "$from" rev-parse HEAD 2>/dev/null || echo unknown)
 printf 'Inputs of the published LAMMPS decks, fetched by metachron scripts/fetch-reference.sh\nfrom %s (commit %s) on %s. Not licensed for redistribution.\n' \
   "$UPSTREAM_URL" "$rev" "$(date -u +%Y-%m-%d)" > "$dest/FETCHED.txt"
 echo "fetch-reference: $((${#files[@]} / 3)) files checked and written to $dest"
-echo "  presets:  metachron run --preset crawl-anti-6d --reference-dir $dest ..."
-echo "  tests:    cmake -S . -B build -DMETACHRON_REFERENCE_DIR=$dest  (or METACHRON_REFERENCE_DIR=$dest ctest ...)"
+default_dest=${XDG_CACHE_HOME:-$HOME/.cache}/metachron/reference
+if [ -d "$default_dest" ] && [ "$dest" = "$(cd "$default_dest" && pwd)" ]; then
+  # The cache is where --decks, the tests and CMake look (after METACHRON_REFERENCE_DIR).
+  echo "  next: metachron run --preset crawl-anti-6d --decks --out out/crawl --set solver.multi_rate=true --set solver.time_step_s=0"
+else
+  echo "  next: METACHRON_REFERENCE_DIR=$dest metachron run --preset crawl-anti-6d --decks --out out/crawl --set solver.multi_rate=true --set solver.time_step_s=0"
+fi

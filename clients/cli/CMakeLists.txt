@@ -5,6 +5,8 @@ add_executable(metachron ${CLI_SOURCES})
 target_link_libraries(metachron PRIVATE metachron_spec metachron_core spdlog::spdlog)
 # `metachron plot` runs the Python package from the source tree (metachron.plot needs no stubs).
 target_compile_definitions(metachron PRIVATE METACHRON_PYTHON_PACKAGE_DIR="${PROJECT_SOURCE_DIR}/clients/python")
+# --decks looks here last, after METACHRON_REFERENCE_DIR and the fetch script's cache.
+target_compile_definitions(metachron PRIVATE METACHRON_REFERENCE_DIR_BESIDE_CHECKOUT="${PROJECT_SOURCE_DIR}/../shared/reference")
 # The daemon commands (submit, status, list, cancel, delete, results) live in remote/ and need
 # the gRPC client; without the server build they answer with an error (remote/off/).
 target_sources(metachron PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/remote/remote_args.cpp)

@@ -48,6 +48,8 @@ Args parse_args(int argc, const char* const* argv) {
     } else if (arg == "--preset") {
       a.preset = value();
       if (a.preset->empty()) throw UsageError("--preset needs a name (see metachron presets)");
+    } else if (arg == "--decks") {
+      a.decks = true;
     } else if (arg == "--reference-dir") {
       a.reference_dir = value();
       if (a.reference_dir->empty()) throw UsageError("--reference-dir needs a directory");

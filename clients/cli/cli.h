@@ -37,6 +37,7 @@ struct Args {
   bool help = false;                     // --help / -h
   std::optional<std::string> preset;         // run --preset NAME (instead of SPEC.json)
   std::optional<std::string> reference_dir;  // --reference-dir DIR: presets on the decks' meshes
+  bool decks = false;                        // --decks: the same, DIR found as spec/reference_dir.h says
   std::optional<std::string> resume;         // run --resume DIR: go on from DIR/checkpoint.bin
   std::optional<double> checkpoint_every;    // run --checkpoint-every S (simulated s; 0 = none)
   bool plot = false;                         // run --plot: draw the figures at the end

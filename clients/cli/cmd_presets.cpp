@@ -5,6 +5,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include "clients/cli/job.h"
+#include "spec/reference_dir.h"
 #include "spec/presets.h"
 
 namespace metachron::cli {
@@ -27,14 +28,23 @@ std::string full_json(const spec::JobSpec& s) {
 
 }  // namespace
 
-spec::JobSpec preset_spec(const std::string& name, const std::optional<std::string>& reference_dir) {
+spec::JobSpec preset_spec(const std::string& name, const std::optional<std::string>& given, bool decks) {
   spec::PresetOptions o;
+  if (given && decks) throw UsageError("--decks finds the decks' directory itself: give it or --reference-dir DIR, not both");
+  std::optional<std::string> reference_dir = given;
+  if (decks) {
+    const spec::ReferenceLocation where = spec::find_reference_dir(METACHRON_REFERENCE_DIR_BESIDE_CHECKOUT);
+    if (where.dir.empty()) throw UsageError("--decks: " + spec::describe(where));
+    std::cerr << "metachron: the decks' data: " << spec::describe(where) << "\n";
+    reference_dir = where.dir;
+  }
   if (reference_dir) {
     // Absolute, so that the printed spec runs from wherever it is saved.
     std::error_code ec;
     const auto dir = std::filesystem::weakly_canonical(std::filesystem::absolute(*reference_dir), ec);
     if (ec || !std::filesystem::is_directory(dir))
-      throw UsageError("--reference-dir: '" + *reference_dir + "' is not a directory");
+      throw UsageError("--reference-dir: '" + *reference_dir + "' is not a directory" +
+                       (decks ? "" : " (--decks finds the decks by itself)"));
     o.reference_dir = dir.string();
   }
   return spec::make_preset(name, o);

@@ -11,9 +11,10 @@ Job load_job(const Args& args, const std::string& command) {
   if (args.preset) {
     if (!args.positional.empty())
       throw UsageError(command + ": give SPEC.json or --preset NAME, not both");
-    job.spec = preset_spec(*args.preset, args.reference_dir);
+    job.spec = preset_spec(*args.preset, args.reference_dir, args.decks);
   } else {
-    if (args.reference_dir) throw UsageError(command + ": --reference-dir goes with --preset NAME");
+    if (args.reference_dir || args.decks)
+      throw UsageError(command + ": --reference-dir and --decks go with --preset NAME");
     if (args.positional.empty()) throw UsageError(command + ": missing SPEC.json (or --preset NAME)");
     if (args.positional.size() > 1)
       throw UsageError(command + ": one SPEC.json expected, got also '" + args.positional[1] + "'");

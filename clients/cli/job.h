@@ -20,7 +20,9 @@ struct Job {
 
 // A preset's spec (spec/presets.h); reference_dir (made absolute) selects the decks'
 // meshes. Throws spec::SpecError for an unknown name.
-spec::JobSpec preset_spec(const std::string& name, const std::optional<std::string>& reference_dir);
+// A preset's spec: on native meshes, or with reference_dir (or `decks`: the directory found by
+// spec::find_reference_dir, said on stderr) on the decks' own data files.
+spec::JobSpec preset_spec(const std::string& name, const std::optional<std::string>& reference_dir, bool decks = false);
 
 // Exactly one SPEC argument (or --preset NAME); throws UsageError / spec::SpecError.
 Job load_job(const Args& args, const std::string& command);

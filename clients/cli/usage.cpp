@@ -6,7 +6,7 @@ namespace metachron::cli {
 namespace {
 
 constexpr const char* kRun =
-    "metachron run SPEC.json|--preset NAME [--reference-dir DIR] --out DIR [--set path=value ...]\n"
+    "metachron run SPEC.json|--preset NAME [--reference-dir DIR|--decks] --out DIR [--set path=value ...]\n"
     "              [--threads N] [--quiet] [--checkpoint-every S] [--plot] [--progress MODE]\n"
     "metachron run --resume DIR [--set solver.duration_s=S] [--threads N] [--quiet]\n"
     "  Runs the job in this process and writes DIR/tips.csv, friction.csv, centroid.csv,\n"
@@ -35,10 +35,13 @@ constexpr const char* kExport =
 constexpr const char* kPresets =
     "metachron presets\n"
     "  Lists the paper's scenarios as presets, one per line: name, then what it sets.\n"
-    "metachron preset NAME [--reference-dir DIR]\n"
+    "metachron preset NAME [--reference-dir DIR | --decks]\n"
     "  Prints the preset's full spec (protobuf JSON), ready for --set or editing. Without\n"
     "  --reference-dir: native meshes with the paper's parameters; with it: the reference\n"
-    "  deck's own data file under DIR (the layout of shared/reference), path made absolute.\n";
+    "  deck's own data file under DIR (the layout of shared/reference), path made absolute.\n"
+    "  --decks finds DIR itself: $METACHRON_REFERENCE_DIR, then the cache that\n"
+    "  scripts/fetch-reference.sh fills (~/.cache/metachron/reference), then ../shared/reference\n"
+    "  beside the checkout, and says on stderr which it used.\n";
 constexpr const char* kPlot =
     "metachron plot RUN_DIR [--out DIR]\n"
     "  Draws the paper's figures from a run folder (metachron run --out, metachron results):\n"

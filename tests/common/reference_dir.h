@@ -16,9 +16,19 @@
 
 namespace metachron::testing {
 
+// As spec/reference_dir.h finds it: $METACHRON_REFERENCE_DIR, the fetch script's cache, then the
+// configured directory (CMake's own search at configure time, ../shared/reference by default).
 inline std::string reference_dir() {
   const char* env = std::getenv("METACHRON_REFERENCE_DIR");
-  return env && *env ? std::string(env) : std::string(METACHRON_REFERENCE_DIR);
+  if (env && *env) return env;
+  const char* xdg = std::getenv("XDG_CACHE_HOME");
+  const char* home = std::getenv("HOME");
+  const std::string cache = xdg && *xdg ? std::string(xdg) + "/metachron/reference"
+                            : home && *home ? std::string(home) + "/.cache/metachron/reference"
+                                            : std::string();
+  std::error_code ec;
+  if (!cache.empty() && std::filesystem::is_directory(cache + "/crawling", ec)) return cache;
+  return METACHRON_REFERENCE_DIR;
 }
 
 inline std::string reference_path(const std::string& rel) { return reference_dir() + "/" + rel; }
