@@ -128,6 +128,9 @@ add_executable(physics_tests ${PHYSICS_TEST_SOURCES})
 target_link_libraries(physics_tests PRIVATE metachron_spec GTest::gtest_main)
 gtest_discover_tests(physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS physics ENVIRONMENT "${METACHRON_TEST_ENV}")
 
+# docs/paper.md is what scripts/paper_page.py makes of results/paper_checks.json (issue 36).
+add_test(NAME PaperPage.MatchesItsData COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/paper_page.py --check)
+
 # The fuzz targets (fuzz/, run by scripts/fuzz.sh with clang) replayed in this build on the
 # inputs that once crashed them (fuzz/regressions/<target>/) and, for the spec, the examples.
 # The data-file target's finds are not kept as files (the repository holds no LAMMPS data
