@@ -56,6 +56,13 @@ Args parse_args(int argc, const char* const* argv) {
     } else if (arg == "--resume") {
       a.resume = value();
       if (a.resume->empty()) throw UsageError("--resume needs a run directory");
+    } else if (arg == "--cycles") {
+      const std::string text = value();
+      char* end = nullptr;
+      const long n = std::strtol(text.c_str(), &end, 10);
+      if (end == text.c_str() || *end != '\0' || n < 1 || n > 10000)
+        throw UsageError("--cycles: '" + text + "' must be a whole number of field cycles in [1, 10000]");
+      a.cycles = static_cast<int>(n);
     } else if (arg == "--checkpoint-every") {
       const std::string text = value();
       char* end = nullptr;

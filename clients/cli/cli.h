@@ -40,6 +40,7 @@ struct Args {
   bool decks = false;                        // --decks: the same, DIR found as spec/reference_dir.h says
   std::optional<std::string> resume;         // run --resume DIR: go on from DIR/checkpoint.bin
   std::optional<double> checkpoint_every;    // run --checkpoint-every S (simulated s; 0 = none)
+  std::optional<int> cycles;                 // run --cycles N: duration = field start + N periods
   bool plot = false;                         // run --plot: draw the figures at the end
   std::string progress = "auto";             // run --progress auto|bar|log|none
   RemoteArgs remote;                     // --server, --watch, --json, ... (daemon commands)

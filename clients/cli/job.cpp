@@ -36,6 +36,14 @@ Job load_job(const Args& args, const std::string& command) {
     throw spec::SpecError(std::move(errors));
   }
   if (args.threads) job.spec.mutable_solver()->set_threads(static_cast<unsigned>(*args.threads));
+  if (args.cycles) {
+    // Whole field cycles after the field's start (the robots' 0.3-s relaxation before it).
+    const auto& f = job.spec.field();
+    if (!(f.rotation_rate_deg_per_s() > 0))
+      throw UsageError(command + ": --cycles needs a field that turns at a constant rate (field.rotation_rate_deg_per_s > 0); "
+                       "set solver.duration_s instead");
+    job.spec.mutable_solver()->set_duration_s(f.start_time_s() + *args.cycles * 360.0 / f.rotation_rate_deg_per_s());
+  }
   // A preset's data paths are absolute (preset_spec); a spec file's relative ones resolve
   // against its directory.
   if (!job.spec_path.empty()) job.options.base_dir = spec::spec_base_dir(job.spec_path);

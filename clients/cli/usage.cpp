@@ -7,6 +7,7 @@ namespace {
 
 constexpr const char* kRun =
     "metachron run SPEC.json|--preset NAME [--reference-dir DIR|--decks] --out DIR [--set path=value ...]\n"
+    "              [--cycles N]\n"
     "              [--threads N] [--quiet] [--checkpoint-every S] [--plot] [--progress MODE]\n"
     "metachron run --resume DIR [--set solver.duration_s=S] [--threads N] [--quiet]\n"
     "  Runs the job in this process and writes DIR/tips.csv, friction.csv, centroid.csv,\n"
@@ -70,6 +71,8 @@ constexpr const char* kCommon =
     "                    --set magnetization.per_cilium_deg=90,60,30\n"
     "                    --set constraints.clamped[0].max_m.z=0.001\n"
     "  --threads N       worker threads (1..64), overrides solver.threads\n"
+    "  --cycles N        run N whole field cycles after the field starts (sets solver.duration_s\n"
+    "                    to field.start_time_s + N periods; the rolling preset: 0.3 s + N x 12.0005 s)\n"
     "  --out DIR         output directory (created if needed)\n"
     "  --quiet           no progress bar and no summary on stdout\n"
     "  --help            this text\n"

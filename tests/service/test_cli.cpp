@@ -33,9 +33,13 @@ std::string slurp(const std::string& path) {
 
 std::string quote(const std::string& s) { return "'" + s + "'"; }
 
-Cli cli(const TempDir& tmp, const std::string& args) {
+// `env`: NAME=value pairs the command runs with.
+Cli cli(const TempDir& tmp, const std::string& args, const std::vector<std::pair<std::string, std::string>>& env = {}) {
   const std::string out = tmp / "cli.out", err = tmp / "cli.err";
-  const int rc = std::system((quote(METACHRON_CLI_PATH) + " " + args + " >" + quote(out) + " 2>" + quote(err)).c_str());
+  std::string prefix;
+  for (const auto& [k, v] : env) prefix += k + "=" + quote(v) + " ";
+  const int rc =
+      std::system((prefix + quote(METACHRON_CLI_PATH) + " " + args + " >" + quote(out) + " 2>" + quote(err)).c_str());
   return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, slurp(out), slurp(err)};
 }
 
@@ -326,6 +330,29 @@ TEST(ServiceCli, AnImplicitRunPrintsNoExplicitStabilityMargin) {
                          "--set solver.time_step_s=0.001");
   ASSERT_EQ(big.code, 0) << big.err;
   EXPECT_EQ(big.err.find("stability limit"), std::string::npos) << big.err;
+}
+
+// --cycles N: whole field cycles after the field's start, whatever the period; the decks' files
+// are found by --decks as everything else finds them, and the CLI says where.
+TEST(ServiceCli, CyclesSetTheDurationAndDecksSayWhereTheyAre) {
+  TempDir tmp;
+  Cli two = cli(tmp, "preset rolling --cycles 2");
+  ASSERT_EQ(two.code, 0) << two.err;
+  EXPECT_NE(two.out.find("\"duration_s\": 24.3009600384"), std::string::npos) << two.out.substr(0, 2000);
+  Cli zero = cli(tmp, "preset rolling --cycles 0");
+  EXPECT_EQ(zero.code, 2);
+  EXPECT_NE(zero.err.find("--cycles: '0' must be a whole number"), std::string::npos) << zero.err;
+  spec::JobSpec still = tiny_spec(0.01, 0.001);
+  still.mutable_field()->set_rotation_rate_deg_per_s(0);
+  spec::save_spec_file(still, tmp / "still.json");
+  Cli no_rate = cli(tmp, "run " + quote(tmp / "still.json") + " --cycles 1 --out " + quote(tmp / "o"));
+  EXPECT_EQ(no_rate.code, 2);
+  EXPECT_NE(no_rate.err.find("--cycles needs a field that turns"), std::string::npos) << no_rate.err;
+  // With METACHRON_REFERENCE_DIR naming a folder without the decks, --decks says it looked there
+  // (and then uses the next place that has them, or fails naming every place).
+  Cli decks = cli(tmp, "preset crawl-anti-6d --decks", {{"METACHRON_REFERENCE_DIR", std::string(tmp / "none")}});
+  EXPECT_NE(decks.err.find(std::string(tmp / "none") + " (METACHRON_REFERENCE_DIR)"), std::string::npos) << decks.err;
+  EXPECT_TRUE(decks.code == 0 || decks.err.find("scripts/fetch-reference.sh") != std::string::npos) << decks.err;
 }
 
 TEST(ServiceCli, ErrorsAreOneLineWithExitCodes) {
