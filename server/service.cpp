@@ -139,21 +139,22 @@ grpc::ServerUnaryReactor* unary(WorkPool& pool, const TokenAuth& auth, grpc::Cal
 
 }  // namespace
 
-// The request is checked (token, parse) here; its admission runs on the admission pool, which
-// finishes the call.
-grpc::ServerUnaryReactor* SimulatorService::SubmitJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
-                                                      grpc::ByteBuffer* out) {
+// The request is checked (token, parse) here; `body` (which builds the mesh) runs on the admission
+// pool, which finishes the call.
+template <class Req, class Resp, class F>
+grpc::ServerUnaryReactor* SimulatorService::admission(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
+                                                      grpc::ByteBuffer* out, const char* method, F body) {
   grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
-  auto req = std::make_shared<v1::SubmitJobRequest>();
-  grpc::Status s = handle(auth_, *ctx, "SubmitJob", [&] { *req = parse<v1::SubmitJobRequest>(*in); });
+  auto req = std::make_shared<Req>();
+  grpc::Status s = handle(auth_, *ctx, method, [&] { *req = parse<Req>(*in); });
   if (!s.ok()) {
     reactor->Finish(s);
     return reactor;
   }
-  const bool queued = admissions_.post([this, req, out, reactor] {
-    v1::Job job;
-    const grpc::Status status = guarded("SubmitJob", [&] { job = jobs_.submit(req->spec(), req->request_id()); });
-    finish(reactor, status, job, out);
+  const bool queued = admissions_.post([req, out, reactor, method, body = std::move(body)] {
+    Resp resp;
+    const grpc::Status status = guarded(method, [&] { body(*req, resp); });
+    finish(reactor, status, resp, out);
   });
   if (!queued)
     reactor->Finish({grpc::StatusCode::RESOURCE_EXHAUSTED,
@@ -162,26 +163,18 @@ grpc::ServerUnaryReactor* SimulatorService::SubmitJob(grpc::CallbackServerContex
   return reactor;
 }
 
-// As SubmitJob: the mesh is built, so it runs on the admission pool.
+grpc::ServerUnaryReactor* SimulatorService::SubmitJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
+                                                      grpc::ByteBuffer* out) {
+  return admission<v1::SubmitJobRequest, v1::Job>(ctx, in, out, "SubmitJob", [this](const auto& req, auto& job) {
+    job = jobs_.submit(req.spec(), req.request_id());
+  });
+}
+
+// As SubmitJob, the mesh is built: on the admission pool.
 grpc::ServerUnaryReactor* SimulatorService::ValidateSpec(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
                                                          grpc::ByteBuffer* out) {
-  grpc::ServerUnaryReactor* reactor = ctx->DefaultReactor();
-  auto req = std::make_shared<v1::ValidateSpecRequest>();
-  grpc::Status s = handle(auth_, *ctx, "ValidateSpec", [&] { *req = parse<v1::ValidateSpecRequest>(*in); });
-  if (!s.ok()) {
-    reactor->Finish(s);
-    return reactor;
-  }
-  const bool queued = admissions_.post([this, req, out, reactor] {
-    v1::ValidateSpecResponse resp;
-    const grpc::Status status = guarded("ValidateSpec", [&] { resp = jobs_.validate(req->spec()); });
-    finish(reactor, status, resp, out);
-  });
-  if (!queued)
-    reactor->Finish({grpc::StatusCode::RESOURCE_EXHAUSTED,
-                     "this daemon is admitting " + std::to_string(admissions_.backlog()) +
-                         " submissions already; retry later or ask another daemon"});
-  return reactor;
+  return admission<v1::ValidateSpecRequest, v1::ValidateSpecResponse>(
+      ctx, in, out, "ValidateSpec", [this](const auto& req, auto& resp) { resp = jobs_.validate(req.spec()); });
 }
 
 grpc::ServerUnaryReactor* SimulatorService::GetPreset(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,

@@ -52,6 +52,9 @@ class SimulatorService final : public SimulatorBase {
                                       grpc::ByteBuffer* out) override;
 
  private:
+  template <class Req, class Resp, class F>
+  grpc::ServerUnaryReactor* admission(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* in,
+                                      grpc::ByteBuffer* out, const char* method, F body);
   Jobs& jobs_;
   TokenAuth auth_;
   WorkPool calls_;

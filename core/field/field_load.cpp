@@ -54,6 +54,11 @@ FieldLoad::FieldLoad(const HexMesh& mesh, const std::vector<Vec3>& mag) : slot_(
     for (int a = 0; a < 8; ++a) incidence_[fill[elements_[k].nodes[a]]++] = 8 * k + a;
 }
 
+void FieldLoad::gather_positions(const Element& el, const double* x, double* xe) {
+  for (int a = 0; a < 8; ++a)
+    for (int d = 0; d < 3; ++d) xe[3 * a + d] = x[3 * el.nodes[a] + d];
+}
+
 void FieldLoad::point_state(const GaussPoint& p, const double* xe, Vec3& xg, Vec3& fm) {
   xg = {}, fm = {};
   for (int a = 0; a < 8; ++a) {
@@ -66,8 +71,7 @@ void FieldLoad::point_state(const GaussPoint& p, const double* xe, Vec3& xg, Vec
 bool FieldLoad::element_force(int k, const FieldSnapshot& field, const double* x, double* out) const {
   const Element& el = elements_[k];
   double xe[24];
-  for (int a = 0; a < 8; ++a)
-    for (int d = 0; d < 3; ++d) xe[3 * a + d] = x[3 * el.nodes[a] + d];
+  gather_positions(el, x, xe);
   double acc[24] = {};
   double check = 0;
   for (const GaussPoint& p : el.points) {
@@ -99,8 +103,7 @@ double FieldLoad::energy(const FieldSnapshot& field, const double* x) const {
   double u = 0;
   for (const Element& el : elements_) {
     double xe[24];
-    for (int a = 0; a < 8; ++a)
-      for (int d = 0; d < 3; ++d) xe[3 * a + d] = x[3 * el.nodes[a] + d];
+    gather_positions(el, x, xe);
     for (const GaussPoint& p : el.points) {
       Vec3 xg, fm;
       point_state(p, xe, xg, fm);
@@ -113,8 +116,7 @@ double FieldLoad::energy(const FieldSnapshot& field, const double* x) const {
 void FieldLoad::element_stiffness(int k, const FieldSnapshot& field, const double* x, double* K) const {
   const Element& el = elements_[k];
   double xe[24];
-  for (int a = 0; a < 8; ++a)
-    for (int d = 0; d < 3; ++d) xe[3 * a + d] = x[3 * el.nodes[a] + d];
+  gather_positions(el, x, xe);
   for (int q = 0; q < 576; ++q) K[q] = 0;
   for (const GaussPoint& p : el.points) {
     Vec3 xg, fm;

@@ -51,6 +51,7 @@ class FieldLoad {
     std::array<GaussPoint, 8> points;
   };
   // Position x_g and the magnetization carried by the deformation, F_g M, at point g.
+  static void gather_positions(const Element& el, const double* x, double* xe);  // 24, node-major
   static void point_state(const GaussPoint& p, const double* xe, Vec3& xg, Vec3& fm);
   std::vector<Element> elements_;
   std::vector<int> slot_;

@@ -262,9 +262,13 @@ void check_start_above_floor(const Model& m) {
 // node on a magnet's edge or a coil's wire, or outside a table's grid, would fail at the first
 // step with no word of which source).
 void check_field_finite(const Model& m) {
-  for (const FieldSource& src : m.sources.sources())
+  std::vector<double> starts;
+  for (const FieldSource& src : m.sources.sources()) starts.push_back(src.start_ms);
+  std::sort(starts.begin(), starts.end());
+  starts.erase(std::unique(starts.begin(), starts.end()), starts.end());
+  for (double t : starts)
     for (const Vec3& p : m.reference) {
-      const std::string why = m.sources.diagnose(p, src.start_ms);
+      const std::string why = m.sources.diagnose(p, t);
       if (!why.empty()) throw ModelError(why);
     }
 }

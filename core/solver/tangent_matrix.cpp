@@ -120,6 +120,21 @@ void TangentMatrix::block(int a, int b, double out[9]) const {
     for (int c = 0; c < 3; ++c) out[3 * r + c] = val[index(a, b, r, c)];
 }
 
+// Element e's 24x24 block He added into the columns of its nodes in [b0, b1): one thread's share.
+void TangentMatrix::add_element_columns(const Hex& nodes, int e, const double* He, int b0, int b1,
+                                        double* val) const {
+  for (int b = 0; b < 8; ++b) {
+    const int nb = nodes[b];
+    if (nb < b0 || nb >= b1) continue;
+    const int stride = 3 * (nbr_start_[nb + 1] - nbr_start_[nb]);
+    for (int a = 0; a < 8; ++a) {
+      const int base = element_base_[64 * e + 8 * a + b];
+      for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 3; ++i) val[base + j * stride + i] += He[24 * (3 * a + i) + 3 * b + j];
+    }
+  }
+}
+
 void TangentMatrix::assemble(const Model& m, const double* x, double mass_coeff, const double* node_blocks,
                              int threads, double time) {
   double* val = J_.valuePtr();
@@ -168,17 +183,7 @@ void TangentMatrix::assemble(const Model& m, const double* x, double mass_coeff,
           for (int c = 0; c < 24; ++c) He[24 * r + c] = cg * g[r] * g[c] + ch * He[24 * r + c];
       }  // implicit barrier: the batch's Hessians are ready
       for (int e = e0; e < e1; ++e) {
-        const double* He = H.data() + static_cast<size_t>(e - e0) * 576;
-        for (int b = 0; b < 8; ++b) {
-          const int nb = els[e].nodes[b];
-          if (nb < b0 || nb >= b1) continue;
-          const int stride = 3 * (nbr_start_[nb + 1] - nbr_start_[nb]);
-          for (int a = 0; a < 8; ++a) {
-            const int base = element_base_[64 * e + 8 * a + b];
-            for (int j = 0; j < 3; ++j)
-              for (int i = 0; i < 3; ++i) val[base + j * stride + i] += He[24 * (3 * a + i) + 3 * b + j];
-          }
-        }
+        add_element_columns(els[e].nodes, e, H.data() + static_cast<size_t>(e - e0) * 576, b0, b1, val);
       }
 #pragma omp barrier
     }
@@ -192,18 +197,8 @@ void TangentMatrix::assemble(const Model& m, const double* x, double mass_coeff,
       for (int k = k0; k < k1; ++k)
         m.field_load.element_stiffness(k, field, x, H.data() + static_cast<size_t>(k - k0) * 576);
       for (int k = k0; k < k1; ++k) {
-        const double* He = H.data() + static_cast<size_t>(k - k0) * 576;
         const int e = m.field_load.element(k);
-        for (int b = 0; b < 8; ++b) {
-          const int nb = els[e].nodes[b];
-          if (nb < b0 || nb >= b1) continue;
-          const int stride = 3 * (nbr_start_[nb + 1] - nbr_start_[nb]);
-          for (int a = 0; a < 8; ++a) {
-            const int base = element_base_[64 * e + 8 * a + b];
-            for (int j = 0; j < 3; ++j)
-              for (int i = 0; i < 3; ++i) val[base + j * stride + i] += He[24 * (3 * a + i) + 3 * b + j];
-          }
-        }
+        add_element_columns(els[e].nodes, e, H.data() + static_cast<size_t>(k - k0) * 576, b0, b1, val);
       }
 #pragma omp barrier
     }

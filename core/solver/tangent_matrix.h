@@ -40,6 +40,7 @@ class TangentMatrix {
 
  private:
   int index(int a, int b, int i, int j) const;  // value index of (3a+i, 3b+j)
+  void add_element_columns(const Hex& nodes, int e, const double* He, int b0, int b1, double* val) const;
   std::vector<long long> column_work_;    // running assembly work per node column
   Eigen::SparseMatrix<double> J_;
   std::vector<int> nbr_start_, nbr_;      // per node, sorted neighbours incl. itself

@@ -23,7 +23,6 @@ namespace {
 
 struct Tips {
   std::vector<Vec3> tips;  // every frame, every cilium
-  Vec3 start;              // first frame's first tip
 };
 
 Tips run_tips(const spec::JobSpec& spec) {
@@ -34,7 +33,6 @@ Tips run_tips(const spec::JobSpec& spec) {
     for (const auto& c : f.cilia) t.tips.push_back(c.tip);
   };
   run(model, hooks);
-  t.start = t.tips.front();
   return t;
 }
 

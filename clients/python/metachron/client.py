@@ -118,8 +118,7 @@ class Client:
         """SubmitJob refused the spec: SpecError with each problem, from ValidateSpec (the same
         checks); the RpcError as it was when the refusal is not the spec's (a full queue)."""
         try:
-            checked = self._stub.ValidateSpec(simulator_pb2.ValidateSpecRequest(spec=spec), timeout=300,
-                                              metadata=self._metadata)
+            checked = self._validate(spec)
         except grpc.RpcError:
             raise error from None
         if checked.ok:
@@ -133,9 +132,11 @@ class Client:
         spec = load_spec(spec)
         for path, value in (overrides or {}).items():
             set_path(spec, path, value)
-        checked = self._stub.ValidateSpec(simulator_pb2.ValidateSpecRequest(spec=spec), timeout=300,
-                                          metadata=self._metadata)
-        return [(v.field, v.description) for v in checked.violations]
+        return [(v.field, v.description) for v in self._validate(spec).violations]
+
+    def _validate(self, spec):
+        return self._stub.ValidateSpec(simulator_pb2.ValidateSpecRequest(spec=spec), timeout=300,
+                                       metadata=self._metadata)
 
     def preset(self, name):
         """A preset's spec (JobSpec) from the daemon: no C++ build needed on this side."""
