@@ -1,7 +1,7 @@
 # metachron daemon image (docs/service.md "Dockerfile", docs/service.md in this repository).
 #
-# Build stage: Debian bookworm with exactly CI's packages (scripts/setup.sh, which .ci/run runs
-# too: one list, so the image and CI cannot drift apart).
+# Build stage: Debian bookworm with the build's packages (scripts/setup.sh's base list, which
+# .ci/run installs too, with the tests' extras: one list, so the image and CI cannot drift apart).
 # Runtime stage: the two binaries plus the runtime libraries of those packages, a non-root
 # user, and a volume for the data directory (jobs survive container restarts).
 #

@@ -51,7 +51,7 @@ bool case_sets(const std::string& name, std::vector<std::string>& sets) {
 
 Result run_one(const std::string& preset_name, const std::string& ref, const std::string& method, double period_s,
                double start_s, int threads, const std::vector<std::string>& extra) {
-  std::vector<std::string> sets = {"solver.temperature=0", "solver.time_step_s=0",
+  std::vector<std::string> sets = {"solver.temperature_j=0", "solver.time_step_s=0",
                                    "solver.threads=" + std::to_string(threads), "solver.method=" + method};
   for (auto& s : bench::field_period_sets(period_s, start_s, bench::end_of_cycles(period_s, start_s, 1), 120))
     sets.push_back(s);

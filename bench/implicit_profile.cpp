@@ -122,7 +122,7 @@ int profile(int argc, char** argv) {
     return 2;
   }
   if (duration_s <= 0) duration_s = start_s + period_s;
-  std::vector<std::string> sets = {"solver.temperature=0", "solver.time_step_s=0", "solver.method=IMPLICIT",
+  std::vector<std::string> sets = {"solver.temperature_j=0", "solver.time_step_s=0", "solver.method=IMPLICIT",
                                    "solver.threads=" + std::to_string(threads)};
   for (auto& s : bench::field_period_sets(period_s, start_s, duration_s, 120)) sets.push_back(s);
   sets.insert(sets.end(), extra_sets.begin(), extra_sets.end());

@@ -16,7 +16,7 @@ namespace metachron::bench {
 // with `method`; `extra` overrides come last.
 inline Model lift_off_model(const std::string& preset, const std::string& ref, double period_s, double start_s,
                             double end_s, const char* method, const std::vector<std::string>& extra) {
-  std::vector<std::string> sets = {"solver.temperature=0", "solver.time_step_s=0",
+  std::vector<std::string> sets = {"solver.temperature_j=0", "solver.time_step_s=0",
                                    "contact.wall.cohesion_j_per_m2=0.015",
                                    std::string("solver.method=") + method};
   for (auto& s : field_period_sets(period_s, start_s, end_s)) sets.push_back(s);

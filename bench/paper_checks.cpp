@@ -235,7 +235,7 @@ void verdict(bool ok, const std::string& what) {
 // Deterministic (no noise) with a 5-deg tilt of the rotation plane: the tilt picks the side to
 // which the cilium snaps, which the deck leaves to its thermal noise (tests/physics explains).
 void single(const Options& o) {
-  std::vector<std::string> sets{"solver.temperature=0", "field.tilt_deg=5", "output.frame_interval_s=0.02"};
+  std::vector<std::string> sets{"solver.temperature_j=0", "field.tilt_deg=5", "output.frame_interval_s=0.02"};
   if (o.reduced)
     for (const char* s : {"geometry.single_cilium.mesh_size_m=0.0004", "field.rotation_rate_deg_per_s=300",
                           "solver.duration_s=2.4", "output.frame_interval_s=0.005"})
@@ -254,7 +254,7 @@ void single(const Options& o) {
 }
 
 void wave(const Options& o) {
-  std::vector<std::string> sets{"solver.temperature=0", "output.frame_interval_s=0.05"};
+  std::vector<std::string> sets{"solver.temperature_j=0", "output.frame_interval_s=0.05"};
   if (o.reduced)
     for (const char* s : {"geometry.carpet.mesh_size_m=0.0008", "geometry.carpet.cilia_count=5",
                           "contact.self.enabled=false", "field.rotation_rate_deg_per_s=300",

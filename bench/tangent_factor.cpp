@@ -65,7 +65,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const Model m = spec::prepare(paper::preset(preset_name, {"solver.temperature=0"}, ref)).model;
+    const Model m = spec::prepare(paper::preset(preset_name, {"solver.temperature_j=0"}, ref)).model;
     TangentMatrix tm(m);
     const double mass_coeff = 1 / (h * h) + (m.solver.drag_time > 0 ? 1 / (h * m.solver.drag_time) : 0.0);
     std::vector<double> x(3 * m.node_count);

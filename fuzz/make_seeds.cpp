@@ -58,7 +58,7 @@ void frame_file(const fs::path& p, int frames, int cilia, bool full_state) {
     f.set_index(i);
     f.set_step(1000 * i);
     f.set_time_s(0.01 * i);
-    f.set_field_angle_rad(0.1 * i);
+    f.set_field_angle_deg(5.0 * i);
     f.set_field_time_s(0.01 * i - 0.005);
     for (int c = 0; c < cilia; ++c) {
       auto* cf = f.add_cilia();

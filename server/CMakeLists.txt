@@ -20,6 +20,9 @@ add_library(metachrond_lib STATIC
 target_link_libraries(metachrond_lib PUBLIC metachron_wire metachron_spec metachron_grpc metachron_pg_store SQLite::SQLite3
                       OpenSSL::Crypto spdlog::spdlog)
 
+# --decks looks here last, after METACHRON_REFERENCE_DIR and the fetch script's cache.
+target_compile_definitions(metachrond_lib PRIVATE METACHRON_REFERENCE_DIR_BESIDE_CHECKOUT="${PROJECT_SOURCE_DIR}/../shared/reference")
+
 add_executable(metachrond main.cpp)
 # grpc++_reflection registers itself from a static initializer: with --as-needed (Debian's
 # default) the linker drops the library when nothing references it and reflection silently

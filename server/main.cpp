@@ -173,6 +173,10 @@ int serve(const ms::DaemonOptions& o, Signals& signals) {
   if (!o.token_file.empty()) auth = ms::TokenAuth(ms::TokenAuth::read_token_file(o.token_file));
 
   ms::SimulatorService service(jobs, auth, o.admission_threads, std::size_t(o.max_admitting));
+  if (!o.decks_dir.empty()) {
+    spdlog::info("the decks' data: {}", o.decks_found);
+    service.set_decks_dir(o.decks_dir);
+  }
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;

@@ -7,9 +7,35 @@
 
 #include <unistd.h>
 
+#include <filesystem>
+
+#include "spec/reference_dir.h"
+
 namespace metachron::server {
 
 namespace {
+
+// --decks: the decks' directory, canonical; it becomes the directory specs may name files
+// under, or must lie under the one --allowed-data-dir gave.
+void find_decks(DaemonOptions& o) {
+  namespace fs = std::filesystem;
+  const spec::ReferenceLocation where = spec::find_reference_dir(METACHRON_REFERENCE_DIR_BESIDE_CHECKOUT);
+  if (where.dir.empty()) throw OptionError("--decks: " + spec::describe(where));
+  std::error_code ec;
+  o.decks_dir = fs::weakly_canonical(fs::absolute(where.dir), ec).string();
+  if (ec) throw OptionError("--decks: cannot resolve '" + where.dir + "': " + ec.message());
+  o.decks_found = spec::describe(where);
+  std::string& allowed = o.manager.admission.allowed_data_dir;
+  if (allowed.empty()) {
+    allowed = o.decks_dir;
+    return;
+  }
+  const fs::path a = fs::weakly_canonical(fs::absolute(allowed), ec);
+  const fs::path rel = fs::path(o.decks_dir).lexically_relative(a);
+  if (ec || rel.empty() || *rel.begin() == "..")
+    throw OptionError("--decks: the decks' data (" + o.decks_dir + ") is not under --allowed-data-dir " + allowed +
+                      "; drop --allowed-data-dir or give one that holds it");
+}
 
 long long parse_int(const std::string& opt, const std::string& text, long long lo, long long hi) {
   char* end = nullptr;
@@ -106,6 +132,10 @@ Usage: metachrond [options]
                              with LIMIT_EXCEEDED and keeps its frames; 0 = no limit
   --allowed-data-dir DIR     geometry.lammps_data.path may name files under DIR (default: none,
                              only inline content is accepted)
+  --decks                    find the published decks' data (METACHRON_REFERENCE_DIR, then
+                             scripts/fetch-reference.sh's cache, then ../shared/reference beside
+                             the build's checkout): GetPreset(decks) names their files, and
+                             specs may name files under it (the --allowed-data-dir when none)
   --sync-interval-s S        fdatasync a running job's frames at most every S s (default 1); in a
                              pool, write them to the store every S s (default 0.5): the delay
                              before streams on any daemon see them
@@ -121,7 +151,7 @@ synced and resume at the next start on the same --data-dir, the process exits 0.
 
 DaemonOptions parse_options(int argc, const char* const* argv) {
   DaemonOptions o;
-  bool sync_given = false;
+  bool sync_given = false, decks = false;
   Limits& lim = o.manager.admission.limits;
   lim.max_threads_per_job = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   for (int i = 1; i < argc; ++i) {
@@ -195,6 +225,8 @@ DaemonOptions parse_options(int argc, const char* const* argv) {
       lim.max_job_wall_s = parse_double(arg, value(), 0, 1e8);
     } else if (arg == "--allowed-data-dir") {
       o.manager.admission.allowed_data_dir = path();
+    } else if (arg == "--decks") {
+      decks = true;
     } else if (arg == "--sync-interval-s") {
       o.manager.sync_interval_s = parse_double(arg, value(), 0, 3600);
       sync_given = true;
@@ -212,6 +244,7 @@ DaemonOptions parse_options(int argc, const char* const* argv) {
       throw OptionError("unknown option '" + arg + "'");
     }
   }
+  if (decks) find_decks(o);
   // A job must fit in the free space of the directory that keeps its frames (a pool's are in
   // the database, whose server's disk this daemon cannot see).
   if (!o.pooled()) o.manager.admission.data_dir = o.data_dir;

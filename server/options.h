@@ -19,6 +19,10 @@ struct DaemonOptions {
   std::string store = "sqlite";  // or a PostgreSQL connection string: a pool (pool_job_store.h)
   PoolOptions pool;
   bool pool_adopt_auth = false;  // --adopt-pool-auth (pool_auth.h)
+  // --decks: the decks' data, found like everywhere else (spec/reference_dir.h); GetPreset
+  // names its files for decks presets and admission accepts paths under it. "" = none.
+  std::string decks_dir;
+  std::string decks_found;  // how it was found, for the log
   ManagerOptions manager;
   int admission_threads = 2;       // threads that admit submissions (admission_pool.h)
   int max_admitting = 32;          // submissions waiting for them; more are refused

@@ -186,7 +186,15 @@ grpc::ServerUnaryReactor* SimulatorService::GetPreset(grpc::CallbackServerContex
       throw ApiError(ErrorCode::kNotFound, "no preset named '" + req.name() + "'; presets: " + known,
                      {{"name", "no preset named '" + req.name() + "'"}});
     }
-    spec = spec::make_preset(req.name());
+    spec::PresetOptions o;
+    if (req.decks()) {
+      if (decks_dir_.empty())
+        throw ApiError(ErrorCode::kFailedPrecondition,
+                       "this daemon has no decks' data: start it with --decks (after scripts/fetch-reference.sh)",
+                       {{"decks", "this daemon was started without --decks"}});
+      o.reference_dir = decks_dir_;
+    }
+    spec = spec::make_preset(req.name(), o);
   });
 }
 

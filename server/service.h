@@ -34,6 +34,9 @@ class SimulatorService final : public SimulatorBase {
         calls_(call_threads, call_backlog),
         admissions_(admission_threads, admission_backlog) {}
 
+  // Where GetPreset(decks) finds the decks' files ("" = this daemon has none: --decks).
+  void set_decks_dir(std::string dir) { decks_dir_ = std::move(dir); }
+
   grpc::ServerUnaryReactor* SubmitJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* req,
                                       grpc::ByteBuffer* out) override;
   grpc::ServerUnaryReactor* GetJob(grpc::CallbackServerContext* ctx, const grpc::ByteBuffer* req,
@@ -57,6 +60,7 @@ class SimulatorService final : public SimulatorBase {
                                       grpc::ByteBuffer* out, const char* method, F body);
   Jobs& jobs_;
   TokenAuth auth_;
+  std::string decks_dir_;
   WorkPool calls_;
   WorkPool admissions_;  // last: destroyed (drained, joined) first
 };

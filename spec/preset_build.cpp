@@ -224,7 +224,7 @@ v1::JobSpec build_preset(const PresetDef& p, const std::string& dir) {
   v->set_time_step_s(imported ? d.time_step_s : 0);
   v->set_duration_s(d.start_s + d.actuation_s);
   v->set_drag_time_s(kDragTimeS);
-  v->set_temperature(d.temperature_j);
+  v->set_temperature_j(d.temperature_j);
   v->set_seed(kSeed);
   s.mutable_output()->set_frame_interval_s(d.frame_interval_s);
   return s;

@@ -84,7 +84,7 @@ SolverSettings translate_solver(const v1::Solver& s) {
   o.time_step = s.time_step_s() * units::kTimePerS;
   o.duration = s.duration_s() * units::kTimePerS;
   o.drag_time = s.drag_time_s() * units::kTimePerS;
-  o.temperature = s.temperature() * units::kEnergyPerJ;
+  o.temperature = s.temperature_j() * units::kEnergyPerJ;
   o.seed = s.seed();
   o.threads = s.threads() == 0 ? 1 : static_cast<int>(s.threads());
   o.multi_rate = s.multi_rate();

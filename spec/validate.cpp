@@ -116,10 +116,10 @@ void validate_replicas(const v1::Solver& s, Checker& c) {
   if (s.replicas() > kMaxReplicas)
     c.add("solver.replicas", std::to_string(s.replicas()) + " must be <= " + std::to_string(kMaxReplicas) +
                                  " (allowed 0..64; 0 or 1 = one run)");
-  else if (s.replicas() > 1 && !(s.temperature() > 0))
+  else if (s.replicas() > 1 && !(s.temperature_j() > 0))
     c.add("solver.replicas", std::to_string(s.replicas()) +
-                                 " without noise (solver.temperature 0): every replica would be the same run "
-                                 "(allowed 0 or 1 without noise; up to 64 with solver.temperature > 0)");
+                                 " without noise (solver.temperature_j 0): every replica would be the same run "
+                                 "(allowed 0 or 1 without noise; up to 64 with solver.temperature_j > 0)");
 }
 
 void validate_solver_output(const v1::JobSpec& spec, Checker& c) {
@@ -133,12 +133,12 @@ void validate_solver_output(const v1::JobSpec& spec, Checker& c) {
                                     format_number(s.duration_s() / s.time_step_s()) +
                                     " steps, more than " + format_number(kMaxSteps));
   c.check("solver.drag_time_s", s.drag_time_s(), non_negative(kMaxDurationS));
-  c.check("solver.temperature", s.temperature(), non_negative(1e-3));
+  c.check("solver.temperature_j", s.temperature_j(), non_negative(1e-3));
   // The decks' thermostat is what detaches the tips from the adhesive floor (docs/validation.md);
   // backward Euler with steps 1e4-1e5 times the contact's time scale damps that noise away, so
   // an IMPLICIT run would silently lose it.
-  if (s.method() == v1::Solver::IMPLICIT && s.temperature() > 0)
-    c.add("solver.temperature", format_number(s.temperature()) +
+  if (s.method() == v1::Solver::IMPLICIT && s.temperature_j() > 0)
+    c.add("solver.temperature_j", format_number(s.temperature_j()) +
                                     " J with solver.method=IMPLICIT: the implicit solver has no "
                                     "thermostat (allowed 0 with IMPLICIT; up to 0.001 with EXPLICIT)");
   // An explicit-scale step (a preset's 0.3 us) makes the implicit solver take ~10^8 steps per

@@ -74,13 +74,13 @@ if(METACHRON_BUILD_SERVER)
   add_test(NAME PythonSweepOverTwoDaemons
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_sweep.py)
   set_tests_properties(PythonSweepOverTwoDaemons PROPERTIES TIMEOUT 120
-    ENVIRONMENT "PYTHONPATH=${METACHRON_PYTHON_DIR};METACHROND=$<TARGET_FILE:metachrond>")
-  # examples/first_notebook.ipynb executed against a local daemon (Debian's python3-nbconvert and
-  # python3-ipykernel).
+    ENVIRONMENT "PYTHONPATH=${METACHRON_PYTHON_DIR};METACHROND=$<TARGET_FILE:metachrond>;METACHRON_REFERENCE_DIR=${METACHRON_REFERENCE_DIR}")
+  # `pip install ./clients/python` into a fresh venv, then examples/first_notebook.ipynb executed
+  # on its kernel against a local daemon (Debian's python3-venv, python3-nbconvert, python3-ipykernel).
   add_test(NAME PythonNotebookRunsTopToBottom
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_notebook.py)
   set_tests_properties(PythonNotebookRunsTopToBottom PROPERTIES TIMEOUT 600
-    ENVIRONMENT "PYTHONPATH=${METACHRON_PYTHON_DIR};METACHROND=$<TARGET_FILE:metachrond>;${METACHRON_TEST_ENV}")
+    ENVIRONMENT "METACHROND=$<TARGET_FILE:metachrond>;${METACHRON_TEST_ENV}")
   # The same sweep submitted to a pool of three daemons on one throwaway PostgreSQL (issue 20).
   add_test(NAME PythonSweepOverAPool
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_pool_sweep.py)

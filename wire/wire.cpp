@@ -39,26 +39,36 @@ CiliumFrame get(const v1::CiliumFrame& c) {
 
 }  // namespace
 
-double exact_core_from_si(double si) {
-  if (!std::isfinite(si) || si == 0) return si * units::kLengthPerM;
-  // Multiplication by a constant is monotonic, so the preimages of `si` form a run of
-  // consecutive doubles around si / kSi; walk towards it from the first guess.
-  double x = si * units::kLengthPerM;
+namespace {
+// The double x with x * factor == value, nearest value / factor: multiplication by a constant
+// is monotonic, so the preimages of `value` form a run of consecutive doubles around
+// value / factor; walk towards it from the first guess.
+double exact_preimage(double value, double factor, double inverse) {
+  if (!std::isfinite(value) || value == 0) return value * inverse;
+  double x = value * inverse;
   for (int i = 0; i < 8; ++i) {
-    const double y = x * kSi;
-    if (y == si) return x;
-    x = std::nextafter(x, y < si ? INFINITY : -INFINITY);
+    const double y = x * factor;
+    if (y == value) return x;
+    x = std::nextafter(x, y < value ? INFINITY : -INFINITY);
   }
-  return si * units::kLengthPerM;
+  return value * inverse;
 }
+
+// Angles go out in degrees, like every angle the spec takes and the CSVs write.
+constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
+constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
+double exact_rad_from_deg(double deg) { return exact_preimage(deg, kDegPerRad, kRadPerDeg); }
+}  // namespace
+
+double exact_core_from_si(double si) { return exact_preimage(si, kSi, units::kLengthPerM); }
 
 void to_proto(const Frame& f, v1::Frame* out) {
   out->set_index(f.index);
   out->set_step(f.step);
   out->set_time_s(f.time * kSi);
-  out->set_field_angle_rad(f.field_angle);
+  out->set_field_angle_deg(f.field_angle * kDegPerRad);
   out->set_field_time_s(f.field_time * kSi);
-  out->set_body_rotation_rad(f.body_rotation);
+  out->set_body_rotation_deg(f.body_rotation * kDegPerRad);
   out->mutable_cilia()->Reserve(static_cast<int>(f.cilia.size()));
   for (const auto& c : f.cilia) put(c, out->add_cilia());
   put(f.substrate, out->mutable_substrate());
@@ -81,9 +91,9 @@ Frame from_proto(const v1::Frame& f) {
   out.index = f.index();
   out.step = f.step();
   out.time = exact_core_from_si(f.time_s());
-  out.field_angle = f.field_angle_rad();
+  out.field_angle = exact_rad_from_deg(f.field_angle_deg());
   out.field_time = exact_core_from_si(f.field_time_s());
-  out.body_rotation = f.body_rotation_rad();
+  out.body_rotation = exact_rad_from_deg(f.body_rotation_deg());
   out.cilia.reserve(f.cilia_size());
   for (const auto& c : f.cilia()) out.cilia.push_back(get(c));
   out.substrate = get(f.substrate());
@@ -115,8 +125,8 @@ void to_proto(const Summary& s, v1::JobSummary* out) {
   out->set_cilia(static_cast<std::uint32_t>(std::max(0, s.cilia)));
   put(s.centroid_field_start, out->mutable_centroid_field_start_m());
   out->set_has_body(s.has_body);
-  out->set_body_rotation_rad(s.body_rotation);
-  out->set_max_abs_body_rotation_rad(s.max_abs_body_rotation);
+  out->set_body_rotation_deg(s.body_rotation * kDegPerRad);
+  out->set_max_abs_body_rotation_deg(s.max_abs_body_rotation * kDegPerRad);
   out->set_rolled(s.rolled);
   out->set_has_contact(s.has_contact);
   out->set_mean_contact_nodes(s.mean_contact_nodes);

@@ -99,14 +99,14 @@ TEST(Checkpoint, MultiRateResumedRunIsBitIdentical) {
 }
 
 TEST(Checkpoint, ImplicitResumedRunIsBitIdentical) {
-  const Model m = crawler({"solver.duration_s=0.08", "solver.method=IMPLICIT", "solver.temperature=0",
+  const Model m = crawler({"solver.duration_s=0.08", "solver.method=IMPLICIT", "solver.temperature_j=0",
                            "output.frame_interval_s=0.005"});
   expect_same(run_with_stops(m, 20, {}), run_with_stops(m, 20, {5, 9}));
 }
 
 // BDF2 carries the previous step in the integrator's saved state.
 TEST(Checkpoint, ImplicitBdf2ResumedRunIsBitIdentical) {
-  const Model m = crawler({"solver.duration_s=0.08", "solver.method=IMPLICIT", "solver.temperature=0",
+  const Model m = crawler({"solver.duration_s=0.08", "solver.method=IMPLICIT", "solver.temperature_j=0",
                            "output.frame_interval_s=0.005", "solver.implicit_order=2"});
   ASSERT_EQ(m.solver.implicit_order, 2);
   expect_same(run_with_stops(m, 20, {}), run_with_stops(m, 20, {5, 9}));
@@ -140,7 +140,7 @@ Outcome extended(const Model& shorter, const Model& longer, double every_ms) {
 
 TEST(Checkpoint, ExtendedRunIsTheLongerRun) {
   const std::vector<std::string> multi = {"solver.multi_rate=true"};
-  const std::vector<std::string> implicit = {"solver.method=IMPLICIT", "solver.temperature=0",
+  const std::vector<std::string> implicit = {"solver.method=IMPLICIT", "solver.temperature_j=0",
                                              "output.frame_interval_s=0.005"};
   for (const auto& [sets, shorter_s, longer_s, every_ms] :
        {std::tuple{std::vector<std::string>{}, "0.021", "0.03", 4.0}, std::tuple{multi, "0.021", "0.03", 4.0},

@@ -46,7 +46,7 @@ spec::JobSpec crawler(const std::vector<std::string>& extra) {
   spec::JobSpec s = spec::make_preset("crawl-anti-6d", {""});
   for (const char* a : {"geometry.carpet.cilia_count=3", "geometry.carpet.mesh_size_m=0.0008",
                         "field.rotation_rate_deg_per_s=600", "field.start_time_s=0.01", "solver.duration_s=0.04",
-                        "output.frame_interval_s=0.002", "solver.temperature=0", "solver.time_step_s=0"})
+                        "output.frame_interval_s=0.002", "solver.temperature_j=0", "solver.time_step_s=0"})
     spec::apply_override(s, a);
   for (const auto& a : extra) spec::apply_override(s, a);
   return s;
@@ -126,7 +126,7 @@ TEST(NonUniformField, AUniformTableTurnedByItsProgramFollowsTheUniformField) {
 spec::JobSpec cilium_in_dipole(const std::vector<std::string>& extra) {
   spec::JobSpec s = spec::make_preset("single-cilium-0", {""});
   for (const char* a : {"field.magnitude_t=0", "solver.duration_s=0.03", "output.frame_interval_s=0.002",
-                        "solver.time_step_s=0", "solver.temperature=0"})
+                        "solver.time_step_s=0", "solver.temperature_j=0"})
     spec::apply_override(s, a);
   for (const auto& a : extra) spec::apply_override(s, a);
   return s;

@@ -17,7 +17,7 @@ namespace {
 using namespace metachron::paper;
 
 Run crawler(const char* method, const char* step = "solver.time_step_s=0") {
-  return run_spec(preset("crawl-anti-6d", {"field.rotation_rate_deg_per_s=300", "solver.temperature=0",
+  return run_spec(preset("crawl-anti-6d", {"field.rotation_rate_deg_per_s=300", "solver.temperature_j=0",
                                            "solver.duration_s=0.15", "output.frame_interval_s=0.005",
                                            "field.start_time_s=0.03", "geometry.carpet.mesh_size_m=0.0008",
                                            "geometry.carpet.cilia_count=3", "contact.self.enabled=false",
@@ -91,7 +91,7 @@ TEST(ImplicitContact, FollowsTheExplicitSolverOnTheAdhesiveFloor) {
 // solver") this took 762 steps of ~0.13 ms for these 0.2 s; now it keeps its 5-ms steps, and the
 // tip paths come closer to the explicit solver's as the step shrinks.
 spec::JobSpec pressing_cilia(const char* method, const char* step = "solver.time_step_s=0") {
-  return preset("crawl-anti-6d", {"field.rotation_rate_deg_per_s=300", "solver.temperature=0", "solver.duration_s=0.2",
+  return preset("crawl-anti-6d", {"field.rotation_rate_deg_per_s=300", "solver.temperature_j=0", "solver.duration_s=0.2",
                                   "output.frame_interval_s=0.01", "field.start_time_s=0.03",
                                   "geometry.carpet.mesh_size_m=0.0004", "geometry.carpet.cilia_count=2",
                                   "geometry.carpet.pitch_m=0.00105", std::string("solver.method=") + method, step});
@@ -140,7 +140,7 @@ struct LiftOffRun {
 };
 
 spec::JobSpec lifting_crawler(const char* method) {
-  return preset("crawl-anti-6d", {"field.rotation_rate_deg_per_s=299.988", "solver.temperature=0",
+  return preset("crawl-anti-6d", {"field.rotation_rate_deg_per_s=299.988", "solver.temperature_j=0",
                                   "solver.duration_s=0.15", "output.frame_interval_s=0.005", "field.start_time_s=0.05",
                                   "geometry.carpet.cilia_count=6", "contact.wall.cohesion_j_per_m2=0.015",
                                   std::string("solver.method=") + method, "solver.time_step_s=0",

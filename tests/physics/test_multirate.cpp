@@ -31,8 +31,8 @@ Run crawler(bool multi_rate, const std::vector<std::string>& extra = {}) {
 }
 
 TEST(MultiRate, LandsAndSticksLikeTheSingleRateStep) {
-  const paper::Run single = crawler(false, {"solver.temperature=0"});
-  const paper::Run multi = crawler(true, {"solver.temperature=0"});
+  const paper::Run single = crawler(false, {"solver.temperature_j=0"});
+  const paper::Run multi = crawler(true, {"solver.temperature_j=0"});
   ASSERT_GT(multi.model.substeps, 1) << "the floor must be stiffer than the lattice on this deck";
   EXPECT_EQ(single.model.substeps, 1);
   EXPECT_NEAR(multi.model.fine_time_step * multi.model.substeps, multi.model.time_step, 1e-15);

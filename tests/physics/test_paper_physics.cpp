@@ -17,7 +17,7 @@ constexpr double kDeg = 180 / std::numbers::pi;
 
 // Fast, deterministic settings shared by the reduced checks.
 std::vector<std::string> reduced(double duration_s) {
-  return {"field.rotation_rate_deg_per_s=300", "solver.temperature=0",
+  return {"field.rotation_rate_deg_per_s=300", "solver.temperature_j=0",
           "solver.duration_s=" + std::to_string(duration_s), "output.frame_interval_s=0.005"};
 }
 

@@ -20,7 +20,7 @@ START_S = 0.03
 def reduced_run(out_dir, preset="crawl-anti-6d", seed=None, tail_s=0.05):
     """One field cycle of the reduced crawler (3 cilia, coarse mesh, implicit), `tail_s` after it."""
     sets = ["field.rotation_rate_deg_per_s=300", "field.start_time_s=%g" % START_S,
-            "solver.duration_s=%g" % (START_S + PERIOD_S + tail_s), "solver.temperature=0",
+            "solver.duration_s=%g" % (START_S + PERIOD_S + tail_s), "solver.temperature_j=0",
             "solver.method=IMPLICIT", "solver.time_step_s=0", "output.frame_interval_s=0.01",
             "geometry.carpet.mesh_size_m=0.0008", "geometry.carpet.cilia_count=3",
             "contact.self.enabled=false"]

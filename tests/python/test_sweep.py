@@ -25,7 +25,7 @@ def tiny_spec(seed, duration_s=0.02):
         "magnetization": {"magnitude_a_per_m": 40000, "uniform_angle_deg": 0},
         "field": {"magnitude_t": 0.04, "rotation_rate_deg_per_s": 3600},
         "gravity": {"enabled": True},
-        "solver": {"duration_s": duration_s, "drag_time_s": 0.001, "temperature": 1e-9, "seed": seed},
+        "solver": {"duration_s": duration_s, "drag_time_s": 0.001, "temperature_j": 1e-9, "seed": seed},
         "output": {"frame_interval_s": 0.001},
     }
 
@@ -231,6 +231,38 @@ class SweepTest(unittest.TestCase):
             with self.assertRaises(ValueError) as unknown:
                 c.preset("crawl-anti-7d")
             self.assertIn("crawl-anti-6d", str(unknown.exception))
+            with self.assertRaises(ValueError) as no_decks:
+                c.preset("crawl-anti-6d", decks=True)
+            self.assertIn("--decks", str(no_decks.exception))
+
+
+class DecksTest(unittest.TestCase):
+    def test_a_daemon_with_decks_names_their_files(self):
+        """metachrond --decks finds the decks like the CLI and CMake (METACHRON_REFERENCE_DIR
+        first); GetPreset(decks) names their files and the daemon admits the spec."""
+        ref = os.environ.get("METACHRON_REFERENCE_DIR", "")
+        if not os.path.isdir(os.path.join(ref, "crawling")):
+            if os.environ.get("METACHRON_REQUIRE_REFERENCE") == "1":
+                self.fail(f"METACHRON_REQUIRE_REFERENCE=1 but no decks' data at '{ref}'")
+            self.skipTest(f"no decks' data at '{ref}' (scripts/fetch-reference.sh)")
+        root = tempfile.mkdtemp(prefix="metachron-decks-")
+        d = Daemon(root, "decks", extra=("--decks",))
+        try:
+            c = metachron.Client(d.address)
+            spec = c.preset("crawl-anti-6d", decks=True)
+            path = spec.geometry.lammps_data.path
+            self.assertTrue(path.startswith(os.path.realpath(ref)), path)
+            self.assertTrue(os.path.isfile(path), path)
+            self.assertEqual(c.validate(spec), [])
+            # Decks outside the directory specs may name files under: refused at the start.
+            other = subprocess.run([os.environ["METACHROND"], "--decks", "--allowed-data-dir", root,
+                                    "--data-dir", os.path.join(root, "other")], capture_output=True, text=True,
+                                   timeout=30)
+            self.assertNotEqual(other.returncode, 0)
+            self.assertIn("is not under --allowed-data-dir", other.stderr)
+        finally:
+            d.stop()
+            shutil.rmtree(root, ignore_errors=True)
 
 
 class ExamplesTest(unittest.TestCase):

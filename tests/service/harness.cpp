@@ -155,7 +155,7 @@ v1::JobSpec tiny_spec(double duration_s, double frame_interval_s, std::uint64_t 
   auto* sol = s.mutable_solver();
   sol->set_duration_s(duration_s);
   sol->set_drag_time_s(0.001);
-  sol->set_temperature(1e-9);
+  sol->set_temperature_j(1e-9);
   sol->set_seed(seed);
   s.mutable_output()->set_frame_interval_s(frame_interval_s);
   s.mutable_output()->set_full_state_every(5);

@@ -150,7 +150,7 @@ TEST(ServiceCli, RunReplicasAreTheRunsOfTheirSeeds) {
   EXPECT_NE(slurp(tmp / "reps/replicas.json").find("\"complete\": true"), std::string::npos);
 
   // Without noise every replica would be the same run: refused, naming the field.
-  Cli same = cli(tmp, "run " + quote(spec_path) + " --set solver.replicas=3 --set solver.temperature=0 --out " +
+  Cli same = cli(tmp, "run " + quote(spec_path) + " --set solver.replicas=3 --set solver.temperature_j=0 --out " +
                           quote(tmp / "same"));
   EXPECT_EQ(same.code, 2);
   EXPECT_NE(same.err.find("solver.replicas"), std::string::npos) << same.err;
@@ -318,7 +318,7 @@ TEST(ServiceCli, AnImplicitRunPrintsNoExplicitStabilityMargin) {
   EXPECT_NE(expl.out.find("clamped: it bends in place"), std::string::npos) << expl.out;
   EXPECT_EQ(expl.out.find("per field cycle"), std::string::npos) << expl.out;
   Cli impl = cli(tmp, "run " + quote(tmp / "spec.json") + " --out " + quote(tmp / "i") +
-                          " --progress=none --set solver.method=IMPLICIT --set solver.temperature=0 "
+                          " --progress=none --set solver.method=IMPLICIT --set solver.temperature_j=0 "
                           "--set solver.time_step_s=0");
   ASSERT_EQ(impl.code, 0) << impl.err;
   EXPECT_EQ(impl.out.find("margin"), std::string::npos) << impl.out;
@@ -326,7 +326,7 @@ TEST(ServiceCli, AnImplicitRunPrintsNoExplicitStabilityMargin) {
   EXPECT_NE(impl.out.find("us on average (implicit-euler"), std::string::npos) << impl.out;
   // A maximum implicit step far above the explicit limit is no warning either.
   Cli big = cli(tmp, "run " + quote(tmp / "spec.json") + " --out " + quote(tmp / "b") +
-                         " --progress=none --set solver.method=IMPLICIT --set solver.temperature=0 "
+                         " --progress=none --set solver.method=IMPLICIT --set solver.temperature_j=0 "
                          "--set solver.time_step_s=0.001");
   ASSERT_EQ(big.code, 0) << big.err;
   EXPECT_EQ(big.err.find("stability limit"), std::string::npos) << big.err;

@@ -119,7 +119,7 @@ TEST(Presets, EveryPresetCarriesItsDecksLoads) {
       EXPECT_NEAR(s.solver().duration_s(), x.duration_s, 1e-12);
       EXPECT_EQ(s.solver().time_step_s(), imported ? x.dt_s : 0.0);
       EXPECT_EQ(s.solver().drag_time_s(), 1e-3);
-      EXPECT_EQ(s.solver().temperature(), x.kt_j);
+      EXPECT_EQ(s.solver().temperature_j(), x.kt_j);
       EXPECT_EQ(s.solver().seed(), 699483u);
       EXPECT_TRUE(s.gravity().enabled());
       EXPECT_EQ(s.gravity().g_m_per_s2(), x.g);

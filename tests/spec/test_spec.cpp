@@ -84,6 +84,10 @@ TEST(SpecJson, UnknownFieldIsAnErrorNamingIt) {
   errors = errors_of([] { parse_spec_json(R"({"solverr": {}})"); });
   EXPECT_TRUE(has_error(errors, "solverr", "unknown field"));
 
+  // A field renamed for its unit is refused with its new name, not a guess.
+  errors = errors_of([] { parse_spec_json(R"({"solver": {"temperature": 1e-9}})"); });
+  EXPECT_TRUE(has_error(errors, "solver.temperature", "renamed 'temperature_j' (the same k_B T, in joules)"));
+
   errors = errors_of([] {
     parse_spec_json(R"({"constraints": {"clamped": [{}, {"max_m": {"w": 1}}]}})");
   });
@@ -173,6 +177,7 @@ TEST(SpecOverride, ErrorsNameThePath) {
   const Case cases[] = {
       {"field.magnitud_t=1", "field.magnitud_t", "did you mean 'magnitude_t'"},
       {"fieldd.magnitude_t=1", "fieldd", "unknown field"},
+      {"solver.temperature=1e-9", "solver.temperature", "renamed 'temperature_j'"},
       {"field.magnitude_t=strong", "field.magnitude_t", "expected a number"},
       {"field.magnitude_t=", "field.magnitude_t", "expected a number"},
       {"field.clockwise=maybe", "field.clockwise", "true or false"},
@@ -256,11 +261,11 @@ TEST(SpecValidate, MalformedSpecsReportTheFieldPath) {
       {"too many frames", [](JobSpec& s) { s.mutable_output()->set_frame_interval_s(1e-12); },
        "output.frame_interval_s", "frames"},
       {"threads", [](JobSpec& s) { s.mutable_solver()->set_threads(65); }, "solver.threads", "<= 64"},
-      {"temperature", [](JobSpec& s) { s.mutable_solver()->set_temperature(-1e-9); }, "solver.temperature", ">= 0"},
+      {"temperature", [](JobSpec& s) { s.mutable_solver()->set_temperature_j(-1e-9); }, "solver.temperature_j", ">= 0"},
       {"noise with the implicit solver", [](JobSpec& s) {
-         s.mutable_solver()->set_temperature(1e-9);
+         s.mutable_solver()->set_temperature_j(1e-9);
          s.mutable_solver()->set_method(v1::Solver::IMPLICIT);
-       }, "solver.temperature", "allowed 0 with IMPLICIT"},
+       }, "solver.temperature_j", "allowed 0 with IMPLICIT"},
       {"explicit step with the implicit solver", [](JobSpec& s) {
          s.mutable_solver()->set_time_step_s(3e-7);
          s.mutable_solver()->set_method(v1::Solver::IMPLICIT);
@@ -283,7 +288,7 @@ TEST(SpecValidate, MalformedSpecsReportTheFieldPath) {
        "allowed 0..64"},
       {"replicas without noise", [](JobSpec& s) {
          s.mutable_solver()->set_replicas(4);
-         s.mutable_solver()->set_temperature(0);
+         s.mutable_solver()->set_temperature_j(0);
        }, "solver.replicas", "every replica would be the same run"},
       {"field too strong", [](JobSpec& s) { s.mutable_field()->set_magnitude_t(100); }, "field.magnitude_t", "<= 10"},
       {"negative rate", [](JobSpec& s) { s.mutable_field()->set_rotation_rate_deg_per_s(-30); },

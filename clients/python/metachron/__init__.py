@@ -13,10 +13,10 @@
     for j in metachron.as_completed(jobs):
         tips = j.arrays()["tips_m"]       # numpy, frames x cilia x 3
 
-The package is assembled at build time (BUILD/python/metachron): these modules next to the
-stubs generated from proto/metachron/v1/*.proto (metachron.v1.*_pb2). Debian's python3-grpcio
-and python3-protobuf are all it needs; metachron.plot (figures from a run folder) needs
-python3-matplotlib and python3-numpy instead.
+Install it with `pip install --no-build-isolation ./clients/python` (clients/python/README.md;
+the gRPC stubs, metachron.v1.*_pb2, are generated from proto/ as it installs), or use the copy
+the C++ build assembles in BUILD/python. Debian's python3-grpcio, python3-protobuf and
+python3-numpy are all it needs; plots need python3-matplotlib, Job.dataframe() python3-pandas.
 """
 # The client's names are imported on first use, so that `python3 -m metachron.plot` (and
 # metachron.spec) work without the grpc packages and the generated stubs.
@@ -25,7 +25,8 @@ _LAZY = {
     "load_spec": "metachron.spec", "set_path": "metachron.spec", "SpecError": "metachron.spec",
     "UnknownEnumValue": "metachron.spec",
     "SweepResult": "metachron.sweep", "sweep": "metachron.sweep",
-    "Job": "metachron.jobs", "as_completed": "metachron.jobs",
+    "Job": "metachron.jobs", "as_completed": "metachron.jobs", "replicate": "metachron.jobs",
+    "Replicates": "metachron.jobs",
 }
 
 __all__ = list(_LAZY)

@@ -138,13 +138,15 @@ class Client:
         return self._stub.ValidateSpec(simulator_pb2.ValidateSpecRequest(spec=spec), timeout=300,
                                        metadata=self._metadata)
 
-    def preset(self, name):
-        """A preset's spec (JobSpec) from the daemon: no C++ build needed on this side."""
+    def preset(self, name, decks=False):
+        """A preset's spec (JobSpec) from the daemon: no C++ build needed on this side.
+        decks=True: on the decks' own mesh and force files, as the daemon finds them (it must
+        run with --decks; ValueError naming that otherwise)."""
         try:
-            return self._stub.GetPreset(simulator_pb2.GetPresetRequest(name=name), timeout=self._timeout,
-                                        metadata=self._metadata)
+            return self._stub.GetPreset(simulator_pb2.GetPresetRequest(name=name, decks=decks),
+                                        timeout=self._timeout, metadata=self._metadata)
         except grpc.RpcError as e:
-            if e.code() == grpc.StatusCode.NOT_FOUND:
+            if e.code() in (grpc.StatusCode.NOT_FOUND, grpc.StatusCode.FAILED_PRECONDITION):
                 raise ValueError(e.details()) from None
             raise
 

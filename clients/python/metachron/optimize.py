@@ -122,8 +122,8 @@ class Study:
         self.k = _number("seeds.k", seeds.get("k", 1.0))
         if self.aggregate == "mean-k-se" and self.seed_count < 2:
             raise StudyError("seeds.aggregate", "mean-k-se needs seeds.count >= 2 (a standard error)")
-        if self.seed_count > 1 and not self.base.solver.temperature > 0:
-            raise StudyError("seeds.count", f"{self.seed_count} seeds of a run without noise (solver.temperature 0) "
+        if self.seed_count > 1 and not self.base.solver.temperature_j > 0:
+            raise StudyError("seeds.count", f"{self.seed_count} seeds of a run without noise (solver.temperature_j 0) "
                                             "are one run repeated")
         budget = doc.get("budget")
         if not isinstance(budget, dict) or "trials" not in budget:
