@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "bench/bench_args.h"
-#include "bench/paper_runs.h"
+#include "validation/paper_runs.h"
 #include "core/solver/integrator.h"
 
 using namespace metachron;

@@ -21,8 +21,8 @@
 #include <vector>
 
 #include "bench/bench_args.h"
-#include "bench/field_sets.h"
-#include "bench/paper_runs.h"
+#include "validation/field_sets.h"
+#include "validation/paper_runs.h"
 
 using namespace metachron;
 using namespace metachron::paper;
@@ -53,7 +53,7 @@ Result run_one(const std::string& preset_name, const std::string& ref, const std
                double start_s, int threads, const std::vector<std::string>& extra) {
   std::vector<std::string> sets = {"solver.temperature_j=0", "solver.time_step_s=0",
                                    "solver.threads=" + std::to_string(threads), "solver.method=" + method};
-  for (auto& s : bench::field_period_sets(period_s, start_s, bench::end_of_cycles(period_s, start_s, 1), 120))
+  for (auto& s : paper::field_period_sets(period_s, start_s, paper::end_of_cycles(period_s, start_s, 1), 120))
     sets.push_back(s);
   sets.insert(sets.end(), extra.begin(), extra.end());
   Result r{run_spec(preset(preset_name, sets, ref))};

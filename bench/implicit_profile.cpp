@@ -12,20 +12,33 @@
 // --save-at writes the state at T s to FILE (raw, this build only); --load starts from it.
 // --tips writes, at the end of every window, the time and each cilium's tip (centroid of its tip
 // face) as CSV: t_s, then x, z (mm) per cilium — to compare solver variants with each other.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <cstdlib>
 #include <string>
 
-#include "bench/field_sets.h"
-#include "bench/lift_off_deck.h"
-#include "bench/paper_runs.h"
+#include "bench/bench_args.h"
+#include "validation/field_sets.h"
+#include "validation/paper_runs.h"
 #include "core/solver/implicit_euler.h"
 
 using namespace metachron;
 
 namespace {
+// One row of tips: t_s, then each cilium's tip (centroid of its tip face) as x, z in mm.
+void write_tip_row(std::FILE* f, const Model& m, const State& s) {
+  std::fprintf(f, "%.6f", s.time * 1e-3);
+  for (const auto& c : m.cilia) {
+    double x = 0, z = 0;
+    for (int i : c.tip_nodes) x += s.x[3 * i], z += s.x[3 * i + 2];
+    const double k = 1.0 / std::max<std::size_t>(1, c.tip_nodes.size());
+    std::fprintf(f, ",%.7f,%.7f", x * k, z * k);
+  }
+  std::fprintf(f, "\n");
+}
+
 // Raw dump of a state (same build, same model) so that a hard stretch can be rerun from it.
 template <class T>
 void put(std::ofstream& o, const std::vector<T>& v) {
@@ -75,13 +88,8 @@ int profile(int argc, char** argv) {
   double save_at = -1;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto value = [&]() -> double {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "implicit_profile: %s needs a value\n", a.c_str());
-        std::exit(2);
-      }
-      return std::atof(argv[++i]);
-    };
+    const auto fail = [](const std::string& why) { std::fprintf(stderr, "implicit_profile: %s\n", why.c_str()); };
+    auto value = [&]() -> double { return std::atof(bench::flag_value(argc, argv, i, fail).c_str()); };
     if (a == "--preset" && i + 1 < argc) preset_name = argv[++i];
     else if (a == "--period-s") period_s = value();
     else if (a == "--start-s") start_s = value();
@@ -124,7 +132,7 @@ int profile(int argc, char** argv) {
   if (duration_s <= 0) duration_s = start_s + period_s;
   std::vector<std::string> sets = {"solver.temperature_j=0", "solver.time_step_s=0", "solver.method=IMPLICIT",
                                    "solver.threads=" + std::to_string(threads)};
-  for (auto& s : bench::field_period_sets(period_s, start_s, duration_s, 120)) sets.push_back(s);
+  for (auto& s : paper::field_period_sets(period_s, start_s, duration_s, 120)) sets.push_back(s);
   sets.insert(sets.end(), extra_sets.begin(), extra_sets.end());
   const Model m = spec::prepare(paper::preset(preset_name, sets, ref)).model;
   State s = initial_state(m);
@@ -152,7 +160,7 @@ int profile(int argc, char** argv) {
     return 2;
   }
   auto write_tips = [&]() {
-    if (tips) bench::write_tip_row(tips, m, s);
+    if (tips) write_tip_row(tips, m, s);
   };
   ImplicitEuler::Stats last = solver.stats();
   double t_last = s.time;

@@ -7,7 +7,7 @@
 //            opposite directions, anti-6d is the fastest (paper: about 2.5 mm per cycle).
 //   gait     a finished crawl run in --out (Fig. 6-7): groups of cilia on the floor, x friction
 //            per cilium, tip x ranges against twice the cilium length, the centroid's crawl in
-//            each half of the cycle, over the last 2.5 cycles (bench/gait.h); and the crawl of
+//            each half of the cycle, over the last 2.5 cycles (validation/gait.h); and the crawl of
 //            every whole cycle of the run
 // Usage: paper_checks single|wave|rolling|crawl|gait [--method EXPLICIT|IMPLICIT] [--reduced]
 //          [--reference-dir DIR] [--duration-s S] [--period-s P] [--threads N] [--out DIR]
@@ -27,7 +27,7 @@
 //                    the presets by their mean speed against the seeds' scatter
 //   --jobs N         crawl: N runs at once (each on --threads threads)
 //   --resume         crawl, rolling: read back the runs that already finished in --out with the
-//                    same spec instead of running them again (bench/run_store.h), and go on
+//                    same spec instead of running them again (validation/run_store.h), and go on
 //                    with an unfinished one from its last checkpoint (DIR/<run>/checkpoint.bin,
 //                    every 1/20 of the run), so a study grows across sittings and a run of
 //                    hours survives the end of one: the same command again (more --seeds);
@@ -49,10 +49,10 @@
 #include <thread>
 
 #include "bench/bench_args.h"
-#include "bench/gait.h"
-#include "bench/paper_runs.h"
-#include "bench/run_store.h"
-#include "bench/seed_scatter.h"
+#include "validation/gait.h"
+#include "validation/paper_runs.h"
+#include "validation/run_store.h"
+#include "validation/seed_scatter.h"
 #include "core/observe/output.h"
 #include "core/util/units.h"
 

@@ -9,7 +9,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "bench/paper_runs.h"
+#include "bench/bench_args.h"
+#include "validation/paper_runs.h"
 #include "core/solver/tangent_factor.h"
 #include "core/solver/tangent_matrix.h"
 
@@ -52,8 +53,9 @@ int main(int argc, char** argv) {
   double h = 30;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--preset" && i + 1 < argc) preset_name = argv[++i];
-    else if (a == "--h-ms" && i + 1 < argc) h = std::atof(argv[++i]);
+    const auto fail = [](const std::string& why) { std::fprintf(stderr, "tangent_factor: %s\n", why.c_str()); };
+    if (a == "--preset") preset_name = bench::flag_value(argc, argv, i, fail);
+    else if (a == "--h-ms") h = std::atof(bench::flag_value(argc, argv, i, fail).c_str());
     else if (!a.empty() && a[0] != '-') ref = a;
     else {
       std::fprintf(stderr, "usage: tangent_factor [REF_DIR] [--preset NAME] [--h-ms H]\n");

@@ -29,6 +29,19 @@ def stats(values):
     return mean, se, n, (mean - t * se, mean + t * se)
 
 
+FIGURES = [
+    ("fig2_single_cilia", "Fig. 2: a clamped cilium's tip path over a 12-s cycle at four magnetization angles "
+     "(implicit, no noise)"),
+    ("fig4_rolling", "Fig. 4 and the 60-mT threshold: the rolling deck's centroid against time at each load, "
+     "and the body rotation per cycle of every seed against the load"),
+    ("fig5a_10d_pair", "Fig. 5a: anti-10d against sym-10d, each seed's first cycle and the 95 % intervals"),
+    ("fig5b_crawl_by_pattern", "Fig. 5b: the crawl per cycle of the seven patterns, every seed and mean ± SE, "
+     "the paper's 2.5 mm marked"),
+    ("fig6b_7/friction", "Fig. 6b: the floor force x and the contact nodes per cilium over anti-6d's 4 cycles "
+     "(seed 3)"),
+    ("fig6b_7/tip_x", "Fig. 7: the tips' x bands and the centroid over the same run"),
+    ("fig6b_7/tip_paths", "Fig. 7a: every tip's x-z path over the run's last cycle"),
+]
 DIGITS = {"deg": 1}  # decimals by unit; 3 otherwise
 
 
@@ -108,9 +121,16 @@ def page(data):
     lines += ["", "Conditions of each check:", ""]
     for check in data["checks"]:
         lines.append(f"- **{check['id']}** ({check['figure']}): {check['conditions']}.")
-    lines += ["", "Not on this page yet (docs/validation.md has them, at other conditions or one seed): Fig. 2 (the",
-              "single cilium's tip paths), Fig. 3 (the metachronal wave's direction), Fig. 6 (the friction map),",
-              "Fig. 7 (the tips on the floor over a cycle).", ""]
+    lines += ["", "## Figures, ours beside the paper's", "",
+              "Drawn from `results/` (paper_checks.json and the run folders' small files in results/runs/) by",
+              "`metachron plot results --out docs/figures`; ctest `PaperFigures.DrawnFromTheCommittedData` checks",
+              "that they are what the data gives.", ""]
+    for name, what in FIGURES:
+        lines.append(f"- [{name}](figures/{name}.png) — {what}")
+    lines += ["", "Not on this page yet: Fig. 3 (the metachronal wave's direction; docs/validation.md has it",
+              "without noise), Fig. 5a's centroid against time for every seed (the runs' frames were lost with",
+              "their machines before results/ kept them; the per-seed crawl is drawn), Fig. 6-7 across seeds",
+              "(one 4-cycle run's are drawn).", ""]
     return "\n".join(lines)
 
 

@@ -125,11 +125,18 @@ set_tests_properties(StudyArchiveResumesOnAnotherMachine PROPERTIES TIMEOUT 120)
 # under a minute on one core; the full-size runs are bench/paper_checks (docs/validation.md).
 file(GLOB PHYSICS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/physics/*.cpp)
 add_executable(physics_tests ${PHYSICS_TEST_SOURCES})
-target_link_libraries(physics_tests PRIVATE metachron_spec GTest::gtest_main)
+target_link_libraries(physics_tests PRIVATE metachron_validation GTest::gtest_main)
 gtest_discover_tests(physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS physics ENVIRONMENT "${METACHRON_TEST_ENV}")
 
 # docs/paper.md is what scripts/paper_page.py makes of results/paper_checks.json (issue 36).
 add_test(NAME PaperPage.MatchesItsData COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/paper_page.py --check)
+# docs/figures/ is what `metachron plot results --out docs/figures` draws from results/ (issue 36).
+if(METACHRON_BUILD_SERVER)
+  add_test(NAME PaperFigures.DrawnFromTheCommittedData
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_paper_figures.py)
+  set_tests_properties(PaperFigures.DrawnFromTheCommittedData PROPERTIES TIMEOUT 300
+    ENVIRONMENT "PYTHONPATH=${METACHRON_PYTHON_DIR};MPLBACKEND=Agg")
+endif()
 
 # The fuzz targets (fuzz/, run by scripts/fuzz.sh with clang) replayed in this build on the
 # inputs that once crashed them (fuzz/regressions/<target>/) and, for the spec, the examples.

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <tuple>
 
-#include "bench/paper_runs.h"
+#include "validation/paper_runs.h"
 #include "core/checkpoint.h"
 
 namespace metachron {

@@ -1,10 +1,10 @@
-// bench/gait.h: the gait statistics of paper_checks gait on frames made by hand, and read back
+// validation/gait.h: the gait statistics of paper_checks gait on frames made by hand, and read back
 // from result files written by ResultWriter.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
-#include "bench/gait.h"
+#include "validation/gait.h"
 #include "core/observe/output.h"
 
 namespace metachron::paper {

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "bench/paper_runs.h"
+#include "validation/paper_runs.h"
 #include "core/model/compile.h"
 #include "core/solver/implicit_euler.h"
 #include "core/solver/integrator.h"

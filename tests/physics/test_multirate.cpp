@@ -7,8 +7,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "bench/paper_runs.h"
-#include "bench/seed_scatter.h"
+#include "validation/paper_runs.h"
+#include "validation/seed_scatter.h"
 #include "core/solver/integrator.h"
 #include "core/solver/multirate_verlet.h"
 

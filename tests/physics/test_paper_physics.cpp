@@ -8,7 +8,7 @@
 
 #include <numbers>
 
-#include "bench/paper_runs.h"
+#include "validation/paper_runs.h"
 
 namespace metachron::paper {
 namespace {

@@ -1,13 +1,13 @@
-// paper_checks crawl --resume reads finished runs back (bench/run_store.h): only a run of the
+// paper_checks crawl --resume reads finished runs back (validation/run_store.h): only a run of the
 // same spec counts, and the figures it reads are the ones the run wrote.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
-#include "bench/field_sets.h"
-#include "bench/paper_runs.h"
-#include "bench/run_store.h"
+#include "validation/field_sets.h"
+#include "validation/paper_runs.h"
+#include "validation/run_store.h"
 #include "core/observe/output.h"
 
 namespace metachron::paper {
@@ -128,7 +128,7 @@ namespace {
 // The benchmarks' period overrides keep nine digits: the 1.20005-s period's frame interval is
 // 0.0100004167 s, not std::to_string's 0.010000; the decks' period is stated once.
 TEST(BenchFieldSets, PeriodOverridesKeepTheirDigits) {
-  const auto sets = bench::field_period_sets(1.20005, 0.05, bench::end_of_cycles(1.20005, 0.05, 2), 120);
+  const auto sets = paper::field_period_sets(1.20005, 0.05, paper::end_of_cycles(1.20005, 0.05, 2), 120);
   ASSERT_EQ(sets.size(), 4u);
   EXPECT_EQ(sets[0], "field.rotation_rate_deg_per_s=299.987501");
   EXPECT_EQ(sets[1], "field.start_time_s=0.05");

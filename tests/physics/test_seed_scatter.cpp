@@ -1,10 +1,10 @@
-// The ranking of noisy crawl speeds that paper_checks crawl --seeds reports (bench/seed_scatter.h).
+// The ranking of noisy crawl speeds that paper_checks crawl --seeds reports (validation/seed_scatter.h).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "bench/seed_scatter.h"
+#include "validation/seed_scatter.h"
 
 namespace metachron::paper {
 namespace {

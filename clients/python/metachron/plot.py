@@ -16,6 +16,11 @@ friction.csv, summary.json, spec.json); a run still going (no summary.json yet, 
 and plots.json: the data each figure draws, as plotted (for checks and for replotting elsewhere).
 A run without a floor (no friction rows) gets no friction figure.
 
+    python3 -m metachron.plot RESULTS_DIR [--out DIR]
+
+RESULTS_DIR holds paper_checks.json and runs/ (the repository's results/): the paper's figures,
+ours beside theirs (metachron/paper_figures.py).
+
     python3 -m metachron.plot STUDY_DIR [--out DIR]
 
 STUDY_DIR is a folder of run folders (a sweep, `paper_checks crawl --out DIR`): one figure,
@@ -121,9 +126,12 @@ def _select(ts, t0, t1):
 
 def save_figure(fig, out_dir, name, written):
     """NAME.png and NAME.svg in out_dir, their paths appended to `written` (the figures' one style)."""
+    import matplotlib
+
+    matplotlib.rcParams["svg.hashsalt"] = "metachron"  # the same SVG from the same data
     for ext in ("png", "svg"):
         path = os.path.join(out_dir, f"{name}.{ext}")
-        fig.savefig(path, dpi=120)
+        fig.savefig(path, dpi=120, metadata={"Date": None} if ext == "svg" else None)
         written.append(path)
 
 
@@ -404,7 +412,11 @@ def main(argv=None):
         return 1
     try:
         is_run = os.path.isfile(os.path.join(args.run_dir, "tips.csv"))
-        if not is_run and os.path.isdir(args.run_dir) and study_runs(args.run_dir) != ([], []):
+        from metachron import paper_figures
+
+        if paper_figures.is_results_dir(args.run_dir):
+            written = paper_figures.plot_results(args.run_dir, args.out)
+        elif not is_run and os.path.isdir(args.run_dir) and study_runs(args.run_dir) != ([], []):
             written = plot_study(args.run_dir, args.out)
         elif not is_run and os.path.isdir(args.run_dir):
             raise FileNotFoundError(f"{args.run_dir}: no tips.csv and no run folders in it: neither a run folder "

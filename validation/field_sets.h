@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace metachron::bench {
+namespace metachron::paper {
 
 // "path=value" with value as %.9g.
 inline std::string set_number(const char* path, double value) {
@@ -31,4 +31,4 @@ inline double end_of_cycles(double period_s, double start_s, double cycles) {
   return start_s + cycles * period_s * (1 + 1e-9);
 }
 
-}  // namespace metachron::bench
+}  // namespace metachron::paper
