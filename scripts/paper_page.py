@@ -42,6 +42,41 @@ FIGURES = [
     ("fig6b_7/tip_x", "Fig. 7: the tips' x bands and the centroid over the same run"),
     ("fig6b_7/tip_paths", "Fig. 7a: every tip's x-z path over the run's last cycle"),
 ]
+def incomplete_beta(a, b, x):
+    """The regularized incomplete beta function I_x(a, b), by its continued fraction (Lentz)."""
+    if x <= 0 or x >= 1:
+        return 0.0 if x <= 0 else 1.0
+    if x > (a + 1) / (a + b + 2):
+        return 1.0 - incomplete_beta(b, a, 1 - x)
+    front = math.exp(math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b) + a * math.log(x) + b * math.log1p(-x)) / a
+    f, c, d = 1.0, 1.0, 0.0
+    for i in range(400):
+        m = i // 2
+        if i == 0:
+            num = 1.0
+        elif i % 2 == 0:
+            num = m * (b - m) * x / ((a + 2 * m - 1) * (a + 2 * m))
+        else:
+            num = -(a + m) * (a + b + m) * x / ((a + 2 * m) * (a + 2 * m + 1))
+        d = 1.0 + num * d
+        d = 1.0 / (d if abs(d) > 1e-300 else 1e-300)
+        c = 1.0 + num / (c if abs(c) > 1e-300 else 1e-300)
+        f *= c * d
+        if abs(c * d - 1.0) < 1e-14:
+            break
+    return front * (f - 1.0)
+
+
+def welch(a, b):
+    """Welch's t of mean(a) - mean(b), its Welch-Satterthwaite dof, and the one-sided p that a's
+    mean is not above b's (Student's t tail)."""
+    va, vb = statistics.variance(a) / len(a), statistics.variance(b) / len(b)
+    t = (statistics.mean(a) - statistics.mean(b)) / math.sqrt(va + vb)
+    dof = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1))
+    p = 0.5 * incomplete_beta(dof / 2, 0.5, dof / (dof + t * t))
+    return t, dof, (p if t > 0 else 1 - p)
+
+
 DIGITS = {"deg": 1}  # decimals by unit; 3 otherwise
 
 
@@ -92,7 +127,14 @@ def verdict(check):
         order = sorted(means, key=means.get, reverse=True)
         ok = order[0] == c["group"]
         ranking = ", ".join(f"{g.replace('crawl-', '')} {fmt(means[g])} ({len(groups[g])})" for g in order)
-        return ("agrees" if ok else "disagrees"), f"ranking by mean (seeds): {ranking}"
+        first, second = order[0], order[1]
+        t, dof, p = welch(list(groups[first].values()), list(groups[second].values()))
+        test = (f"; {first.replace('crawl-', '')} against the next, {second.replace('crawl-', '')}: Welch t {t:.2f}, "
+                f"{dof:.1f} dof, one-sided p {p:.3f}")
+        # The ranking is a test: the group must lead the next by Welch's t at one-sided p < 0.05;
+        # leading without it is open, and another group leading is a disagreement.
+        verdict_word = ("agrees" if p < 0.05 else "open") if ok else "disagrees"
+        return verdict_word, f"ranking by mean (seeds): {ranking}{test}"
     if kind == "fraction":
         v = groups[c["group"]].values()
         mean = statistics.mean(v)
