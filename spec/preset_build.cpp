@@ -27,7 +27,7 @@ constexpr Deck kDecks[] = {
      0.048, -90, false, 0, 12.0, 5e-7, 1e-10, +9.8, 0.1},
     {Scenario::kRolling, "rolling", "metachronal_antiplectic/carpet_8x1.lam", 8, 2000, 0.036, 90,
      true, 0.3, 60.0, 3e-7, 1e-9, -9.8, 0.1},
-    {Scenario::kCrawling, "crawling", "crawling/robot_20x1.lam", 20, 3000, 0.018, 90, true, 0.3,
+    {Scenario::kCrawling, "crawling", "crawling/robot_20x1.lam", 20, kCiliaDensityKgM3, 0.018, 90, true, 0.3,
      48.0, 3e-7, 1e-9, -9.8, 0.1},
 };
 
@@ -236,14 +236,15 @@ std::string describe_preset(const PresetDef& p) {
   std::ostringstream o;
   switch (p.scenario) {
     case Scenario::kSingle:
-      o << "Clamped single cilium (diameter 0.8 x 4 mm, density 2390), magnetization "
+      o << "Clamped single cilium (diameter 0.8 x 4 mm, density " << num(d.cilia_density) << "), magnetization "
         << num(p.theta0_deg) << " deg (" << (p.theta0_deg == 90 ? "along the axis" :
                                              p.theta0_deg == 0 ? "across the axis, +x" : "from +x")
         << "). Paper Fig. 2 (tip path).";
       break;
     case Scenario::kMetachronal:
       o << "8-cilium carpet hanging from its clamped substrate (the deck's upside-down model, "
-           "gravity +z), density 4000; "
+           "gravity +z), density "
+        << num(d.cilia_density) << "; "
         << (p.step_deg > 0 ? "symplectic" : "antiplectic") << " wave theta_i = " << num(p.theta0_deg)
         << (p.step_deg > 0 ? " + " : " - ") << num(std::abs(p.step_deg))
         << " deg (i-1), k = " << num(p.step_deg * std::numbers::pi / 180 / kPitchM)
@@ -252,13 +253,14 @@ std::string describe_preset(const PresetDef& p) {
         << (p.step_deg > 0 ? "+x" : "-x") << ").";
       break;
     case Scenario::kRolling:
-      o << "Free 8-cilium robot on the floor (cilia density 2000: the metachronal mesh with "
+      o << "Free 8-cilium robot on the floor (cilia density " << num(d.cilia_density)
+        << ": the metachronal mesh with "
            "re-derived masses), antiplectic theta_i = 225 - 42.5 deg (i-1); DMT floor and self "
            "contact. Paper: rolling.";
       break;
     case Scenario::kCrawling: {
       const double n = p.step_deg == 0 ? 0 : 180 / std::abs(p.step_deg);
-      o << "20-cilium robot crawling on the floor (cilia density 3000), theta_i = "
+      o << "20-cilium robot crawling on the floor (cilia density " << num(d.cilia_density) << "), theta_i = "
         << num(p.theta0_deg) << (p.step_deg < 0 ? " - " : " + ") << num(std::abs(p.step_deg))
         << " deg (i-1)";
       if (n > 0)
