@@ -27,7 +27,7 @@ constexpr Deck kDecks[] = {
      0.048, -90, false, 0, 12.0, 5e-7, 1e-10, +9.8, 0.1},
     {Scenario::kRolling, "rolling", "metachronal_antiplectic/carpet_8x1.lam", 8, 2000, 0.036, 90,
      true, 0.3, 60.0, 3e-7, 1e-9, -9.8, 0.1},
-    {Scenario::kCrawling, "crawling", "crawling/robot_20x1.lam", 20, kCiliaDensityKgM3, 0.018, 90, true, 0.3,
+    {Scenario::kCrawling, "crawling", "crawling/robot_20x1.lam", 20, defaults::kCiliaDensityKgM3, 0.018, 90, true, 0.3,
      48.0, 3e-7, 1e-9, -9.8, 0.1},
 };
 
