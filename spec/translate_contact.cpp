@@ -17,6 +17,7 @@ ct::NormalModel normal(C::NormalModel m) {
     case C::HERTZ: return ct::NormalModel::kHertz;
     case C::HERTZ_MATERIAL: return ct::NormalModel::kHertzMaterial;
     case C::JKR: return ct::NormalModel::kJkr;
+    case C::COHESIVE_ZONE: return ct::NormalModel::kCohesiveZone;
     default: return ct::NormalModel::kDmt;  // DMT and unspecified (the decks')
   }
 }
@@ -93,6 +94,7 @@ ContactSettings to_contact_settings(const v1::JobSpec& spec) {
   s.wall = choice(k.wall());
   s.wall.height = k.wall().height_m() * units::kLengthPerM;
   s.wall.legacy_wall_stiffness = k.wall().legacy_wall_stiffness();
+  s.wall.material.cohesive_length = k.wall().cohesive_zone_length_m() * units::kLengthPerM;
   s.self = choice(k.self());
   s.node_diameter =
       (k.has_node_diameter_m() ? k.node_diameter_m() : defaults::kNodeDiameterM) * units::kLengthPerM;

@@ -10,7 +10,8 @@ namespace {
 using C = v1::Contact;
 
 bool material_model(C::NormalModel m) {
-  return m == C::HERTZ_MATERIAL || m == C::DMT || m == C::JKR || m == C::NORMAL_MODEL_UNSPECIFIED;
+  return m == C::HERTZ_MATERIAL || m == C::DMT || m == C::JKR || m == C::COHESIVE_ZONE ||
+         m == C::NORMAL_MODEL_UNSPECIFIED;
 }
 
 // WallContact and PairContact carry the same law fields; one template checks both.
@@ -27,9 +28,9 @@ void validate_law(const Law& law, const std::string& p, Checker& c) {
               "k_n (N/m for HOOKE, Pa for HERTZ)");
   }
   if (c.check(p + ".cohesion_j_per_m2", law.cohesion_j_per_m2(), non_negative(1e3)) &&
-      law.cohesion_j_per_m2() > 0 && normal != C::DMT && normal != C::JKR &&
+      law.cohesion_j_per_m2() > 0 && normal != C::DMT && normal != C::JKR && normal != C::COHESIVE_ZONE &&
       normal != C::NORMAL_MODEL_UNSPECIFIED)
-    c.add(p + ".cohesion_j_per_m2", "is used only by the DMT and JKR normal models");
+    c.add(p + ".cohesion_j_per_m2", "is used only by the DMT, JKR and COHESIVE_ZONE normal models");
 
   if (law.damping_model() == C::TSUJI)
     c.check(p + ".normal_damping", law.normal_damping(), positive(1));  // restitution coefficient
@@ -71,6 +72,14 @@ void validate_contact(const v1::JobSpec& spec, std::vector<FieldError>& out) {
   const auto& k = spec.contact();
   validate_law(k.wall(), "contact.wall", c);
   if (k.wall().enabled()) c.check("contact.wall.height_m", k.wall().height_m(), magnitude(10));
+  if (k.wall().enabled() && k.wall().normal_model() == C::COHESIVE_ZONE)
+    c.require("contact.wall.cohesive_zone_length_m", k.wall().cohesive_zone_length_m(), positive(1e-3),
+              "the gap in m over which COHESIVE_ZONE's adhesion falls to 0");
+  else if (k.wall().cohesive_zone_length_m() != 0)
+    c.add("contact.wall.cohesive_zone_length_m", "is used only by normal_model COHESIVE_ZONE");
+  if (k.self().enabled() && k.self().normal_model() == C::COHESIVE_ZONE)
+    c.add("contact.self.normal_model", "COHESIVE_ZONE is a floor law (contact.wall); allowed for contact.self: "
+                                       "HOOKE, HERTZ, HERTZ_MATERIAL, DMT, JKR");
   validate_law(k.self(), "contact.self", c);
   if (k.has_node_diameter_m()) c.check("contact.node_diameter_m", k.node_diameter_m(), positive(0.01));
   if (k.has_excluded_bond_hops() && k.excluded_bond_hops() > 4)

@@ -23,6 +23,7 @@ struct NormalElastic {
   double force;  // F_ne
   double knfac;  // the normal stiffness entering tsuji damping: k_n (hooke) or k_n * a
   double a;      // contact radius
+  double window = 1;  // the cohesive zone's fraction of the adhesion across a gap (1 in contact)
 };
 
 // JKR contact radius for an overlap delta (may be negative while the pair is still attached):
@@ -58,6 +59,11 @@ inline NormalElastic normal_elastic(const ContactLaw& law, double delta, double 
     const double force = knfac * a2 / R - 2.0 * kPi * a2 * std::sqrt(4.0 * gamma * E / (kPi * a));
     return {force, knfac, a};
   }
+  if (law.models.normal == NormalModel::kCohesiveZone && delta <= 0) {
+    // Across a gap: adhesion only, falling smoothly from the pull-off force to 0 at delta_c.
+    const double w = cohesive_window(-delta, law.cohesive_length);
+    return {-adhesion_pulloff(NormalModel::kCohesiveZone, law.cohesion, R) * w, 0.0, 0.0, w};
+  }
   const double a = std::sqrt(delta * R);
   double knfac = law.k_n;
   double force = knfac * delta;  // hooke
@@ -65,8 +71,10 @@ inline NormalElastic normal_elastic(const ContactLaw& law, double delta, double 
     force *= a;
     knfac *= a;
   }
-  // DMT: constant adhesion 4 pi gamma R inside the contact only (jumps to 0 at separation).
-  if (law.models.normal == NormalModel::kDmt) force -= adhesion_pulloff(NormalModel::kDmt, law.cohesion, R);
+  // DMT: constant adhesion 4 pi gamma R inside the contact only (jumps to 0 at separation);
+  // the cohesive zone the same inside the contact (and continues across the gap, above).
+  if (law.models.normal == NormalModel::kDmt || law.models.normal == NormalModel::kCohesiveZone)
+    force -= adhesion_pulloff(law.models.normal, law.cohesion, R);
   return {force, knfac, a};
 }
 
@@ -79,7 +87,10 @@ inline double damping_prefactor(const ContactLaw& law, const NormalElastic& ne, 
     case DampingModel::kViscoelastic: scale = ne.a * m_eff; break;
     case DampingModel::kTsuji: scale = std::sqrt(m_eff * ne.knfac); break;
   }
-  return law.eta_n0 * scale;
+  // Across the cohesive zone's gap the damping fades with its adhesion, so that the normal
+  // force stays continuous in the gap at any velocity (the damping models other than
+  // viscoelastic and tsuji do not vanish at zero overlap).
+  return law.eta_n0 * scale * ne.window;
 }
 
 inline bool is_force_history(TangentialModel t) {
@@ -265,6 +276,14 @@ void contact_force(const ContactLaw& law, double delta, double R_eff, double m_e
     case NormalModel::kJkr:  // JKR assigns its cohesion before the cap: no legacy difference
       f_n0 = std::fabs(ne.force + 2.0 * adhesion_pulloff(NormalModel::kJkr, law.cohesion, R_eff));
       break;
+    case NormalModel::kCohesiveZone: {
+      // The DMT cap measured from the pull-off point of the adhesion acting now (F_po inside
+      // the contact, F_po w across the gap): mu F_po w at zero overlap and across the gap,
+      // falling to 0 with the adhesion. The legacy cap (|F_ne|) is the same across the gap.
+      const double f_adh = adhesion_pulloff(NormalModel::kCohesiveZone, law.cohesion, R_eff) * ne.window;
+      f_n0 = law.models.legacy_friction_cap ? std::fabs(ne.force) : std::fabs(ne.force + 2.0 * f_adh);
+      break;
+    }
     default:
       f_n0 = std::fabs(f_ntot);
   }
@@ -278,8 +297,12 @@ void contact_force(const ContactLaw& law, double delta, double R_eff, double m_e
   // Steps 5-8.
   const double damp_t = law.tangential_damping_ratio * eta;
   double ft[3];
+  // Across the cohesive zone's gap there is no contact patch: no spring, no history (it would
+  // kick on landing); the tangential damping fades with the adhesion, capped as in contact.
+  const bool gap = law.models.normal == NormalModel::kCohesiveZone && delta <= 0;
+  if (gap) h = {};
   const bool slipped =
-      law.models.tangential == TangentialModel::kLinearNoHistory
+      law.models.tangential == TangentialModel::kLinearNoHistory || gap
           ? tangential_no_history(vt, damp_t, f_scrit, ft)
           : tangential_with_history(law, ne.a, n, vt, damp_t, f_scrit, dt, setup_step, h, ft);
 

@@ -11,9 +11,12 @@ constexpr double kPi = std::numbers::pi;
 constexpr double kFourThirds = 4.0 / 3.0;
 
 bool is_material_model(NormalModel m) {
-  return m == NormalModel::kHertzMaterial || m == NormalModel::kDmt || m == NormalModel::kJkr;
+  return m == NormalModel::kHertzMaterial || m == NormalModel::kDmt || m == NormalModel::kJkr ||
+         m == NormalModel::kCohesiveZone;
 }
-bool is_adhesive(NormalModel m) { return m == NormalModel::kDmt || m == NormalModel::kJkr; }
+bool is_adhesive(NormalModel m) {
+  return m == NormalModel::kDmt || m == NormalModel::kJkr || m == NormalModel::kCohesiveZone;
+}
 
 // pair_granular's mix_stiffnessE / mix_stiffnessG (docs/contact.md §2.2).
 double mix_youngs(double E1, double E2, double nu1, double nu2) {
@@ -61,6 +64,7 @@ ContactLaw make_pair_law(const ContactModels& models, const MaterialParams& a,
     law.k_n = mix_geom(a.normal_stiffness, b.normal_stiffness);
   law.jkr_modulus = 0.75 * law.k_n;
   if (is_adhesive(models.normal)) law.cohesion = mix_geom(a.cohesion, b.cohesion);
+  if (models.normal == NormalModel::kCohesiveZone) law.cohesive_length = mix_geom(a.cohesive_length, b.cohesive_length);
   law.eta_n0 = mix_geom(damping_coefficient(a, models.damping),
                         damping_coefficient(b, models.damping));
 
@@ -97,6 +101,7 @@ ContactLaw make_wall_law(const ContactModels& models, const MaterialParams& wall
   }
   law.jkr_modulus = 0.75 * law.k_n;
   if (is_adhesive(models.normal)) law.cohesion = wall.cohesion;
+  if (models.normal == NormalModel::kCohesiveZone) law.cohesive_length = wall.cohesive_length;
   law.eta_n0 = damping_coefficient(wall, models.damping);
   if (uses_history(models.tangential)) {
     if (wall.tangential_stiffness == 0 && is_mindlin(models.tangential)) {
@@ -145,6 +150,8 @@ double jkr_pulloff_overlap(const ContactLaw& law, double R_eff) {
 bool in_contact(const ContactLaw& law, double delta, double R_eff, bool was_touching) {
   if (!law.classic_hooke_history && law.models.normal == NormalModel::kJkr && was_touching)
     return delta > jkr_pulloff_overlap(law, R_eff);
+  // The cohesive zone acts across a gap up to delta_c, touching before or not (no hysteresis).
+  if (const double reach = contact_reach(law); reach > 0) return delta > -reach;
   return law.inclusive_touch ? delta >= 0.0 : delta > 0.0;
 }
 

@@ -17,7 +17,9 @@
 
 namespace metachron::contact {
 
-enum class NormalModel { kHooke, kHertz, kHertzMaterial, kDmt, kJkr };
+// kCohesiveZone: DMT inside the contact; outside it the adhesion falls smoothly to zero over a
+// separation length instead of jumping (docs/contact.md §3.6; the design mode's wall).
+enum class NormalModel { kHooke, kHertz, kHertzMaterial, kDmt, kJkr, kCohesiveZone };
 enum class DampingModel { kVelocity, kMassVelocity, kViscoelastic, kTsuji };
 enum class TangentialModel {
   kLinearNoHistory,
@@ -50,7 +52,8 @@ struct MaterialParams {
   double youngs_modulus = 0;   // E, kPa (hertz/material, dmt, jkr)
   double poisson_ratio = 0;    // nu (material models and the NULL tangential stiffness)
   double normal_stiffness = 0; // k_n given directly (hooke: mN/mm, hertz: mN/mm^2)
-  double cohesion = 0;         // gamma, surface energy N/m (dmt, jkr)
+  double cohesion = 0;         // gamma, surface energy N/m (dmt, jkr, cohesive zone)
+  double cohesive_length = 0;  // delta_c, mm: the gap over which the cohesive zone's adhesion falls
   double normal_damping = 0;   // eta_n0; for tsuji: the coefficient of restitution in (0, 1]
   double tangential_stiffness = 0;      // k_t; 0 = NULL (derived, mindlin* + material model only)
   double tangential_damping_ratio = 0;  // x_gamma_t: gamma_t = x_gamma_t * (normal damping prefactor)
@@ -78,6 +81,7 @@ struct ContactLaw {
   double k_n = 0;          // hooke: k_n; hertz: k_n per contact radius; material: (4/3) E_eff
   double jkr_modulus = 0;  // E_eff = (3/4) k_n, the modulus in the JKR relations
   double cohesion = 0;     // gamma
+  double cohesive_length = 0;  // delta_c (cohesive zone), mm
   double eta_n0 = 0;       // normal damping coefficient (tsuji: polynomial of restitution)
   double k_t = 0;          // linear_history: k_T; mindlin*: k_T per contact radius a
   double tangential_damping_ratio = 0;  // x_gamma_t
@@ -132,7 +136,8 @@ ContactLaw make_hooke_history_law(const HookeHistoryParams& p);
 // (docs/contact.md §3.2, §3.3). The one place it is written; inline, as the force pass uses it.
 inline double adhesion_pulloff(NormalModel normal, double cohesion, double R_eff) {
   switch (normal) {
-    case NormalModel::kDmt: return 4.0 * std::numbers::pi * cohesion * R_eff;
+    case NormalModel::kDmt:
+    case NormalModel::kCohesiveZone: return 4.0 * std::numbers::pi * cohesion * R_eff;
     case NormalModel::kJkr: return 3.0 * std::numbers::pi * cohesion * R_eff;
     default: return 0.0;
   }
@@ -152,6 +157,20 @@ inline bool linear_tangential(TangentialModel t) {
 inline double stick_stiffness(const ContactLaw& law, double a) {
   if (law.models.tangential == TangentialModel::kLinearNoHistory) return 0.0;
   return law.models.tangential == TangentialModel::kLinearHistory ? law.k_t : law.k_t * a;
+}
+// The cohesive zone's window: 1 at zero gap, 0 at the separation length delta_c and beyond,
+// smoothstep between (value and slope continuous at both ends): the fraction of the pull-off
+// force still acting across a gap g = -delta >= 0 (docs/contact.md §3.6).
+inline double cohesive_window(double gap, double cohesive_length) {
+  if (gap <= 0) return 1.0;
+  if (gap >= cohesive_length) return 0.0;
+  const double s = gap / cohesive_length;
+  return 1.0 - s * s * (3.0 - 2.0 * s);
+}
+// How far below zero overlap a law still acts: delta_c for the cohesive zone, 0 otherwise
+// (JKR's hysteresis aside, jkr_pulloff_overlap).
+inline double contact_reach(const ContactLaw& law) {
+  return !law.classic_hooke_history && law.models.normal == NormalModel::kCohesiveZone ? law.cohesive_length : 0.0;
 }
 // JKR only: the (negative) overlap down to which a touching pair stays in contact; 0 otherwise.
 double jkr_pulloff_overlap(const ContactLaw& law, double R_eff);

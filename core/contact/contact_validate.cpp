@@ -24,6 +24,7 @@ const char* normal_name(NormalModel m) {
     case NormalModel::kHertzMaterial: return "hertz/material";
     case NormalModel::kDmt: return "dmt";
     case NormalModel::kJkr: return "jkr";
+    case NormalModel::kCohesiveZone: return "cohesive_zone";
   }
   return nullptr;
 }
@@ -65,7 +66,8 @@ void require_positive(std::vector<std::string>& errors, const char* field, doubl
 }
 
 bool is_material_model(NormalModel m) {
-  return m == NormalModel::kHertzMaterial || m == NormalModel::kDmt || m == NormalModel::kJkr;
+  return m == NormalModel::kHertzMaterial || m == NormalModel::kDmt || m == NormalModel::kJkr ||
+         m == NormalModel::kCohesiveZone;
 }
 
 }  // namespace
@@ -78,7 +80,7 @@ std::vector<std::string> validate_all(const MaterialParams& p, const ContactMode
   // An out-of-range enum (e.g. cast from a wire value) stops the checks: nothing else is defined.
   if (!normal)
     errors.push_back("normal_model: " + std::to_string(static_cast<int>(models.normal)) +
-                     " is not one of hooke, hertz, hertz/material, dmt, jkr");
+                     " is not one of hooke, hertz, hertz/material, dmt, jkr, cohesive_zone");
   if (!damping)
     errors.push_back("damping_model: " + std::to_string(static_cast<int>(models.damping)) +
                      " is not one of velocity, mass_velocity, viscoelastic, tsuji");
@@ -106,6 +108,12 @@ std::vector<std::string> validate_all(const MaterialParams& p, const ContactMode
     require_positive(errors, "cohesion_j_per_m2", p.cohesion, "for normal_model jkr");
   else if (models.normal == NormalModel::kDmt)
     require_non_negative(errors, "cohesion_j_per_m2", p.cohesion);
+  if (models.normal == NormalModel::kCohesiveZone) {
+    require_non_negative(errors, "cohesion_j_per_m2", p.cohesion);
+    // The API speaks m; the core holds mm.
+    require_positive(errors, "cohesive_zone_length_m", p.cohesive_length / units::kLengthPerM,
+                     "for normal_model cohesive_zone (the gap over which its adhesion falls to 0)");
+  }
 
   if (models.damping == DampingModel::kTsuji) {
     if (!(p.normal_damping > 0.0 && p.normal_damping <= 1.0))
@@ -139,7 +147,8 @@ std::vector<std::string> validate_all(const MaterialParams& p, const ContactMode
   require_non_negative(errors, "friction_coefficient", p.friction);
 
   if (models.limit_damping &&
-      (models.normal == NormalModel::kDmt || models.normal == NormalModel::kJkr))
+      (models.normal == NormalModel::kDmt || models.normal == NormalModel::kJkr ||
+       models.normal == NormalModel::kCohesiveZone))
     errors.push_back(std::string("limit_damping: not allowed with normal_model ") + normal +
                      " (an adhesive model needs attractive normal forces)");
   return errors;

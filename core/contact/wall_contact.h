@@ -33,15 +33,18 @@ inline void wall_force(const WallContact& w, double z, const double* v, double m
   const double dz = z - w.height;
   const double r = std::abs(dz);
   const double delta = w.radius - r;
-  // A node that does not touch touches again only on overlap (contact::in_contact); this test
-  // first spares the call for the many nodes far from the floor.
-  if ((!touching && delta < 0) || !contact::in_contact(w.law, delta, w.radius, touching != 0) || r == 0) {
+  // A node that does not touch touches again only on overlap (contact::in_contact), or within
+  // the cohesive zone's reach; this test first spares the call for the many nodes far from it.
+  const double reach = contact::contact_reach(w.law);
+  if ((!touching && delta < -reach) || !contact::in_contact(w.law, delta, w.radius, touching != 0) || r == 0) {
     h = {};
     touching = 0;
     f3[0] = f3[1] = f3[2] = 0;
     return;
   }
-  touching = 1;
+  // Across the cohesive zone's gap the node is attracted but does not touch (the observables'
+  // contact counts are of touching nodes).
+  touching = reach > 0 ? std::uint8_t(delta >= 0) : std::uint8_t(1);
   const double n[3] = {0, 0, dz > 0 ? 1.0 : -1.0};
   contact::contact_force(w.law, delta, w.radius, m, n, v, dt, setup, h, f3);
 }
@@ -67,7 +70,10 @@ inline void wall_force_smoothed(const WallContact& w, double z, const double* v,
     f3[0] = f3[1] = f3[2] = 0;
     return;
   }
-  const double delta = std::max(w.radius - std::abs(z - w.height), 1e-14);
+  // The decks' laws keep the adhesive plateau F(0+) until the step ends; the cohesive zone's
+  // force is smooth across zero overlap and is taken as it is, gap included.
+  const double raw = w.radius - std::abs(z - w.height);
+  const double delta = contact::contact_reach(w.law) > 0 ? raw : std::max(raw, 1e-14);
   const double n[3] = {0, 0, z - w.height >= 0 ? 1.0 : -1.0};
   const double vn[3] = {0, 0, v[2]};
   contact::TangentialHistory scratch;

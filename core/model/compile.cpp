@@ -193,7 +193,10 @@ double contact_stiffness(const contact::ContactLaw& law, double R) {
   // Tangential spring k_t (linear) or k_t a (Mindlin) is of the same order; take the larger.
   const double a = std::sqrt(R * delta);
   const double kt = law.classic_hooke_history ? law.k_t : contact::stick_stiffness(law, a);
-  return std::max(kn, kt);
+  // The cohesive zone's adhesion across the gap is steepest mid-gap: 1.5 F_po / delta_c.
+  const double reach = contact::contact_reach(law);
+  const double k_gap = reach > 0 ? 1.5 * contact::pulloff_force(law, R) / reach : 0.0;
+  return std::max({kn, kt, k_gap});
 }
 
 // Multi-rate steps (docs/solvers.md, "Multi-rate floor contact"): the floor keeps the step the

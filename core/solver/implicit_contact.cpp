@@ -16,7 +16,8 @@ void ImplicitEuler::Impl::add_to_set(int i, const double* xi, const double* vi) 
   wall_set[i] = 1;
   contact::TangentialHistory hist = wall_start.history[i];
   contact::ContactForceParts parts;
-  const double delta = std::max(m.wall.radius - std::abs(xi[2] - m.wall.height), 1e-14);
+  const double raw = m.wall.radius - std::abs(xi[2] - m.wall.height);
+  const double delta = contact::contact_reach(m.wall.law) > 0 ? raw : std::max(raw, 1e-14);
   const double nz[3] = {0, 0, 1};
   double f[3];
   contact::contact_force(m.wall.law, delta, m.wall.radius, m.mass[i], nz, vi, h, true, hist, f, &parts);
@@ -45,10 +46,13 @@ void ImplicitEuler::Impl::select_floor_set(const State& s) {
 // at first touch (overlap 0+, at rest), as the explicit scheme's first contact step sees it.
 int ImplicitEuler::Impl::touch_down() {
   int joined = 0;
+  // The cohesive zone's nodes join where its adhesion starts (a gap of delta_c), with the cap
+  // where they are; the decks' laws' at first touch.
+  const double reach = contact::contact_reach(m.wall.law);
   for (int i = 0; i < m.node_count; ++i) {
-    if (wall_set[i] || m.wall.radius - std::abs(x[3 * i + 2] - m.wall.height) <= 0) continue;
+    if (wall_set[i] || m.wall.radius - std::abs(x[3 * i + 2] - m.wall.height) <= -reach) continue;
     const double zero[3] = {0, 0, 0};
-    const double at_touch[3] = {x[3 * i], x[3 * i + 1], m.wall.height + m.wall.radius};
+    const double at_touch[3] = {x[3 * i], x[3 * i + 1], reach > 0 ? x[3 * i + 2] : m.wall.height + m.wall.radius};
     add_to_set(i, at_touch, zero);
     ++joined;
   }

@@ -46,6 +46,7 @@ void MultiRateVerlet::setup(State& s) {
 void MultiRateVerlet::select_fine_nodes(const State& s) {
   const Model& m = model_;
   const double dT = m.time_step, band = m.fine_band;
+  const double zone = contact::contact_reach(m.wall.law);  // the cohesive zone acts from this gap
   const double* x = s.x.data();
   const double* v = s.v.data();
   const std::uint8_t* touching = s.wall.touching.empty() ? nullptr : s.wall.touching.data();
@@ -55,7 +56,7 @@ void MultiRateVerlet::select_fine_nodes(const State& s) {
   for (int i = 0; i < m.node_count; ++i) {
     std::uint8_t in = 0;
     if (m.inv_mass[i] > 0) {
-      const double gap = std::abs(x[3 * i + 2] - m.wall.height) - m.wall.radius;
+      const double gap = std::abs(x[3 * i + 2] - m.wall.height) - m.wall.radius - zone;
       const double reach = 2 * std::abs(v[3 * i + 2]) * dT + (fine_[i] ? 2 * band : band);
       const bool touches = touching && touching[i];
       in = touches || gap < reach;

@@ -374,6 +374,23 @@ TEST(SpecValidate, MalformedSpecsReportTheFieldPath) {
          for (const char* a : {"enabled=true", "youngs_modulus_pa=1e6", "damping_model=TSUJI", "normal_damping=2"})
            apply_override(s, std::string("contact.wall.") + a);
        }, "contact.wall.normal_damping", "<= 1"},
+      {"cohesive zone without its length", [](JobSpec& s) {
+         for (const char* a : {"enabled=true", "youngs_modulus_pa=1.5e9", "normal_model=COHESIVE_ZONE"})
+           apply_override(s, std::string("contact.wall.") + a);
+       }, "contact.wall.cohesive_zone_length_m", "missing"},
+      {"cohesive zone longer than a millimetre", [](JobSpec& s) {
+         for (const char* a : {"enabled=true", "youngs_modulus_pa=1.5e9", "normal_model=COHESIVE_ZONE",
+                               "cohesive_zone_length_m=0.01"})
+           apply_override(s, std::string("contact.wall.") + a);
+       }, "contact.wall.cohesive_zone_length_m", "<= 0.001"},
+      {"a zone length with the decks' DMT", [](JobSpec& s) {
+         for (const char* a : {"enabled=true", "youngs_modulus_pa=1.5e9", "cohesive_zone_length_m=1e-5"})
+           apply_override(s, std::string("contact.wall.") + a);
+       }, "contact.wall.cohesive_zone_length_m", "only by normal_model COHESIVE_ZONE"},
+      {"the cohesive zone between nodes", [](JobSpec& s) {
+         for (const char* a : {"enabled=true", "youngs_modulus_pa=185e3", "normal_model=COHESIVE_ZONE"})
+           apply_override(s, std::string("contact.self.") + a);
+       }, "contact.self.normal_model", "a floor law"},
       {"unknown enum number", [](JobSpec& s) { s.mutable_solver()->set_method(static_cast<v1::Solver::Method>(7)); },
        "solver.method", "unknown value 7"},
       {"long name", [](JobSpec& s) { s.set_name(std::string(300, 'n')); }, "name", "at most 256"},
