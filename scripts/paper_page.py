@@ -7,28 +7,15 @@ from the runs and the check's criterion), and where the evidence is.
     scripts/paper_page.py --check    # exit 1 when docs/paper.md is not what the data gives
 """
 import json
-import math
 import os
 import statistics
 import sys
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+sys.path.insert(0, os.path.join(ROOT, "clients", "python"))
+from metachron.stats import stats, welch  # noqa: E402  (the package's, without installing it)
 DATA = os.path.join(ROOT, "results", "paper_checks.json")
 PAGE = os.path.join(ROOT, "docs", "paper.md")
-T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262, 10: 2.228}
-
-
-def stats(values):
-    """mean, SE, n, and the 95 % interval (Student's t) of a group's per-run values."""
-    v = list(values)
-    n, mean = len(v), statistics.mean(v)
-    if n < 2:
-        return mean, float("nan"), n, (float("nan"), float("nan"))
-    se = statistics.stdev(v) / math.sqrt(n)
-    t = T975.get(n - 1, 1.96)
-    return mean, se, n, (mean - t * se, mean + t * se)
-
-
 FIGURES = [
     ("fig2_single_cilia", "Fig. 2: a clamped cilium's tip path over a 12-s cycle at four magnetization angles "
      "(implicit, no noise)"),
@@ -42,41 +29,6 @@ FIGURES = [
     ("fig6b_7/tip_x", "Fig. 7: the tips' x bands and the centroid over the same run"),
     ("fig6b_7/tip_paths", "Fig. 7a: every tip's x-z path over the run's last cycle"),
 ]
-def incomplete_beta(a, b, x):
-    """The regularized incomplete beta function I_x(a, b), by its continued fraction (Lentz)."""
-    if x <= 0 or x >= 1:
-        return 0.0 if x <= 0 else 1.0
-    if x > (a + 1) / (a + b + 2):
-        return 1.0 - incomplete_beta(b, a, 1 - x)
-    front = math.exp(math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b) + a * math.log(x) + b * math.log1p(-x)) / a
-    f, c, d = 1.0, 1.0, 0.0
-    for i in range(400):
-        m = i // 2
-        if i == 0:
-            num = 1.0
-        elif i % 2 == 0:
-            num = m * (b - m) * x / ((a + 2 * m - 1) * (a + 2 * m))
-        else:
-            num = -(a + m) * (a + b + m) * x / ((a + 2 * m) * (a + 2 * m + 1))
-        d = 1.0 + num * d
-        d = 1.0 / (d if abs(d) > 1e-300 else 1e-300)
-        c = 1.0 + num / (c if abs(c) > 1e-300 else 1e-300)
-        f *= c * d
-        if abs(c * d - 1.0) < 1e-14:
-            break
-    return front * (f - 1.0)
-
-
-def welch(a, b):
-    """Welch's t of mean(a) - mean(b), its Welch-Satterthwaite dof, and the one-sided p that a's
-    mean is not above b's (Student's t tail)."""
-    va, vb = statistics.variance(a) / len(a), statistics.variance(b) / len(b)
-    t = (statistics.mean(a) - statistics.mean(b)) / math.sqrt(va + vb)
-    dof = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1))
-    p = 0.5 * incomplete_beta(dof / 2, 0.5, dof / (dof + t * t))
-    return t, dof, (p if t > 0 else 1 - p)
-
-
 DIGITS = {"deg": 1}  # decimals by unit; 3 otherwise
 
 

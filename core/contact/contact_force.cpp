@@ -24,6 +24,7 @@ struct NormalElastic {
   double knfac;  // the normal stiffness entering tsuji damping: k_n (hooke) or k_n * a
   double a;      // contact radius
   double window = 1;  // the cohesive zone's fraction of the adhesion across a gap (1 in contact)
+  bool gap = false;   // across the cohesive zone's gap: no contact patch
 };
 
 // JKR contact radius for an overlap delta (may be negative while the pair is still attached):
@@ -62,7 +63,7 @@ inline NormalElastic normal_elastic(const ContactLaw& law, double delta, double 
   if (law.models.normal == NormalModel::kCohesiveZone && delta <= 0) {
     // Across a gap: adhesion only, falling smoothly from the pull-off force to 0 at delta_c.
     const double w = cohesive_window(-delta, law.cohesive_length);
-    return {-adhesion_pulloff(NormalModel::kCohesiveZone, law.cohesion, R) * w, 0.0, 0.0, w};
+    return {-adhesion_pulloff(NormalModel::kCohesiveZone, law.cohesion, R) * w, 0.0, 0.0, w, true};
   }
   const double a = std::sqrt(delta * R);
   double knfac = law.k_n;
@@ -299,10 +300,9 @@ void contact_force(const ContactLaw& law, double delta, double R_eff, double m_e
   double ft[3];
   // Across the cohesive zone's gap there is no contact patch: no spring, no history (it would
   // kick on landing); the tangential damping fades with the adhesion, capped as in contact.
-  const bool gap = law.models.normal == NormalModel::kCohesiveZone && delta <= 0;
-  if (gap) h = {};
+  if (ne.gap) h = {};
   const bool slipped =
-      law.models.tangential == TangentialModel::kLinearNoHistory || gap
+      law.models.tangential == TangentialModel::kLinearNoHistory || ne.gap
           ? tangential_no_history(vt, damp_t, f_scrit, ft)
           : tangential_with_history(law, ne.a, n, vt, damp_t, f_scrit, dt, setup_step, h, ft);
 

@@ -49,6 +49,15 @@ inline void wall_force(const WallContact& w, double z, const double* v, double m
   contact::contact_force(w.law, delta, w.radius, m, n, v, dt, setup, h, f3);
 }
 
+// The overlap the implicit solver evaluates the floor law at, for a node of its contact set at
+// height z: the decks' laws keep the adhesive plateau F(0+) until the step ends (the overlap
+// held just above 0); the cohesive zone's force is smooth across zero overlap and is taken as
+// it is, gap included.
+inline double set_overlap(const WallContact& w, double z) {
+  const double raw = w.radius - std::abs(z - w.height);
+  return contact::contact_reach(w.law) > 0 ? raw : std::max(raw, 1e-14);
+}
+
 // The implicit solver's form of the floor force. The contact set and the Coulomb cap are fixed
 // for the step: the node touches iff `in_set` (below the plane's contact distance it keeps the
 // adhesive plateau F(0+) until the step ends), the cap is the law's at the step-start state.
@@ -70,10 +79,7 @@ inline void wall_force_smoothed(const WallContact& w, double z, const double* v,
     f3[0] = f3[1] = f3[2] = 0;
     return;
   }
-  // The decks' laws keep the adhesive plateau F(0+) until the step ends; the cohesive zone's
-  // force is smooth across zero overlap and is taken as it is, gap included.
-  const double raw = w.radius - std::abs(z - w.height);
-  const double delta = contact::contact_reach(w.law) > 0 ? raw : std::max(raw, 1e-14);
+  const double delta = set_overlap(w, z);
   const double n[3] = {0, 0, z - w.height >= 0 ? 1.0 : -1.0};
   const double vn[3] = {0, 0, v[2]};
   contact::TangentialHistory scratch;

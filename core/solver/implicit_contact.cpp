@@ -16,8 +16,7 @@ void ImplicitEuler::Impl::add_to_set(int i, const double* xi, const double* vi) 
   wall_set[i] = 1;
   contact::TangentialHistory hist = wall_start.history[i];
   contact::ContactForceParts parts;
-  const double raw = m.wall.radius - std::abs(xi[2] - m.wall.height);
-  const double delta = contact::contact_reach(m.wall.law) > 0 ? raw : std::max(raw, 1e-14);
+  const double delta = set_overlap(m.wall, xi[2]);
   const double nz[3] = {0, 0, 1};
   double f[3];
   contact::contact_force(m.wall.law, delta, m.wall.radius, m.mass[i], nz, vi, h, true, hist, f, &parts);

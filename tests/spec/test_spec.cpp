@@ -1,6 +1,7 @@
 // The job spec as users write it: protobuf JSON files, --set overrides, validation messages.
 #include <cmath>
 #include <fstream>
+#include <initializer_list>
 
 #include <google/protobuf/util/message_differencer.h>
 
@@ -207,6 +208,11 @@ TEST(SpecOverride, ErrorsNameThePath) {
 
 // ---- validation ------------------------------------------------------------------------------
 
+// Every "field=value" of `assignments` under the message path `prefix` (e.g. "contact.wall.").
+void set_each(JobSpec& s, const std::string& prefix, std::initializer_list<const char*> assignments) {
+  for (const char* a : assignments) apply_override(s, prefix + a);
+}
+
 // A small valid spec (native single cilium) that each table case breaks in one way.
 JobSpec valid_native() {
   return parse_spec_json(R"({
@@ -371,25 +377,20 @@ TEST(SpecValidate, MalformedSpecsReportTheFieldPath) {
          apply_override(s, "contact.self.normal_stiffness=8000");
        }, "contact.self.tangential_stiffness", "material normal model"},
       {"tsuji restitution", [](JobSpec& s) {
-         for (const char* a : {"enabled=true", "youngs_modulus_pa=1e6", "damping_model=TSUJI", "normal_damping=2"})
-           apply_override(s, std::string("contact.wall.") + a);
+         set_each(s, "contact.wall.", {"enabled=true", "youngs_modulus_pa=1e6", "damping_model=TSUJI", "normal_damping=2"});
        }, "contact.wall.normal_damping", "<= 1"},
       {"cohesive zone without its length", [](JobSpec& s) {
-         for (const char* a : {"enabled=true", "youngs_modulus_pa=1.5e9", "normal_model=COHESIVE_ZONE"})
-           apply_override(s, std::string("contact.wall.") + a);
+         set_each(s, "contact.wall.", {"enabled=true", "youngs_modulus_pa=1.5e9", "normal_model=COHESIVE_ZONE"});
        }, "contact.wall.cohesive_zone_length_m", "missing"},
       {"cohesive zone longer than a millimetre", [](JobSpec& s) {
-         for (const char* a : {"enabled=true", "youngs_modulus_pa=1.5e9", "normal_model=COHESIVE_ZONE",
-                               "cohesive_zone_length_m=0.01"})
-           apply_override(s, std::string("contact.wall.") + a);
+         set_each(s, "contact.wall.", {"enabled=true", "youngs_modulus_pa=1.5e9", "normal_model=COHESIVE_ZONE",
+                                       "cohesive_zone_length_m=0.01"});
        }, "contact.wall.cohesive_zone_length_m", "<= 0.001"},
       {"a zone length with the decks' DMT", [](JobSpec& s) {
-         for (const char* a : {"enabled=true", "youngs_modulus_pa=1.5e9", "cohesive_zone_length_m=1e-5"})
-           apply_override(s, std::string("contact.wall.") + a);
+         set_each(s, "contact.wall.", {"enabled=true", "youngs_modulus_pa=1.5e9", "cohesive_zone_length_m=1e-5"});
        }, "contact.wall.cohesive_zone_length_m", "only by normal_model COHESIVE_ZONE"},
       {"the cohesive zone between nodes", [](JobSpec& s) {
-         for (const char* a : {"enabled=true", "youngs_modulus_pa=185e3", "normal_model=COHESIVE_ZONE"})
-           apply_override(s, std::string("contact.self.") + a);
+         set_each(s, "contact.self.", {"enabled=true", "youngs_modulus_pa=185e3", "normal_model=COHESIVE_ZONE"});
        }, "contact.self.normal_model", "a floor law"},
       {"unknown enum number", [](JobSpec& s) { s.mutable_solver()->set_method(static_cast<v1::Solver::Method>(7)); },
        "solver.method", "unknown value 7"},
@@ -425,10 +426,9 @@ TEST(SpecValidate, NonFiniteJsonNumbersAreReported) {
 TEST(SpecValidate, ClassicHookeHistoryLaw) {
   // The metachronal deck's pair gran/hooke/history 8000 8000 0 30 1 1 (docs/contact.md §9).
   JobSpec s = valid_native();
-  for (const char* a : {"enabled=true", "normal_model=HOOKE", "normal_stiffness=8000",
-                        "tangential_model=HOOKE_HISTORY", "tangential_stiffness=8000",
-                        "tangential_damping_per_s=3e4", "friction_coefficient=1"})
-    apply_override(s, std::string("contact.self.") + a);
+  set_each(s, "contact.self.", {"enabled=true", "normal_model=HOOKE", "normal_stiffness=8000",
+                                "tangential_model=HOOKE_HISTORY", "tangential_stiffness=8000",
+                                "tangential_damping_per_s=3e4", "friction_coefficient=1"});
   EXPECT_TRUE(validate(s).empty()) << describe(validate(s));
   const ContactSettings c = to_contact_settings(s);
   EXPECT_TRUE(c.self.classic_hooke_history);

@@ -138,9 +138,10 @@ class Job:
             ax.autoscale_view()
             if display is not None:
                 display(fig)
+            elif plt.isinteractive():
+                plt.pause(0.001)  # draws and lets the window's event loop run
             else:
                 fig.canvas.draw_idle()
-                plt.pause(0.001) if plt.isinteractive() else None
 
         for frame in self.frames():
             times.append(frame.time_s)

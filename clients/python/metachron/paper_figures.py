@@ -21,14 +21,12 @@ and figures.json: what each figure drew, from which files.
 """
 import glob
 import json
-import math
 import os
-import statistics
 
 from metachron import plot as run_plots
+from metachron.stats import stats
 
 PAPER_ANTI_6D_MM_PER_CYCLE = 2.5  # the paper's Fig. 5b, "about 2.5 mm per cycle"
-T975 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262, 10: 2.228}
 PATTERNS = ["crawl-anti-0d", "crawl-anti-6d", "crawl-anti-10d", "crawl-anti-20d",
             "crawl-sym-6d", "crawl-sym-10d", "crawl-sym-20d"]
 
@@ -44,15 +42,6 @@ def _check(checks, check_id):
     raise KeyError(f"paper_checks.json has no check '{check_id}'")
 
 
-def _stats(values):
-    v = list(values)
-    n, mean = len(v), statistics.mean(v)
-    if n < 2:
-        return mean, math.nan, n, math.nan
-    se = statistics.stdev(v) / math.sqrt(n)
-    return mean, se, n, T975.get(n - 1, 1.96) * se
-
-
 def _load_pa(spec):
     m = spec.get("magnetization", {})
     f = spec.get("field", {})
@@ -60,17 +49,15 @@ def _load_pa(spec):
 
 
 def fig2_single_cilia(results, plt, out, written, data):
-    runs = sorted(glob.glob(os.path.join(results, "runs", "single-cilium-*")),
-                  key=lambda d: float(json.load(open(os.path.join(d, "spec.json")))["magnetization"].get(
-                      "uniform_angle_deg", 0)))
+    runs = sorted((run_plots.RunData(d) for d in glob.glob(os.path.join(results, "runs", "single-cilium-*"))),
+                  key=lambda run: float(run.spec["magnetization"].get("uniform_angle_deg", 0)))
     if not runs:
         return
     cols = 2
     rows = (len(runs) + cols - 1) // cols
     fig, axes = plt.subplots(rows, cols, figsize=(9, 2.0 * rows + 1.2), squeeze=False)
     entry = []
-    for ax, d in zip(axes.flat, runs):
-        run = run_plots.RunData(d)
+    for ax, run in zip(axes.flat, runs):
         t0, t1, _ = run.last_cycle()
         tip = run.tips[min(run.tips)]
         idx = run_plots._select(tip["t"], t0, t1)
@@ -82,7 +69,7 @@ def fig2_single_cilia(results, plt, out, written, data):
         ax.set_title(f"magnetization {angle:g} deg")
         ax.set_xlabel("tip x (mm)")
         ax.set_aspect("equal")
-        entry.append({"run": os.path.relpath(d, results), "angle_deg": angle, "cycle_s": [t0, t1]})
+        entry.append({"run": os.path.relpath(run.dir, results), "angle_deg": angle, "cycle_s": [t0, t1]})
     for row in axes:
         row[0].set_ylabel("tip z (mm)")
     fig.colorbar(sc, ax=axes.ravel().tolist(), label="field angle (deg)", shrink=0.8)
@@ -94,13 +81,14 @@ def fig2_single_cilia(results, plt, out, written, data):
 
 def fig4_rolling(results, checks, plt, out, written, data):
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4))
-    runs = sorted(glob.glob(os.path.join(results, "runs", "rolling-*")),
-                  key=lambda d: _load_pa(json.load(open(os.path.join(d, "spec.json")))))
+    runs = []
+    for d in glob.glob(os.path.join(results, "runs", "rolling-*")):
+        with open(os.path.join(d, "spec.json")) as f:
+            runs.append((d, json.load(f)))
+    runs.sort(key=lambda r: _load_pa(r[1]))
     cmap = plt.cm.viridis
     entry = {"runs": [], "rotation_per_cycle_deg": {}}
-    for d in runs:
-        with open(os.path.join(d, "spec.json")) as f:
-            spec = json.load(f)
+    for d, spec in runs:
         rows = run_plots._read_csv(os.path.join(d, "centroid.csv"))
         load = _load_pa(spec)
         seed = spec.get("solver", {}).get("seed", "?")
@@ -141,7 +129,8 @@ def fig5a_10d_pair(checks, plt, out, written, data):
     entry = {}
     for i, name in enumerate((c["criterion"]["positive"], c["criterion"]["negative"])):
         vals = list(c["groups"][name].values())
-        mean, se, n, half = _stats(vals)
+        mean, se, n, (lo, hi) = stats(vals)
+        half = (hi - lo) / 2
         ax.scatter([i] * n, vals, color="0.4", s=14, zorder=3)
         ax.errorbar([i + 0.15], [mean], yerr=[half], fmt="o", color="tab:blue", capsize=4)
         entry[name] = {"values": vals, "mean": mean, "se": se, "ci95_half": half}
@@ -163,7 +152,7 @@ def fig5b_crawl_by_pattern(checks, plt, out, written, data):
     names = [p for p in PATTERNS if p in groups]
     for i, name in enumerate(names):
         vals = list(groups[name].values())
-        mean, se, n, _ = _stats(vals)
+        mean, se, n, _ = stats(vals)
         ax.scatter([i] * n, vals, color="0.45", s=14, zorder=3)
         ax.errorbar([i + 0.18], [mean], yerr=[0 if se != se else se], fmt="o",
                     color="tab:blue" if "anti" in name else "tab:orange", capsize=4)
