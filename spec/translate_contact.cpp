@@ -37,6 +37,7 @@ ct::TangentialModel tangential(C::TangentialModel m) {
     case C::MINDLIN: return ct::TangentialModel::kMindlin;
     case C::MINDLIN_FORCE: return ct::TangentialModel::kMindlinForce;
     case C::MINDLIN_RESCALE_FORCE: return ct::TangentialModel::kMindlinRescaleForce;
+    case C::MOLLIFIED_COULOMB: return ct::TangentialModel::kMollifiedCoulomb;
     default: return ct::TangentialModel::kMindlinRescale;
   }
 }
@@ -95,6 +96,7 @@ ContactSettings to_contact_settings(const v1::JobSpec& spec) {
   s.wall.height = k.wall().height_m() * units::kLengthPerM;
   s.wall.legacy_wall_stiffness = k.wall().legacy_wall_stiffness();
   s.wall.material.cohesive_length = k.wall().cohesive_zone_length_m() * units::kLengthPerM;
+  s.wall.material.slip_velocity = k.wall().slip_velocity_m_per_s() * units::kLengthPerM / units::kTimePerS;
   s.self = choice(k.self());
   s.node_diameter =
       (k.has_node_diameter_m() ? k.node_diameter_m() : defaults::kNodeDiameterM) * units::kLengthPerM;

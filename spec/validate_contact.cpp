@@ -77,6 +77,14 @@ void validate_contact(const v1::JobSpec& spec, std::vector<FieldError>& out) {
               "the gap in m over which COHESIVE_ZONE's adhesion falls to 0");
   else if (k.wall().cohesive_zone_length_m() != 0)
     c.add("contact.wall.cohesive_zone_length_m", "is used only by normal_model COHESIVE_ZONE");
+  if (k.wall().enabled() && k.wall().tangential_model() == C::MOLLIFIED_COULOMB)
+    c.require("contact.wall.slip_velocity_m_per_s", k.wall().slip_velocity_m_per_s(), positive(10),
+              "the slip speed in m/s at which MOLLIFIED_COULOMB's full friction acts");
+  else if (k.wall().slip_velocity_m_per_s() != 0)
+    c.add("contact.wall.slip_velocity_m_per_s", "is used only by tangential_model MOLLIFIED_COULOMB");
+  if (k.self().enabled() && k.self().tangential_model() == C::MOLLIFIED_COULOMB)
+    c.add("contact.self.tangential_model", "MOLLIFIED_COULOMB is a floor law (contact.wall); allowed for "
+                                           "contact.self: the LAMMPS models LINEAR_NOHISTORY .. HOOKE_HISTORY");
   if (k.self().enabled() && k.self().normal_model() == C::COHESIVE_ZONE)
     c.add("contact.self.normal_model", "COHESIVE_ZONE is a floor law (contact.wall); allowed for contact.self: "
                                        "HOOKE, HERTZ, HERTZ_MATERIAL, DMT, JKR");

@@ -301,10 +301,18 @@ void contact_force(const ContactLaw& law, double delta, double R_eff, double m_e
   // Across the cohesive zone's gap there is no contact patch: no spring, no history (it would
   // kick on landing); the tangential damping fades with the adhesion, capped as in contact.
   if (ne.gap) h = {};
-  const bool slipped =
-      law.models.tangential == TangentialModel::kLinearNoHistory || ne.gap
-          ? tangential_no_history(vt, damp_t, f_scrit, ft)
-          : tangential_with_history(law, ne.a, n, vt, damp_t, f_scrit, dt, setup_step, h, ft);
+  bool slipped;
+  if (law.models.tangential == TangentialModel::kMollifiedCoulomb) {
+    h = {};
+    const double speed = norm3(vt);
+    const double per_velocity = mollified_coulomb_per_velocity(f_scrit, speed, law.slip_velocity);
+    for (int k = 0; k < 3; ++k) ft[k] = -per_velocity * vt[k];
+    slipped = speed >= law.slip_velocity;
+  } else {
+    slipped = law.models.tangential == TangentialModel::kLinearNoHistory || ne.gap
+                  ? tangential_no_history(vt, damp_t, f_scrit, ft)
+                  : tangential_with_history(law, ne.a, n, vt, damp_t, f_scrit, dt, setup_step, h, ft);
+  }
 
   // Step 9.
   for (int k = 0; k < 3; ++k) f_out[k] = f_ntot * n[k] + ft[k];

@@ -40,8 +40,10 @@ double damping_coefficient(const MaterialParams& p, DampingModel damping) {
          4.8218 * e6;
 }
 
-bool uses_history(TangentialModel t) { return t != TangentialModel::kLinearNoHistory; }
-bool is_mindlin(TangentialModel t) { return !linear_tangential(t); }
+bool uses_history(TangentialModel t) {
+  return t != TangentialModel::kLinearNoHistory && t != TangentialModel::kMollifiedCoulomb;
+}
+bool is_mindlin(TangentialModel t) { return !linear_tangential(t) && t != TangentialModel::kMollifiedCoulomb; }
 
 // NULL tangential stiffness of one material with itself: 8 G_eff (docs/contact.md §2.2).
 double derived_pair_k_t(const MaterialParams& p) {
@@ -65,6 +67,7 @@ ContactLaw make_pair_law(const ContactModels& models, const MaterialParams& a,
   law.jkr_modulus = 0.75 * law.k_n;
   if (is_adhesive(models.normal)) law.cohesion = mix_geom(a.cohesion, b.cohesion);
   if (models.normal == NormalModel::kCohesiveZone) law.cohesive_length = mix_geom(a.cohesive_length, b.cohesive_length);
+  law.slip_velocity = mix_geom(a.slip_velocity, b.slip_velocity);
   law.eta_n0 = mix_geom(damping_coefficient(a, models.damping),
                         damping_coefficient(b, models.damping));
 
@@ -114,6 +117,7 @@ ContactLaw make_wall_law(const ContactModels& models, const MaterialParams& wall
   }
   law.tangential_damping_ratio = wall.tangential_damping_ratio;
   law.friction = wall.friction;
+  law.slip_velocity = wall.slip_velocity;
   return law;
 }
 

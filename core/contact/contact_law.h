@@ -28,6 +28,9 @@ enum class TangentialModel {
   kMindlinRescale,
   kMindlinForce,         // LAMMPS "mindlin/force": the history holds the elastic tangential force
   kMindlinRescaleForce,  // LAMMPS "mindlin_rescale/force"
+  // The floor only (the design mode's wall): Coulomb friction mollified in the slip velocity,
+  // no history, no spring (docs/contact.md §4.7).
+  kMollifiedCoulomb,
 };
 
 // Which sub-models a law composes. Defaults are the robot decks' (docs/contact.md §9); note that
@@ -58,6 +61,7 @@ struct MaterialParams {
   double tangential_stiffness = 0;      // k_t; 0 = NULL (derived, mindlin* + material model only)
   double tangential_damping_ratio = 0;  // x_gamma_t: gamma_t = x_gamma_t * (normal damping prefactor)
   double friction = 0;                  // mu_s
+  double slip_velocity = 0;             // eps_v, mm/ms: mollified Coulomb's full-slip speed
 };
 
 // The classic pair style `gran/hooke/history Kn Kt gamma_n gamma_t xmu dampflag`
@@ -87,6 +91,7 @@ struct ContactLaw {
   double tangential_damping_ratio = 0;  // x_gamma_t
   double hooke_gamma_t = 0;             // classic hooke: gamma_t, multiplied by m_eff
   double friction = 0;                  // mu_s (xmu)
+  double slip_velocity = 0;             // eps_v (mollified Coulomb), mm/ms
 };
 
 // Per-contact history (docs/contact.md §4.3): xi is the tangential displacement, or the tangential
@@ -171,6 +176,14 @@ inline double cohesive_window(double gap, double cohesive_length) {
 // (JKR's hysteresis aside, jkr_pulloff_overlap).
 inline double contact_reach(const ContactLaw& law) {
   return !law.classic_hooke_history && law.models.normal == NormalModel::kCohesiveZone ? law.cohesive_length : 0.0;
+}
+// Mollified Coulomb friction (docs/contact.md §4.7): the friction force is
+//   F_t = -F_scrit f(|v_t|/eps_v) v_t/|v_t|,  f(y) = y (2 - y) for y < 1, 1 beyond,
+// IPC's C1 mollifier of the sign function. Returns F_t/(F_scrit |v_t|)'s factor times F_scrit,
+// i.e. the force per unit slip velocity, finite (2 F_scrit/eps_v) at v_t = 0.
+inline double mollified_coulomb_per_velocity(double f_scrit, double slip_speed, double slip_velocity) {
+  const double y = slip_speed / slip_velocity;
+  return y < 1.0 ? f_scrit * (2.0 - y) / slip_velocity : f_scrit / slip_speed;
 }
 // JKR only: the (negative) overlap down to which a touching pair stays in contact; 0 otherwise.
 double jkr_pulloff_overlap(const ContactLaw& law, double R_eff);

@@ -45,6 +45,7 @@ const char* tangential_name(TangentialModel m) {
     case TangentialModel::kMindlinRescale: return "mindlin_rescale";
     case TangentialModel::kMindlinForce: return "mindlin/force";
     case TangentialModel::kMindlinRescaleForce: return "mindlin_rescale/force";
+    case TangentialModel::kMollifiedCoulomb: return "mollified_coulomb";
   }
   return nullptr;
 }
@@ -87,7 +88,7 @@ std::vector<std::string> validate_all(const MaterialParams& p, const ContactMode
   if (!tangential)
     errors.push_back("tangential_model: " + std::to_string(static_cast<int>(models.tangential)) +
                      " is not one of linear_nohistory, linear_history, mindlin, mindlin_rescale, "
-                     "mindlin/force, mindlin_rescale/force");
+                     "mindlin/force, mindlin_rescale/force, mollified_coulomb");
   if (!errors.empty()) return errors;
 
   const bool material = is_material_model(models.normal);
@@ -126,6 +127,10 @@ std::vector<std::string> validate_all(const MaterialParams& p, const ContactMode
   switch (models.tangential) {
     case TangentialModel::kLinearNoHistory:
       break;  // k_t unused
+    case TangentialModel::kMollifiedCoulomb:  // no spring: k_t unused
+      require_positive(errors, "slip_velocity_m_per_s", p.slip_velocity,
+                       "for tangential_model mollified_coulomb (the slip speed of full friction)");
+      break;
     case TangentialModel::kLinearHistory:
       require_positive(errors, "tangential_stiffness", p.tangential_stiffness,
                        "for tangential_model linear_history (it has no derived value)");

@@ -71,7 +71,8 @@ inline double set_overlap(const WallContact& w, double z) {
 // reversal unloads over the same few eps as in the law. The normal force is the law's exactly.
 // What changes against the law: the elastic travel before slip (eps instead of cap/(k_T a)),
 // the force approaching the cap smoothly instead of with a kink, and no tangential damping
-// (eta_t v_t, ~1e-5 of the cap at these velocities).
+// (eta_t v_t, ~1e-5 of the cap at these velocities). The mollified Coulomb law (the design
+// wall) needs none of this: it is evaluated as it is, on the step's velocity.
 inline void wall_force_smoothed(const WallContact& w, double z, const double* v, double m, double dt, bool in_set,
                                 double cap, double eps, contact::TangentialHistory& h, double* f3) {
   if (!in_set) {
@@ -84,6 +85,15 @@ inline void wall_force_smoothed(const WallContact& w, double z, const double* v,
   const double vn[3] = {0, 0, v[2]};
   contact::TangentialHistory scratch;
   contact::contact_force(w.law, delta, w.radius, m, n, vn, dt, false, scratch, f3, nullptr, 0.0);  // normal part
+  if (w.law.models.tangential == contact::TangentialModel::kMollifiedCoulomb) {
+    // Already smooth in the step's slip velocity: the law itself, with the step's (lagged) cap.
+    h = {};
+    const double speed = std::hypot(v[0], v[1]);
+    const double per_velocity = contact::mollified_coulomb_per_velocity(cap, speed, w.law.slip_velocity);
+    f3[0] = -per_velocity * v[0];
+    f3[1] = -per_velocity * v[1];
+    return;
+  }
   const double u[2] = {h.xi[0] + v[0] * dt, h.xi[1] + v[1] * dt};
   const double s = std::hypot(u[0], u[1]);
   const double per_length = s > 1e-12 * eps ? cap * std::tanh(s / eps) / s : cap / eps;

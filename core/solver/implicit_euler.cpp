@@ -36,6 +36,7 @@ const char* describe(StepRejection why) {
     case StepRejection::kTouchDownUnconverged: return "not converged after touch-down";
     case StepRejection::kTouchDownRounds: return "contact set still growing after 16 rounds";
     case StepRejection::kSnapLimit: return "an element deformed past the snap limit";
+    case StepRejection::kInverted: return "an iterate inverted an element";
   }
   return "unknown";
 }
@@ -435,13 +436,20 @@ std::optional<StepRejection> ImplicitEuler::try_step(State& s, double h) {
   I.begin_step(s, h);
   I.select_floor_set(s);
   I.predict();
-  if (auto why = I.start_iterate()) return why;
-  if (auto why = I.iterate(cfg_.max_iterations)) return why;
-  if (!I.converged) {
+  // An iterate outside the line search's guard (after a local contact solve, or a touch-down's
+  // re-solve) may invert an element: the step is retried shorter, as for any other rejection.
+  try {
+    if (auto why = I.start_iterate()) return why;
+    if (auto why = I.iterate(cfg_.max_iterations)) return why;
+    if (!I.converged) {
+      I.refresh = true;
+      return StepRejection::kIterations;
+    }
+    if (auto why = I.settle_touch_down()) return why;
+  } catch (const SimulationError&) {
     I.refresh = true;
-    return StepRejection::kIterations;
+    return StepRejection::kInverted;
   }
-  if (auto why = I.settle_touch_down()) return why;
   if (I.iteration > cfg_.refresh_after) I.refresh = true;
   if (I.snaps()) return StepRejection::kSnapLimit;
   I.commit(s);

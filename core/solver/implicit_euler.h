@@ -85,6 +85,7 @@ enum class StepRejection : int {
   kTouchDownUnconverged = 4,   // not converged after the contact set grew within the step
   kTouchDownRounds = 5,        // the contact set kept growing (16 rounds)
   kSnapLimit = 6,              // some element deformed by more than the snap limit in the step
+  kInverted = 7,               // an iterate inverted an element
 };
 const char* describe(StepRejection why);
 

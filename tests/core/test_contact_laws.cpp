@@ -732,8 +732,8 @@ TEST(ContactValidation, ModelCombinations) {
       validate(p, NormalModel::kDmt, static_cast<DampingModel>(-1), TangentialModel::kMindlin),
       "damping_model: -1 is not one of"));
   EXPECT_TRUE(starts_with(
-      validate(p, NormalModel::kDmt, mv, static_cast<TangentialModel>(6)),
-      "tangential_model: 6 is not one of"));
+      validate(p, NormalModel::kDmt, mv, static_cast<TangentialModel>(9)),
+      "tangential_model: 9 is not one of"));
 }
 
 TEST(ContactValidation, AllProblemsAreReported) {

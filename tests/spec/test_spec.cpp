@@ -389,6 +389,19 @@ TEST(SpecValidate, MalformedSpecsReportTheFieldPath) {
       {"a zone length with the decks' DMT", [](JobSpec& s) {
          set_each(s, "contact.wall.", {"enabled=true", "youngs_modulus_pa=1.5e9", "cohesive_zone_length_m=1e-5"});
        }, "contact.wall.cohesive_zone_length_m", "only by normal_model COHESIVE_ZONE"},
+      {"mollified Coulomb without its slip speed", [](JobSpec& s) {
+         set_each(s, "contact.wall.", {"enabled=true", "youngs_modulus_pa=1.5e9", "tangential_model=MOLLIFIED_COULOMB"});
+       }, "contact.wall.slip_velocity_m_per_s", "missing"},
+      {"mollified Coulomb faster than 10 m/s", [](JobSpec& s) {
+         set_each(s, "contact.wall.", {"enabled=true", "youngs_modulus_pa=1.5e9", "tangential_model=MOLLIFIED_COULOMB",
+                                       "slip_velocity_m_per_s=20"});
+       }, "contact.wall.slip_velocity_m_per_s", "<= 10"},
+      {"a slip speed with the decks' Mindlin friction", [](JobSpec& s) {
+         set_each(s, "contact.wall.", {"enabled=true", "youngs_modulus_pa=1.5e9", "slip_velocity_m_per_s=1e-4"});
+       }, "contact.wall.slip_velocity_m_per_s", "only by tangential_model MOLLIFIED_COULOMB"},
+      {"mollified Coulomb between nodes", [](JobSpec& s) {
+         set_each(s, "contact.self.", {"enabled=true", "youngs_modulus_pa=185e3", "tangential_model=MOLLIFIED_COULOMB"});
+       }, "contact.self.tangential_model", "a floor law"},
       {"the cohesive zone between nodes", [](JobSpec& s) {
          set_each(s, "contact.self.", {"enabled=true", "youngs_modulus_pa=185e3", "normal_model=COHESIVE_ZONE"});
        }, "contact.self.normal_model", "a floor law"},
