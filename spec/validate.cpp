@@ -148,6 +148,14 @@ void validate_solver_output(const v1::JobSpec& spec, Checker& c) {
                                     " s with solver.method=IMPLICIT is an explicit solver's step (allowed 0 = "
                                     "automatic, or " + format_number(kMinImplicitStepS) + " .. " +
                                     format_number(kMaxTimeStepS) + " s with IMPLICIT)");
+  // The mollified friction's slope at rest is a damping rate of ~2 mu F_n/(eps_v m) per floor
+  // node, far above what an explicit step resolves at the slip speeds it is meant for (docs/contact.md
+  // §4.7); the explicit solvers have no implicit treatment of it yet.
+  if (s.method() != v1::Solver::IMPLICIT && spec.contact().wall().enabled() &&
+      spec.contact().wall().tangential_model() == v1::Contact::MOLLIFIED_COULOMB)
+    c.add("contact.wall.tangential_model", "MOLLIFIED_COULOMB with solver.method=EXPLICIT: the mollified friction "
+                                           "runs with the implicit solver only (allowed with EXPLICIT: the LAMMPS "
+                                           "models LINEAR_NOHISTORY .. HOOKE_HISTORY)");
   if (s.multi_rate() && s.method() == v1::Solver::IMPLICIT)
     c.add("solver.multi_rate", "true with solver.method=IMPLICIT: sub-stepping is for the explicit solver "
                                "(allowed false with IMPLICIT; true or false with EXPLICIT)");
