@@ -119,48 +119,86 @@ void elliptic_ke(double k, double& K, double& E) {
   E = K * (1 - sum);
 }
 
-// --- Circular loop (radius a, current I, in A) at the origin, axis z: (B_rho / rho, B_z) at (rho, z),
-// from the elliptic-integral closed form; mu0 = 4 pi 1e-4 T mm / A.
-void loop_field(double a, double I, double rho, double z, double& brho_over_rho, double& bz) {
-  constexpr double kMu0 = 4e-4 * kPi;
-  const double s = a * a + rho * rho + z * z, alpha2 = s - 2 * a * rho, beta2 = s + 2 * a * rho;
-  const double beta = std::sqrt(beta2), k = std::sqrt(std::max(0.0, 1 - alpha2 / beta2));
-  double K, E;
-  elliptic_ke(k, K, E);
-  const double C = kMu0 * I / kPi;
-  bz = C / (2 * alpha2 * beta) * ((a * a - rho * rho - z * z) * E + alpha2 * K);
-  if (rho < 1e-6 * a) {
-    brho_over_rho = 3 * kMu0 * I * a * a * z / (4 * std::pow(a * a + z * z, 2.5));
-    return;
-  }
-  brho_over_rho = C * z / (2 * alpha2 * beta * rho * rho) * (s * E - alpha2 * K);
+// A value with its derivatives along x, y, z (forward mode): the coil's field and its gradient
+// come out of one evaluation of the closed form, exact, instead of six more for differences.
+struct Dual3 {
+  double v = 0, d[3] = {0, 0, 0};
+};
+Dual3 constant(double v) { return {v, {0, 0, 0}}; }
+Dual3 operator+(const Dual3& a, const Dual3& b) { return {a.v + b.v, {a.d[0] + b.d[0], a.d[1] + b.d[1], a.d[2] + b.d[2]}}; }
+Dual3 operator-(const Dual3& a, const Dual3& b) { return {a.v - b.v, {a.d[0] - b.d[0], a.d[1] - b.d[1], a.d[2] - b.d[2]}}; }
+Dual3 operator*(const Dual3& a, const Dual3& b) {
+  return {a.v * b.v, {a.d[0] * b.v + a.v * b.d[0], a.d[1] * b.v + a.v * b.d[1], a.d[2] * b.v + a.v * b.d[2]}};
+}
+Dual3 operator*(double k, const Dual3& a) { return {k * a.v, {k * a.d[0], k * a.d[1], k * a.d[2]}}; }
+Dual3 operator/(const Dual3& a, const Dual3& b) {
+  const double q = a.v / b.v, ib = 1 / b.v;
+  return {q, {(a.d[0] - q * b.d[0]) * ib, (a.d[1] - q * b.d[1]) * ib, (a.d[2] - q * b.d[2]) * ib}};
+}
+// f(a) with f' = slope at a.v.
+Dual3 chain(const Dual3& a, double value, double slope) {
+  return {value, {slope * a.d[0], slope * a.d[1], slope * a.d[2]}};
+}
+Dual3 sqrt(const Dual3& a) {
+  const double r = std::sqrt(a.v);
+  return chain(a, r, 0.5 / r);
 }
 
-Vec3 coil_pair_b(const FieldSource& s, const Vec3& x) {
-  Vec3 b;
-  for (int side = -1; side <= 1; side += 2) {
-    const Vec3 r = x - s.axis * (0.5 * side * s.separation);
-    const double z = dot(r, s.axis);
-    const Vec3 radial = r - s.axis * z;
-    double br_r, bz;
-    const double current = s.anti_helmholtz && side > 0 ? -s.current_turns : s.current_turns;
-    loop_field(s.radius, current, norm(radial), z, br_r, bz);
-    b += s.axis * bz + radial * br_r;
+// --- Circular loop (radius a, current I, in A) at the origin, axis z: (B_rho / rho, B_z) at (rho, z),
+// from the elliptic-integral closed form; mu0 = 4 pi 1e-4 T mm / A. The complete elliptic
+// integrals' derivatives are closed forms of them: dK/dk = E/(k k'^2) - K/k, dE/dk = (E - K)/k.
+void loop_field(double a, double I, const Dual3& rho, const Dual3& z, Dual3& brho_over_rho, Dual3& bz) {
+  constexpr double kMu0 = 4e-4 * kPi;
+  const Dual3 s = constant(a * a) + rho * rho + z * z;
+  const Dual3 alpha2 = s - 2 * a * rho, beta2 = s + 2 * a * rho;
+  const Dual3 beta = sqrt(beta2);
+  const Dual3 k2 = constant(1) - alpha2 / beta2;
+  const double kv = std::sqrt(std::max(0.0, k2.v));
+  double K, E;
+  elliptic_ke(kv, K, E);
+  // dK/d(k^2) and dE/d(k^2); below k = 1e-3 their series to O(k^2) (the quotients lose digits).
+  const double k2v = kv * kv;
+  const double dK_dk2 = kv < 1e-3 ? kPi / 8 + 9 * kPi / 64 * k2v : (E / (kv * (1 - k2v)) - K / kv) / (2 * kv);
+  const double dE_dk2 = kv < 1e-3 ? -kPi / 8 - 3 * kPi / 64 * k2v : (E - K) / (2 * k2v);
+  const Dual3 Kd = chain(k2, K, dK_dk2), Ed = chain(k2, E, dE_dk2);
+  const double C = kMu0 * I / kPi;
+  const Dual3 denom = 2 * alpha2 * beta;
+  bz = C * ((constant(a * a) - rho * rho - z * z) * Ed + alpha2 * Kd) / denom;
+  if (rho.v < 1e-6 * a) {
+    // On the axis: B_rho/rho's limit 3 mu0 I a^2 z / (4 (a^2 + z^2)^(5/2)), even in rho.
+    const Dual3 q = constant(a * a) + z * z;
+    const double qv52 = std::pow(q.v, 2.5);
+    brho_over_rho = (3 * kMu0 * I * a * a / 4) * z / chain(q, qv52, 2.5 * qv52 / q.v);
+    return;
   }
-  return b;
+  brho_over_rho = C * z * (s * Ed - alpha2 * Kd) / (denom * rho * rho);
 }
 
 FieldValue coil_pair(const FieldSource& s, const Vec3& x) {
   FieldValue v;
-  v.b = coil_pair_b(s, x);
-  // Gradient by central differences at 1e-4 of the radius (the closed form's derivatives are long;
-  // this is within ~1e-9 of them, far below what any use of the field resolves).
-  const double h = 1e-4 * s.radius;
-  for (int i = 0; i < 3; ++i) {
-    Vec3 e;
-    e[i] = h;
-    const Vec3 d = coil_pair_b(s, x + e) - coil_pair_b(s, x - e);
-    for (int j = 0; j < 3; ++j) v.grad[i][j] = d[j] / (2 * h);
+  Dual3 bd[3];
+  for (int side = -1; side <= 1; side += 2) {
+    const Vec3 r = x - s.axis * (0.5 * side * s.separation);
+    const double zv = dot(r, s.axis);
+    const Vec3 radial = r - s.axis * zv;
+    // z = axis . r, radial = r - axis z: d z/dx_i = axis_i, d radial_j/dx_i = delta_ij - axis_i axis_j.
+    Dual3 z{zv, {s.axis.x, s.axis.y, s.axis.z}};
+    Dual3 rad[3];
+    for (int j = 0; j < 3; ++j) {
+      rad[j].v = radial[j];
+      for (int i = 0; i < 3; ++i) rad[j].d[i] = (i == j ? 1.0 : 0.0) - s.axis[i] * s.axis[j];
+    }
+    const Dual3 rho2 = rad[0] * rad[0] + rad[1] * rad[1] + rad[2] * rad[2];
+    // On the axis rho's own derivative is undefined (B is smooth there): rho enters as a value only.
+    const Dual3 rho = rho2.v > 1e-24 * s.radius * s.radius ? sqrt(rho2) : constant(std::sqrt(rho2.v));
+    Dual3 br_r, bz;
+    const double current = s.anti_helmholtz && side > 0 ? -s.current_turns : s.current_turns;
+    loop_field(s.radius, current, rho, z, br_r, bz);
+    for (int j = 0; j < 3; ++j) bd[j] = bd[j] + s.axis[j] * bz + br_r * rad[j];
+  }
+  for (int j = 0; j < 3; ++j) {
+    v.b[j] = bd[j].v;
+    for (int i = 0; i < 3; ++i) v.grad[i][j] = bd[j].d[i];
   }
   return v;
 }

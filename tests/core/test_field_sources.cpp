@@ -147,6 +147,17 @@ TEST(CoilPairField, OnTheAxisEqualsTheClosedForm) {
   }
 }
 
+// The gradient is carried through the closed form (forward-mode derivatives, the elliptic
+// integrals' own derivative formulas): it must hold where those formulas switch to their series
+// (k < 1e-3: near the axis and far away), on the axis branch of B_rho/rho, and off a tilted axis.
+TEST(CoilPairField, TheGradientHoldsNearTheAxisFarAwayAndOffATiltedAxis) {
+  FieldSource s = coil_source(20, 16, 150, true);
+  for (Vec3 x : {Vec3{1e-5, 0, 3}, Vec3{4e-3, 3e-3, -2}, Vec3{0.3, 0, 8}, Vec3{900, -400, 1500}, Vec3{17, 0, 6}})
+    expect_consistent_gradient(s, x, 1e-6);
+  s.axis = Vec3{0.6, 0, 0.8};
+  for (Vec3 x : {Vec3{5, 2, 3}, Vec3{-3, 1, 4}}) expect_consistent_gradient(s, x, 1e-6);
+}
+
 TEST(TabulatedField, TrilinearIsExactForALinearField) {
   FieldSource t;
   t.name = "table";
