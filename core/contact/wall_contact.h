@@ -49,12 +49,19 @@ inline void wall_force(const WallContact& w, double z, const double* v, double m
   contact::contact_force(w.law, delta, w.radius, m, n, v, dt, setup, h, f3);
 }
 
+// The implicit solver's floor is one-sided: the overlap grows as a node's centre goes down, past
+// the plane too. LAMMPS' zplane (wall_force) measures |z - height| and pushes a node whose centre
+// is below the plane further down; the explicit steps never carry a node that far (0.15 mm in
+// under a microsecond), but one implicit step of the landing does, and with |z - height| such a
+// node is not in contact at all and falls through the floor.
+inline double floor_overlap(const WallContact& w, double z) { return w.radius - (z - w.height); }
+
 // The overlap the implicit solver evaluates the floor law at, for a node of its contact set at
 // height z: the decks' laws keep the adhesive plateau F(0+) until the step ends (the overlap
 // held just above 0); the cohesive zone's force is smooth across zero overlap and is taken as
 // it is, gap included.
 inline double set_overlap(const WallContact& w, double z) {
-  const double raw = w.radius - std::abs(z - w.height);
+  const double raw = floor_overlap(w, z);
   return contact::contact_reach(w.law) > 0 ? raw : std::max(raw, 1e-14);
 }
 
@@ -81,7 +88,7 @@ inline void wall_force_smoothed(const WallContact& w, double z, const double* v,
     return;
   }
   const double delta = set_overlap(w, z);
-  const double n[3] = {0, 0, z - w.height >= 0 ? 1.0 : -1.0};
+  const double n[3] = {0, 0, 1};  // one-sided (floor_overlap)
   const double vn[3] = {0, 0, v[2]};
   contact::TangentialHistory scratch;
   contact::contact_force(w.law, delta, w.radius, m, n, vn, dt, false, scratch, f3, nullptr, 0.0);  // normal part

@@ -35,7 +35,7 @@ void ImplicitEuler::Impl::select_floor_set(const State& s) {
   wall_cap.assign(n, 0.0);
   wall_eps.assign(n, cfg.stick_displacement);
   for (int i = 0; i < n; ++i) {
-    const double delta = m.wall.radius - std::abs(x_n[3 * i + 2] - m.wall.height);
+    const double delta = floor_overlap(m.wall, x_n[3 * i + 2]);
     const bool was = !s.wall.touching.empty() && s.wall.touching[i];
     if (contact::in_contact(m.wall.law, delta, m.wall.radius, was)) add_to_set(i, &x_n[3 * i], &v_n[3 * i]);
   }
@@ -49,7 +49,7 @@ int ImplicitEuler::Impl::touch_down() {
   // where they are; the decks' laws' at first touch.
   const double reach = contact::contact_reach(m.wall.law);
   for (int i = 0; i < m.node_count; ++i) {
-    if (wall_set[i] || m.wall.radius - std::abs(x[3 * i + 2] - m.wall.height) <= -reach) continue;
+    if (wall_set[i] || floor_overlap(m.wall, x[3 * i + 2]) <= -reach) continue;
     const double zero[3] = {0, 0, 0};
     const double at_touch[3] = {x[3 * i], x[3 * i + 1], reach > 0 ? x[3 * i + 2] : m.wall.height + m.wall.radius};
     add_to_set(i, at_touch, zero);

@@ -176,6 +176,25 @@ TEST(ImplicitContact, SummaryWarnsWhenTipsLiftOff) {
   EXPECT_NE(r.summary.warnings[0].find("IMPLICIT solver on a gait whose tips lift off"), std::string::npos);
 }
 
+// The robot drops 0.15 mm onto the floor at the start of every crawling deck; the implicit step
+// covers that in one or two steps, which carried the tip nodes past the plane, where LAMMPS'
+// zplane (|z - height|) no longer sees them and then pushes them down: the cilia ended impaled
+// 0.25-0.65 mm through the floor. The implicit floor is one-sided (wall_contact.h, floor_overlap).
+TEST(ImplicitContact, TheLandingDoesNotCarryTheTipsThroughTheFloor) {
+  const Model model = compile(spec::to_scene(preset(
+      "crawl-anti-6d", {"solver.temperature_j=0", "geometry.carpet.cilia_count=6", "solver.method=IMPLICIT",
+                        "solver.time_step_s=0", "solver.duration_s=0.3"})));
+  ImplicitEuler solver(model);
+  State s = initial_state(model);
+  solver.advance_to(s, 300);
+  double lowest = INFINITY;
+  for (int i = 0; i < model.node_count; ++i) lowest = std::min(lowest, s.x[3 * i + 2]);
+  std::printf("[ landing ] lowest node centre %.4f mm, floor contact at %.4f mm\n", lowest,
+              model.wall.height + model.wall.radius);
+  // Resting on the floor: the Hertz overlap under the robot's weight is microns.
+  EXPECT_GT(lowest, model.wall.height + model.wall.radius - 0.01);
+}
+
 double node_rms(const State& a, const State& b) {
   double sum = 0;
   for (size_t q = 0; q < a.x.size(); ++q) sum += (a.x[q] - b.x[q]) * (a.x[q] - b.x[q]);
