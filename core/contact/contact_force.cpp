@@ -179,6 +179,17 @@ inline bool tangential_no_history(const double vt[3], double damp_t, double f_sc
   return fs > f_scrit;
 }
 
+// Mollified Coulomb (docs/contact.md §4.7), no history: F_t = -F_scrit f(|v_t|/eps_v) v_t/|v_t|
+// with IPC's C1 mollifier f(y) = y (2 - y) below 1 and 1 beyond, so the force per unit slip
+// speed is F_scrit (2 - y)/eps_v below eps_v (finite at rest) and F_scrit/|v_t| above.
+inline bool tangential_mollified(const double vt[3], double f_scrit, double slip_velocity, double ft[3]) {
+  const double speed = norm3(vt);
+  const double y = speed / slip_velocity;
+  const double per_velocity = y < 1.0 ? f_scrit * (2.0 - y) / slip_velocity : f_scrit / speed;
+  for (int k = 0; k < 3; ++k) ft[k] = -per_velocity * vt[k];
+  return y >= 1.0;
+}
+
 // pair_style gran/hooke/history (docs/contact.md §5). Differs from the granular path in the order
 // of the history update (increment, then drop the normal component without restoring the
 // magnitude), in the cap (xmu |F_n|) and in gamma_t (an absolute rate times m_eff).
@@ -301,18 +312,13 @@ void contact_force(const ContactLaw& law, double delta, double R_eff, double m_e
   // Across the cohesive zone's gap there is no contact patch: no spring, no history (it would
   // kick on landing); the tangential damping fades with the adhesion, capped as in contact.
   if (ne.gap) h = {};
-  bool slipped;
-  if (law.models.tangential == TangentialModel::kMollifiedCoulomb) {
-    h = {};
-    const double speed = norm3(vt);
-    const double per_velocity = mollified_coulomb_per_velocity(f_scrit, speed, law.slip_velocity);
-    for (int k = 0; k < 3; ++k) ft[k] = -per_velocity * vt[k];
-    slipped = speed >= law.slip_velocity;
-  } else {
-    slipped = law.models.tangential == TangentialModel::kLinearNoHistory || ne.gap
-                  ? tangential_no_history(vt, damp_t, f_scrit, ft)
-                  : tangential_with_history(law, ne.a, n, vt, damp_t, f_scrit, dt, setup_step, h, ft);
-  }
+  if (law.models.tangential == TangentialModel::kMollifiedCoulomb) h = {};
+  const bool slipped =
+      law.models.tangential == TangentialModel::kMollifiedCoulomb
+          ? tangential_mollified(vt, f_scrit, law.slip_velocity, ft)
+      : law.models.tangential == TangentialModel::kLinearNoHistory || ne.gap
+          ? tangential_no_history(vt, damp_t, f_scrit, ft)
+          : tangential_with_history(law, ne.a, n, vt, damp_t, f_scrit, dt, setup_step, h, ft);
 
   // Step 9.
   for (int k = 0; k < 3; ++k) f_out[k] = f_ntot * n[k] + ft[k];

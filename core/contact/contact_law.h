@@ -177,14 +177,6 @@ inline double cohesive_window(double gap, double cohesive_length) {
 inline double contact_reach(const ContactLaw& law) {
   return !law.classic_hooke_history && law.models.normal == NormalModel::kCohesiveZone ? law.cohesive_length : 0.0;
 }
-// Mollified Coulomb friction (docs/contact.md §4.7): the friction force is
-//   F_t = -F_scrit f(|v_t|/eps_v) v_t/|v_t|,  f(y) = y (2 - y) for y < 1, 1 beyond,
-// IPC's C1 mollifier of the sign function. Returns F_t/(F_scrit |v_t|)'s factor times F_scrit,
-// i.e. the force per unit slip velocity, finite (2 F_scrit/eps_v) at v_t = 0.
-inline double mollified_coulomb_per_velocity(double f_scrit, double slip_speed, double slip_velocity) {
-  const double y = slip_speed / slip_velocity;
-  return y < 1.0 ? f_scrit * (2.0 - y) / slip_velocity : f_scrit / slip_speed;
-}
 // JKR only: the (negative) overlap down to which a touching pair stays in contact; 0 otherwise.
 double jkr_pulloff_overlap(const ContactLaw& law, double R_eff);
 // Contact test in terms of the overlap delta = R_i + R_j - r (pair: strict, wall: inclusive).

@@ -89,18 +89,14 @@ inline void wall_force_smoothed(const WallContact& w, double z, const double* v,
   }
   const double delta = set_overlap(w, z);
   const double n[3] = {0, 0, 1};  // one-sided (floor_overlap)
+  if (w.law.models.tangential == contact::TangentialModel::kMollifiedCoulomb) {
+    // Already smooth in the step's slip velocity: the law itself, with the step's (lagged) cap.
+    contact::contact_force(w.law, delta, w.radius, m, n, v, dt, false, h, f3, nullptr, cap);
+    return;
+  }
   const double vn[3] = {0, 0, v[2]};
   contact::TangentialHistory scratch;
   contact::contact_force(w.law, delta, w.radius, m, n, vn, dt, false, scratch, f3, nullptr, 0.0);  // normal part
-  if (w.law.models.tangential == contact::TangentialModel::kMollifiedCoulomb) {
-    // Already smooth in the step's slip velocity: the law itself, with the step's (lagged) cap.
-    h = {};
-    const double speed = std::hypot(v[0], v[1]);
-    const double per_velocity = contact::mollified_coulomb_per_velocity(cap, speed, w.law.slip_velocity);
-    f3[0] = -per_velocity * v[0];
-    f3[1] = -per_velocity * v[1];
-    return;
-  }
   const double u[2] = {h.xi[0] + v[0] * dt, h.xi[1] + v[1] * dt};
   const double s = std::hypot(u[0], u[1]);
   const double per_length = s > 1e-12 * eps ? cap * std::tanh(s / eps) / s : cap / eps;

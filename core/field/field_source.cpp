@@ -182,7 +182,7 @@ FieldValue coil_pair(const FieldSource& s, const Vec3& x) {
     const double zv = dot(r, s.axis);
     const Vec3 radial = r - s.axis * zv;
     // z = axis . r, radial = r - axis z: d z/dx_i = axis_i, d radial_j/dx_i = delta_ij - axis_i axis_j.
-    Dual3 z{zv, {s.axis.x, s.axis.y, s.axis.z}};
+    const Dual3 z{zv, {s.axis.x, s.axis.y, s.axis.z}};
     Dual3 rad[3];
     for (int j = 0; j < 3; ++j) {
       rad[j].v = radial[j];
