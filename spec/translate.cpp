@@ -5,6 +5,7 @@
 
 #include "spec/checks.h"
 #include "spec/defaults.h"
+#include "spec/design_mode.h"
 #include "spec/field_sources.h"
 #include "spec/file_masses.h"
 #include "spec/translate_internal.h"
@@ -104,10 +105,11 @@ void apply_mass_source(const v1::LammpsData& g, const std::vector<Material>& mat
 
 }  // namespace
 
-Scene to_scene(const v1::JobSpec& spec, const TranslateOptions& options) {
-  std::vector<FieldError> errors = validate(spec);
-  if (!errors.empty()) throw SpecError(std::move(errors));
+namespace {
 
+// The translation of a valid spec as its mode runs it (resolve_mode).
+Scene translate_resolved(const v1::JobSpec& spec, const TranslateOptions& options) {
+  std::vector<FieldError> errors;
   GeometryOut g = translate_geometry(spec, options, errors);
   if (!g.ok) throw SpecError(std::move(errors));
 
@@ -139,6 +141,18 @@ Scene to_scene(const v1::JobSpec& spec, const TranslateOptions& options) {
   scene.coefficients = g.file_coefficients ? CoefficientSource::kFile : CoefficientSource::kDerived;
   scene.mesh = std::move(g.mesh);
   if (g.file_coefficients) scene.file = std::move(g.file);
+  return scene;
+}
+
+}  // namespace
+
+Scene to_scene(const v1::JobSpec& spec, const TranslateOptions& options) {
+  std::vector<FieldError> errors = validate(spec);
+  if (!errors.empty()) throw SpecError(std::move(errors));
+  if (!is_design_mode(spec)) return translate_resolved(spec, options);
+  Scene scene = translate_resolved(resolve_mode(spec), options);
+  scene.solver.mode = SolverMode::kDesign;
+  scene.solver.mode_warnings = design_calibration_warnings(spec);
   return scene;
 }
 

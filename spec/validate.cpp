@@ -2,6 +2,7 @@
 
 #include "spec/checks.h"
 #include "spec/defaults.h"
+#include "spec/design_mode.h"
 #include "spec/field_sources.h"
 
 #include <cmath>
@@ -116,6 +117,10 @@ void validate_replicas(const v1::Solver& s, Checker& c) {
   if (s.replicas() > kMaxReplicas)
     c.add("solver.replicas", std::to_string(s.replicas()) + " must be <= " + std::to_string(kMaxReplicas) +
                                  " (allowed 0..64; 0 or 1 = one run)");
+  else if (s.replicas() > 1 && s.mode() == v1::Solver::DESIGN)
+    c.add("solver.replicas", std::to_string(s.replicas()) +
+                                 " with solver.mode=DESIGN: the design mode is deterministic, every replica would be "
+                                 "the same run (allowed 0 or 1 with DESIGN)");
   else if (s.replicas() > 1 && !(s.temperature_j() > 0))
     c.add("solver.replicas", std::to_string(s.replicas()) +
                                  " without noise (solver.temperature_j 0): every replica would be the same run "
@@ -202,10 +207,9 @@ void validate_label(const std::string& path, const std::string& text, std::size_
     }
 }
 
-}  // namespace
 
-std::vector<FieldError> validate(const v1::JobSpec& spec) {
-  std::vector<FieldError> out;
+// The spec as its mode runs it (resolve_mode).
+void validate_resolved(const v1::JobSpec& spec, std::vector<FieldError>& out) {
   validate_numbers(spec, out);
   Checker c(out);
   validate_label("name", spec.name(), kMaxNameChars, c);
@@ -221,6 +225,17 @@ std::vector<FieldError> validate(const v1::JobSpec& spec) {
   validate_contact(spec, out);
   validate_constraints(spec, c);
   validate_solver_output(spec, c);
+}
+
+}  // namespace
+
+std::vector<FieldError> validate(const v1::JobSpec& spec) {
+  std::vector<FieldError> out;
+  validate_mode(spec, out);
+  if (is_design_mode(spec))
+    validate_resolved(resolve_mode(spec), out);
+  else
+    validate_resolved(spec, out);
   return out;
 }
 

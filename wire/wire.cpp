@@ -119,6 +119,7 @@ void to_proto(const Summary& s, v1::JobSummary* out) {
   for (const auto& v : s.tip_end) put(v, out->add_tip_end_m());
   for (double e : s.tip_excursion) out->add_tip_excursion_m(e * kSi);
   out->set_solver(s.solver);
+  out->set_mode(s.mode);
   out->set_threads(static_cast<std::uint32_t>(std::max(0, s.threads)));
   out->set_nodes(static_cast<std::uint32_t>(std::max(0, s.nodes)));
   out->set_elements(static_cast<std::uint32_t>(std::max(0, s.elements)));

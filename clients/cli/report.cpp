@@ -62,6 +62,7 @@ void print_summary(std::ostream& out, const std::string& job_name, const Summary
   out << (cancelled ? " (stopped early)" : "") << "\n";
   out << "  mesh        " << s.nodes << " nodes, " << s.elements << " elements, " << s.cilia
       << (s.cilia == 1 ? " cilium" : " cilia") << "\n";
+  if (s.mode == "DESIGN") out << "  mode        DESIGN (the deterministic reduced model; docs/solvers.md, \"The design mode\")\n";
   if (s.solver.rfind("implicit", 0) == 0) {
     // The implicit solver picks its own steps; the explicit stability limit says nothing of them.
     out << "  time step   " << fmt("%.4g", s.time_step * 1e3) << " us on average (" << s.solver

@@ -147,6 +147,7 @@ Summary SummaryBuilder::finish(const Model& m) const {
   s.elements = m.mesh.element_count();
   s.cilia = static_cast<int>(m.cilia.size());
   s.threads = m.solver.threads;
+  s.mode = m.solver.mode == SolverMode::kDesign ? "DESIGN" : "FAITHFUL";
   if (!have_first_) return s;
   s.duration = last_.time - first_.time;
   s.steps = last_.step - first_.step;
@@ -186,7 +187,10 @@ Summary SummaryBuilder::finish(const Model& m) const {
     s.cilium_liftoffs = liftoffs_;
     for (std::int64_t k : liftoffs_) s.liftoffs += k;
   }
-  warn_implicit_liftoff(m, s);
+  // The design mode is the implicit solver by construction and stated as a reduced model with
+  // its calibrated error; the lift-off caution is for implicit runs of the decks' laws.
+  if (m.solver.mode != SolverMode::kDesign) warn_implicit_liftoff(m, s);
+  s.warnings.insert(s.warnings.end(), m.solver.mode_warnings.begin(), m.solver.mode_warnings.end());
   for (size_t c = 0; c < first_.cilia.size(); ++c) {
     s.tip_start.push_back(first_.cilia[c].tip);
     s.tip_end.push_back(last_.cilia[c].tip);
@@ -230,6 +234,7 @@ std::string summary_json(const Summary& s) {
   o << "{\n";
   o << "  \"complete\": " << (s.complete ? "true" : "false") << ",\n";
   o << "  \"solver\": \"" << s.solver << "\",\n";
+  o << "  \"mode\": \"" << s.mode << "\",\n";
   o << "  \"threads\": " << s.threads << ",\n";
   o << "  \"nodes\": " << s.nodes << ",\n  \"elements\": " << s.elements << ",\n  \"cilia\": " << s.cilia << ",\n";
   o << "  \"duration_s\": " << num(s.duration * units::kSPerTime) << ",\n";

@@ -67,6 +67,7 @@ struct Summary {
   // whose tips lift off); summary.json "warnings", printed by the CLI.
   std::vector<std::string> warnings;
   std::string solver;
+  std::string mode = "FAITHFUL";  // FAITHFUL or DESIGN (SolverMode)
   int threads = 1;
   int nodes = 0, elements = 0, cilia = 0;
 };

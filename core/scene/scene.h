@@ -62,7 +62,14 @@ struct Constraints {
 
 enum class SolverMethod { kExplicit, kImplicit };
 
+// FAITHFUL: the spec as written. DESIGN: the deterministic reduced model of the spec layer's
+// design mode (spec/design_mode.h), already resolved into the settings below.
+enum class SolverMode { kFaithful, kDesign };
+
 struct SolverSettings {
+  SolverMode mode = SolverMode::kFaithful;
+  // Where a DESIGN run leaves the conditions of its calibration (the summary's warnings).
+  std::vector<std::string> mode_warnings;
   SolverMethod method = SolverMethod::kExplicit;
   double time_step = 0;       // ms; 0 = automatic from the linearised stability limit
   double duration = 0;        // ms
