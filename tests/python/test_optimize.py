@@ -153,6 +153,9 @@ class Optimize(unittest.TestCase):
             (study(objective={"path": OBJECTIVE, "direction": "up"}), "objective.direction"),
             (study(constraints=[{"path": "rolling.rolls", "equals": False}]), "constraints[0].path"),
             (study(seeds={"count": 3}), "seeds.count"),  # no noise: three seeds are one run
+            # the design mode is deterministic whatever the spec's noise
+            (study(set={"solver.mode": "DESIGN", "solver.method": "EXPLICIT", "solver.temperature_j": 1e-9},
+                   seeds={"count": 3}), "seeds.count"),
             (study(sampler={"name": "annealing"}), "sampler.name"),
         ]
         for i, (doc, field) in enumerate(cases):

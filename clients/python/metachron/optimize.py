@@ -28,6 +28,7 @@ import time
 from google.protobuf import json_format
 
 from metachron.spec import SpecError, load_spec, set_path
+from metachron.v1 import jobspec_pb2
 
 KINDS = ("float", "log", "int", "choice")
 SAMPLERS = ("tpe", "cmaes", "random")
@@ -122,6 +123,9 @@ class Study:
         self.k = _number("seeds.k", seeds.get("k", 1.0))
         if self.aggregate == "mean-k-se" and self.seed_count < 2:
             raise StudyError("seeds.aggregate", "mean-k-se needs seeds.count >= 2 (a standard error)")
+        if self.seed_count > 1 and self.base.solver.mode == jobspec_pb2.Solver.DESIGN:
+            raise StudyError("seeds.count", f"{self.seed_count} seeds of a solver.mode DESIGN run (deterministic) "
+                                            "are one run repeated (allowed 1 with DESIGN)")
         if self.seed_count > 1 and not self.base.solver.temperature_j > 0:
             raise StudyError("seeds.count", f"{self.seed_count} seeds of a run without noise (solver.temperature_j 0) "
                                             "are one run repeated")
