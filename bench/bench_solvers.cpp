@@ -1,7 +1,7 @@
 // One field cycle of a crawling preset with each solver: wall time per cycle, the ratio of the
 // two measured in the same run, crawl speed per cycle from each and how far the tip paths are
 // apart (docs/solvers.md records the figures).
-//   build/bench/bench_solvers [REF_DIR] [--preset NAME] [--case deck|low-adhesion|no-adhesion]
+//   build/bench/bench_solvers [REF_DIR] [--preset NAME] [--case deck|low-adhesion|no-adhesion|design]
 //                             [--period-s P] [--start-s S] [--threads N] [--only EXPLICIT|IMPLICIT]
 //                             [--set path=value]... [--implicit-set path=value]...
 // REF_DIR (default ../shared/reference) selects the decks' meshes (the reference form of the
@@ -11,8 +11,11 @@
 // lands within 20 ms). Thermal noise is off in both runs so that they are comparable.
 // --case picks the floor: the decks' adhesive wall (default; the tips stay on the floor), the
 // wall's cohesion at 1/100 (0.015 J/m^2: the tips lift and land every stroke) or no adhesion
-// at all with friction 0.5. --set adds any other override to both runs, --implicit-set to the
-// implicit one only (e.g. solver.implicit_order=2).
+// at all with friction 0.5, or the design mode (solver.mode=DESIGN for the implicit run; the
+// explicit one gets the design wall's cohesive zone with the decks' friction, since the explicit
+// solvers have no mollified friction: the crawl and tips then compare the mode with the nearest
+// law the explicit solver runs). --set adds any other override to both runs, --implicit-set to
+// the implicit one only (e.g. solver.implicit_order=2).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -21,6 +24,7 @@
 #include <vector>
 
 #include "bench/bench_args.h"
+#include "spec/design_mode.h"
 #include "validation/field_sets.h"
 #include "validation/paper_runs.h"
 
@@ -44,6 +48,15 @@ bool case_sets(const std::string& name, std::vector<std::string>& sets) {
   if (name == "no-adhesion") {
     sets.push_back("contact.wall.cohesion_j_per_m2=0");
     sets.push_back("contact.wall.friction_coefficient=0.5");
+    return true;
+  }
+  if (name == "design") {  // the design wall's normal law for both; the mode itself: design_sets()
+    char b[64];
+    sets.push_back("contact.wall.normal_model=COHESIVE_ZONE");
+    std::snprintf(b, sizeof b, "contact.wall.cohesion_j_per_m2=%.17g", spec::design::kCohesionJPerM2);
+    sets.push_back(b);
+    std::snprintf(b, sizeof b, "contact.wall.cohesive_zone_length_m=%.17g", spec::design::kZoneLengthM);
+    sets.push_back(b);
     return true;
   }
   return false;
@@ -84,18 +97,19 @@ int main(int argc, char** argv) {
     else if (a == "--implicit-set") implicit_extra.push_back(value());
     else if (!a.empty() && a[0] != '-') ref = a;
     else {
-      std::fprintf(stderr, "usage: bench_solvers [REF_DIR] [--preset NAME] [--case deck|low-adhesion|no-adhesion] "
+      std::fprintf(stderr, "usage: bench_solvers [REF_DIR] [--preset NAME] [--case deck|low-adhesion|no-adhesion|design] "
                            "[--period-s P] [--start-s S] [--threads N] [--only EXPLICIT|IMPLICIT] [--set path=value]... [--implicit-set path=value]...\n");
       return 2;
     }
   }
   std::vector<std::string> floor_sets;
   if (!case_sets(floor_case, floor_sets)) {
-    std::fprintf(stderr, "bench_solvers: --case must be deck, low-adhesion or no-adhesion (got '%s')\n",
+    std::fprintf(stderr, "bench_solvers: --case must be deck, low-adhesion, no-adhesion or design (got '%s')\n",
                  floor_case.c_str());
     return 2;
   }
   extra.insert(extra.begin(), floor_sets.begin(), floor_sets.end());
+  if (floor_case == "design") implicit_extra.insert(implicit_extra.begin(), "solver.mode=DESIGN");
   if (!(period_s > 0) || !(start_s >= 0) || threads < 1) {
     std::fprintf(stderr, "bench_solvers: --period-s must be > 0, --start-s >= 0, --threads >= 1\n");
     return 2;
