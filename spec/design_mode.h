@@ -15,7 +15,7 @@
 namespace metachron::spec {
 
 namespace design {
-inline constexpr double kCohesionJPerM2 = 0.0015;   // the design wall's adhesion energy
+inline constexpr double kCohesionJPerM2 = 0.022;    // the design wall's adhesion energy
 inline constexpr double kZoneLengthM = 1e-5;        // its cohesive zone's length
 inline constexpr double kSlipVelocityMPerS = 1e-5;  // its friction's mollifier
 // The conditions of the calibration: the crawling presets at the decks' field and 12.0005-s
