@@ -50,7 +50,7 @@ bool case_sets(const std::string& name, std::vector<std::string>& sets) {
     sets.push_back("contact.wall.friction_coefficient=0.5");
     return true;
   }
-  if (name == "design") {  // the design wall's normal law for both; the mode itself: design_sets()
+  if (name == "design") {  // the design wall's normal law for both; main() adds the mode to the implicit run
     char b[64];
     sets.push_back("contact.wall.normal_model=COHESIVE_ZONE");
     std::snprintf(b, sizeof b, "contact.wall.cohesion_j_per_m2=%.17g", spec::design::kCohesionJPerM2);

@@ -4,7 +4,6 @@
 
 #include "spec/checks.h"
 #include "spec/preset_decks.h"
-#include "spec/presets.h"
 
 namespace metachron::spec {
 
@@ -56,7 +55,8 @@ std::vector<std::string> design_calibration_warnings(const v1::JobSpec& spec) {
   if (!is_design_mode(spec)) return w;
   const std::string where = " (docs/validation.md, \"The design mode against the faithful mode\")";
   const std::string& preset = spec.preset();
-  if (preset.rfind("crawl-", 0) != 0)
+  const bool crawler = preset.rfind("crawl-", 0) == 0;
+  if (!crawler)
     w.push_back("DESIGN mode outside its calibration: calibrated and checked on the crawling presets (crawl-*), "
                 "this spec is " + (preset.empty() ? std::string("not a preset") : "from preset " + preset) + where);
   const auto& f = spec.field();
@@ -69,7 +69,7 @@ std::vector<std::string> design_calibration_warnings(const v1::JobSpec& spec) {
       w.push_back("DESIGN mode outside its calibration: calibrated at the " + format_number(design::kCalibratedPeriodS) +
                   "-s field period, this run's is " + format_number(period) + " s" + where);
   }
-  if (preset.rfind("crawl-", 0) == 0 && differs(f.magnitude_t(), detail::deck(detail::Scenario::kCrawling).field_t))
+  if (crawler && differs(f.magnitude_t(), detail::deck(detail::Scenario::kCrawling).field_t))
     w.push_back("DESIGN mode outside its calibration: calibrated at the crawling decks' field of " +
                 format_number(detail::deck(detail::Scenario::kCrawling).field_t) + " T, this run's is " +
                 format_number(f.magnitude_t()) + " T" + where);
@@ -79,8 +79,8 @@ std::vector<std::string> design_calibration_warnings(const v1::JobSpec& spec) {
       w.push_back("DESIGN mode outside its calibration: calibrated with the decks' floor friction coefficient " +
                   format_number(design::kCalibratedFrictionCoefficient) + ", this run's is " +
                   format_number(wall.friction_coefficient()) + where);
-    const v1::JobSpec r = resolve_mode(spec);
-    const auto& d = r.contact().wall();
+    v1::WallContact d = wall;  // the wall as the mode runs it (not the whole spec: it may carry a data file)
+    put_design_wall(d);
     if (differs(d.cohesion_j_per_m2(), design::kCohesionJPerM2) || differs(d.cohesive_zone_length_m(), design::kZoneLengthM) ||
         differs(d.slip_velocity_m_per_s(), design::kSlipVelocityMPerS))
       w.push_back("DESIGN mode outside its calibration: the spec's own design wall (cohesion " +

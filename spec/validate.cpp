@@ -207,7 +207,6 @@ void validate_label(const std::string& path, const std::string& text, std::size_
     }
 }
 
-
 // The spec as its mode runs it (resolve_mode).
 void validate_resolved(const v1::JobSpec& spec, std::vector<FieldError>& out) {
   validate_numbers(spec, out);

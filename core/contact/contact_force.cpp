@@ -311,10 +311,11 @@ void contact_force(const ContactLaw& law, double delta, double R_eff, double m_e
   double ft[3];
   // Across the cohesive zone's gap there is no contact patch: no spring, no history (it would
   // kick on landing); the tangential damping fades with the adhesion, capped as in contact.
-  if (ne.gap) h = {};
-  if (law.models.tangential == TangentialModel::kMollifiedCoulomb) h = {};
+  // The mollified law keeps no history either.
+  const bool mollified = law.models.tangential == TangentialModel::kMollifiedCoulomb;
+  if (ne.gap || mollified) h = {};
   const bool slipped =
-      law.models.tangential == TangentialModel::kMollifiedCoulomb
+      mollified
           ? tangential_mollified(vt, f_scrit, law.slip_velocity, ft)
       : law.models.tangential == TangentialModel::kLinearNoHistory || ne.gap
           ? tangential_no_history(vt, damp_t, f_scrit, ft)

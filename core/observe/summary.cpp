@@ -127,8 +127,9 @@ namespace {
 // The implicit solver follows the explicit one where the tips stay on the floor; where they lift
 // off it keeps the gait's aggregates but not the tips' paths (docs/solvers.md, "Why the implicit
 // tips leave the explicit path"), so a user reading its tips must be told.
+// The design mode is not warned: it is a reduced model of its own, with its calibration's warnings.
 void warn_implicit_liftoff(const Model& m, Summary& s) {
-  if (m.solver.method != SolverMethod::kImplicit || s.liftoffs == 0) return;
+  if (m.solver.method != SolverMethod::kImplicit || m.solver.mode == SolverMode::kDesign || s.liftoffs == 0) return;
   s.warnings.push_back("IMPLICIT solver on a gait whose tips lift off (" + std::to_string(s.liftoffs) + " lift-offs of " +
                        std::to_string(lifted_cilia(s)) + " of " + std::to_string(s.cilium_liftoffs.size()) +
                        " cilia seen in the frames): through lift-off its tip paths are not the explicit solver's, "
@@ -187,9 +188,7 @@ Summary SummaryBuilder::finish(const Model& m) const {
     s.cilium_liftoffs = liftoffs_;
     for (std::int64_t k : liftoffs_) s.liftoffs += k;
   }
-  // The design mode is the implicit solver by construction and stated as a reduced model with
-  // its calibrated error; the lift-off caution is for implicit runs of the decks' laws.
-  if (m.solver.mode != SolverMode::kDesign) warn_implicit_liftoff(m, s);
+  warn_implicit_liftoff(m, s);
   s.warnings.insert(s.warnings.end(), m.solver.mode_warnings.begin(), m.solver.mode_warnings.end());
   for (size_t c = 0; c < first_.cilia.size(); ++c) {
     s.tip_start.push_back(first_.cilia[c].tip);
