@@ -130,6 +130,8 @@ gtest_discover_tests(physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 L
 
 # docs/paper.md is what scripts/paper_page.py makes of results/paper_checks.json (issue 36).
 add_test(NAME PaperPage.MatchesItsData COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/paper_page.py --check)
+# docs/validation.md's design-mode table is what the runs in results/runs/design-mode/ give (issue 34).
+add_test(NAME DesignTable.MatchesItsRuns COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/design_table.py --check)
 # README's timings table is what the runs in results/runs/ measured (issue 36).
 add_test(NAME ReadmeTimings.AreTheRunsOwn COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/timings_table.py --check)
 # docs/figures/ is what `metachron plot results --out docs/figures` draws from results/ (issue 36).

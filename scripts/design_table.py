@@ -1,0 +1,152 @@
+#!/usr/bin/env python3
+"""The design mode against the faithful mode, from committed runs: one row per design-mode run in
+results/runs/design-mode/ (its summary.json, spec.json, centroid.csv and design_run.json), beside
+the faithful mode's seed mean of the same preset from results/paper_checks.json (Fig. 5b's first
+cycles). The table goes into docs/validation.md between its two markers.
+
+    scripts/design_table.py                      # rewrites the table in docs/validation.md
+    scripts/design_table.py --check              # exit 1 when the page is not what the runs give
+    scripts/design_table.py collect RUN NAME PRESET   # copies a finished run in as NAME
+"""
+import csv
+import json
+import os
+import shutil
+import sys
+
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
+sys.path.insert(0, os.path.join(ROOT, "clients", "python"))
+from metachron.stats import stats  # noqa: E402
+RUNS = os.path.join(ROOT, "results", "runs", "design-mode")
+CHECKS = os.path.join(ROOT, "results", "paper_checks.json")
+PAGE = os.path.join(ROOT, "docs", "validation.md")
+BEGIN, END = "<!-- design-table: begin (scripts/design_table.py) -->", "<!-- design-table: end -->"
+FIELD_START_S = 0.3  # the decks' landing; a cilium counts as on the floor in a frame from then on
+
+
+def fmt(x):
+    return f"{x:+.3f}".replace("-", "−")
+
+
+def floor_statistics(friction_csv):
+    """Cilia on the floor per frame (any contact node) from the field's start: mean, min, max."""
+    per_frame = {}
+    with open(friction_csv) as f:
+        for r in csv.DictReader(f):
+            if float(r["time_s"]) < FIELD_START_S - 1e-9:
+                continue
+            per_frame.setdefault(int(r["frame"]), 0)
+            if int(r["contact_nodes"]) > 0:
+                per_frame[int(r["frame"])] += 1
+    v = list(per_frame.values())
+    return {"cilia_on_floor_mean": sum(v) / len(v), "cilia_on_floor_min": min(v), "cilia_on_floor_max": max(v),
+            "frames": len(v)}
+
+
+def collect(run, name, preset):
+    summary = json.load(open(os.path.join(run, "summary.json")))
+    if not summary.get("complete"):
+        sys.exit(f"design_table.py: {run}: the run is not complete (summary.json complete = false)")
+    out = os.path.join(RUNS, name)
+    os.makedirs(out, exist_ok=True)
+    for f in ("summary.json", "spec.json", "centroid.csv"):
+        shutil.copy(os.path.join(run, f), out)
+    meta = {"preset": preset, **floor_statistics(os.path.join(run, "friction.csv"))}
+    with open(os.path.join(out, "design_run.json"), "w") as f:
+        json.dump(meta, f, indent=2)
+        f.write("\n")
+
+
+def faithful_means():
+    checks = {c["id"]: c for c in json.load(open(CHECKS))["checks"]}
+    return {p: stats(v.values()) for p, v in checks["fig5b-fastest"]["groups"].items()}
+
+
+def short(x):
+    """1e-05 -> 1e-5, 0.0001 -> 1e-4, 0.015 -> 0.015."""
+    text = f"{x:g}" if x >= 1e-3 else f"{x:.0e}"
+    return text.replace("e-0", "e-")
+
+
+def wall_key(spec):
+    w = spec["contact"]["wall"]
+    return (w.get("cohesion_j_per_m2", 0), w.get("slip_velocity_m_per_s", 0), w.get("friction_coefficient", 0))
+
+
+def wall_text(spec):
+    w = spec["contact"]["wall"]
+    if w.get("normal_model") != "COHESIVE_ZONE":
+        return "the decks' wall"
+    parts = [f"γ {w['cohesion_j_per_m2']:g}", f"δ_c {w['cohesive_zone_length_m'] * 1e6:g} µm"]
+    if w.get("tangential_model") == "MOLLIFIED_COULOMB":
+        parts.append(f"ε_v {short(w['slip_velocity_m_per_s'])}")
+    else:
+        parts.append(w.get("tangential_model", "").lower())
+    parts.append(f"μ {w.get('friction_coefficient', 0):g}")
+    return ", ".join(parts)
+
+
+def rows():
+    faithful = faithful_means()
+    out = []
+    for name in sorted(os.listdir(RUNS)):
+        d = os.path.join(RUNS, name)
+        s, spec = json.load(open(os.path.join(d, "summary.json"))), json.load(open(os.path.join(d, "spec.json")))
+        meta = json.load(open(os.path.join(d, "design_run.json")))
+        preset, crawl = meta["preset"], s["displacement_per_cycle_mm"]
+        if preset in faithful:
+            mean, se, n, _ = faithful[preset]
+            ref, ratio = f"{fmt(mean)} ± {se:.3f} ({n})", f"{crawl / mean:.2f}".replace("-", "−")
+        else:
+            ref, ratio = "—", "—"
+        floor = (f"{meta['cilia_on_floor_mean']:.1f} ({meta['cilia_on_floor_min']}-"
+                 f"{meta['cilia_on_floor_max']})")
+        contact = s["contact"]
+        out.append((preset, wall_key(spec), wall_text(spec), crawl, ref, ratio, floor, contact["liftoffs"], s["steps"],
+                    s["wall_seconds"], name))
+    order = {p: i for i, p in enumerate(faithful)}
+    out.sort(key=lambda r: (order.get(r[0], 99), r[1]))
+    return out
+
+
+def table():
+    lines = ["| preset | design wall (J/m², m/s) | crawl, mm per cycle | faithful: mean ± SE (seeds) | design / "
+             "faithful | cilia on the floor (of 20) | lift-offs in the frames | steps | wall s (one thread) | run |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for preset, _, wall, crawl, ref, ratio, floor, lifts, steps, wall_s, name in rows():
+        lines.append(f"| {preset} | {wall} | **{fmt(crawl)}** | {ref} | {ratio} | {floor} | {lifts} | {steps:,} | "
+                     f"{wall_s:,.0f} | `{name}` |")
+    return "\n".join(lines)
+
+
+def page_with_table():
+    text = open(PAGE).read()
+    if BEGIN not in text or END not in text:
+        sys.exit(f"design_table.py: {PAGE} has no '{BEGIN}' ... '{END}' markers")
+    head, rest = text.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    return text, f"{head}{BEGIN}\n{table()}\n{END}{tail}"
+
+
+def main(argv):
+    if argv[:1] == ["collect"]:
+        if len(argv) != 4:
+            sys.exit("usage: design_table.py collect RUN NAME PRESET")
+        collect(*argv[1:])
+        argv = []
+    old, new = page_with_table()
+    if argv == ["--check"]:
+        if old != new:
+            print(f"{PAGE}: the design-mode table is not what results/runs/design-mode gives; run "
+                  "scripts/design_table.py", file=sys.stderr)
+            return 1
+        return 0
+    if argv:
+        sys.exit(__doc__)
+    if new != old:
+        open(PAGE, "w").write(new)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
