@@ -112,6 +112,9 @@ void validate_constraints(const v1::JobSpec& spec, Checker& c) {
 }
 
 constexpr unsigned kMaxReplicas = 64;
+// The explicit solvers' lowest mollified slip speed: at 0.03 m/s a floor node of the decks' tips
+// (~0.01 mg) under 0.1 mN is damped at 2 mu F_n/(eps_v m) ~ 7e5 /s, 0.4 per 0.63-us floor step.
+constexpr double kMinExplicitSlipVelocity = 0.03;
 
 void validate_replicas(const v1::Solver& s, Checker& c) {
   if (s.replicas() > kMaxReplicas)
@@ -153,14 +156,17 @@ void validate_solver_output(const v1::JobSpec& spec, Checker& c) {
                                     " s with solver.method=IMPLICIT is an explicit solver's step (allowed 0 = "
                                     "automatic, or " + format_number(kMinImplicitStepS) + " .. " +
                                     format_number(kMaxTimeStepS) + " s with IMPLICIT)");
-  // The mollified friction's slope at rest is a damping rate of ~2 mu F_n/(eps_v m) per floor
-  // node, far above what an explicit step resolves at the slip speeds it is meant for (docs/contact.md
-  // §4.7); the explicit solvers have no implicit treatment of it yet.
+  // The mollified friction's slope at rest is a damping rate 2 mu F_n/(eps_v m) per floor node;
+  // the explicit step resolves it only at the noise-like slip speeds (docs/contact.md §4.7).
   if (s.method() != v1::Solver::IMPLICIT && spec.contact().wall().enabled() &&
-      spec.contact().wall().tangential_model() == v1::Contact::MOLLIFIED_COULOMB)
-    c.add("contact.wall.tangential_model", "MOLLIFIED_COULOMB with solver.method=EXPLICIT: the mollified friction "
-                                           "runs with the implicit solver only (allowed with EXPLICIT: the LAMMPS "
-                                           "models LINEAR_NOHISTORY .. HOOKE_HISTORY)");
+      spec.contact().wall().tangential_model() == v1::Contact::MOLLIFIED_COULOMB &&
+      spec.contact().wall().slip_velocity_m_per_s() < kMinExplicitSlipVelocity)
+    c.add("contact.wall.slip_velocity_m_per_s",
+          format_number(spec.contact().wall().slip_velocity_m_per_s()) +
+              " m/s with solver.method=EXPLICIT: below " + format_number(kMinExplicitSlipVelocity) +
+              " m/s the mollified friction's damping at rest is faster than an explicit step resolves "
+              "(allowed with EXPLICIT: " + format_number(kMinExplicitSlipVelocity) +
+              " .. 10 m/s; any slip speed with solver.method=IMPLICIT)");
   if (s.multi_rate() && s.method() == v1::Solver::IMPLICIT)
     c.add("solver.multi_rate", "true with solver.method=IMPLICIT: sub-stepping is for the explicit solver "
                                "(allowed false with IMPLICIT; true or false with EXPLICIT)");

@@ -237,3 +237,59 @@ TEST(ImplicitContact, KeepsLargeStepsThroughLiftOffAndLanding) {
 
 }  // namespace
 }  // namespace metachron
+
+namespace metachron {
+namespace {
+using namespace metachron::paper;
+
+// The design wall at a slip speed like the decks' noise (docs/contact.md §4.7: 0.1 m/s) is smooth
+// enough for the explicit step too, so the two solvers can be held to one law: the reduced
+// crawler on a cohesive zone with mollified friction, landing and driven by the field.
+Run design_wall_crawler(const char* method, const char* step = "solver.time_step_s=0") {
+  std::vector<std::string> sets = {"field.rotation_rate_deg_per_s=300", "solver.temperature_j=0",
+                                   "solver.duration_s=0.15", "output.frame_interval_s=0.005",
+                                   "field.start_time_s=0.03", "geometry.carpet.mesh_size_m=0.0008",
+                                   "geometry.carpet.cilia_count=3", "contact.self.enabled=false",
+                                   step, "contact.wall.normal_model=COHESIVE_ZONE",
+                                   "contact.wall.cohesion_j_per_m2=0.015", "contact.wall.cohesive_zone_length_m=1e-5",
+                                   "contact.wall.tangential_model=MOLLIFIED_COULOMB",
+                                   "contact.wall.slip_velocity_m_per_s=0.1", "contact.wall.tangential_damping_ratio=0",
+                                   std::string("solver.method=") + method};
+  if (std::string(method) == "EXPLICIT") sets.push_back("solver.multi_rate=true");
+  return run_spec(preset("crawl-anti-6d", sets));
+}
+
+TEST(DesignWall, TheExplicitSolverRunsItAndTheImplicitOneFollows) {
+  const paper::Run e = design_wall_crawler("EXPLICIT");
+  const paper::Run i = design_wall_crawler("IMPLICIT");
+  const paper::Run fine = design_wall_crawler("IMPLICIT", "solver.time_step_s=0.001");
+  ASSERT_EQ(e.frames.size(), i.frames.size());
+  ASSERT_EQ(e.frames.size(), fine.frames.size());
+  const Gap g = gap(e, i), gf = gap(e, fine);
+  double moved = 0;
+  int contact = 0;
+  for (size_t c = 0; c < e.frames.back().cilia.size(); ++c) {
+    moved = std::max(moved, norm(e.frames.back().cilia[c].tip - e.frames.front().cilia[c].tip));
+    contact += e.frames.back().cilia[c].contact_nodes;
+  }
+  std::printf("[ design wall ] explicit %lld steps, implicit %lld; tips rms %.4f mm, worst %.4f mm, centroid off by "
+              "%.5f mm; 1-ms steps: %.4f, %.4f, %.5f mm; tips moved up to %.3f mm; explicit contact nodes at the "
+              "end %d\n",
+              (long long)e.summary.steps, (long long)i.summary.steps, g.rms, g.worst, g.centroid, gf.rms, gf.worst,
+              gf.centroid, moved, contact);
+  EXPECT_GT(contact, 0) << "the robot must land on the design wall";
+  EXPECT_GT(moved, 0.1) << "the field must move the tips";
+  // The default step (5 ms here): tips within 1.25 % of the 4-mm cilium (RMS), 5 % at worst, the
+  // centroid within 0.01 mm (measured 0.032, 0.136, 0.0053 mm); the 1-ms step closer, as a first-
+  // order method must be (measured 0.011, 0.042, 0.0017 mm).
+  EXPECT_LT(g.rms, 0.05);
+  EXPECT_LT(g.worst, 0.2);
+  EXPECT_LT(g.centroid, 0.01);
+  EXPECT_LT(gf.rms, 0.5 * g.rms);
+  EXPECT_LT(gf.worst, g.worst);
+  EXPECT_LT(gf.centroid, 0.005);
+  EXPECT_LT(i.summary.steps * 20, e.summary.steps);
+}
+
+}  // namespace
+}  // namespace metachron

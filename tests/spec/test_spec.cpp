@@ -399,10 +399,10 @@ TEST(SpecValidate, MalformedSpecsReportTheFieldPath) {
       {"a slip speed with the decks' Mindlin friction", [](JobSpec& s) {
          set_each(s, "contact.wall.", {"enabled=true", "youngs_modulus_pa=1.5e9", "slip_velocity_m_per_s=1e-4"});
        }, "contact.wall.slip_velocity_m_per_s", "only by tangential_model MOLLIFIED_COULOMB"},
-      {"mollified Coulomb with the explicit solver", [](JobSpec& s) {
+      {"mollified Coulomb with the explicit solver below its slip speed", [](JobSpec& s) {
          set_each(s, "contact.wall.", {"enabled=true", "youngs_modulus_pa=1.5e9", "tangential_model=MOLLIFIED_COULOMB",
                                        "slip_velocity_m_per_s=1e-4"});
-       }, "contact.wall.tangential_model", "implicit solver only"},
+       }, "contact.wall.slip_velocity_m_per_s", "allowed with EXPLICIT: 0.03 .. 10 m/s"},
       {"mollified Coulomb between nodes", [](JobSpec& s) {
          set_each(s, "contact.self.", {"enabled=true", "youngs_modulus_pa=185e3", "tangential_model=MOLLIFIED_COULOMB"});
        }, "contact.self.tangential_model", "a floor law"},
