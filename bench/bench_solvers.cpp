@@ -12,9 +12,8 @@
 // --case picks the floor: the decks' adhesive wall (default; the tips stay on the floor), the
 // wall's cohesion at 1/100 (0.015 J/m^2: the tips lift and land every stroke) or no adhesion
 // at all with friction 0.5, or the design mode (solver.mode=DESIGN for the implicit run; the
-// explicit one gets the design wall's cohesive zone with the decks' friction, since the explicit
-// solvers have no mollified friction: the crawl and tips then compare the mode with the nearest
-// law the explicit solver runs). --set adds any other override to both runs, --implicit-set to
+// explicit one, multi-rate, gets the same design wall: at the mode's noise-like slip speed the
+// explicit step resolves the mollified friction, docs/contact.md §4.7). --set adds any other override to both runs, --implicit-set to
 // the implicit one only (e.g. solver.implicit_order=2).
 #include <cmath>
 #include <cstdio>
@@ -50,13 +49,17 @@ bool case_sets(const std::string& name, std::vector<std::string>& sets) {
     sets.push_back("contact.wall.friction_coefficient=0.5");
     return true;
   }
-  if (name == "design") {  // the design wall's normal law for both; main() adds the mode to the implicit run
+  if (name == "design") {  // the design wall for both; main() adds the mode to the implicit run
     char b[64];
     sets.push_back("contact.wall.normal_model=COHESIVE_ZONE");
     std::snprintf(b, sizeof b, "contact.wall.cohesion_j_per_m2=%.17g", spec::design::kCohesionJPerM2);
     sets.push_back(b);
     std::snprintf(b, sizeof b, "contact.wall.cohesive_zone_length_m=%.17g", spec::design::kZoneLengthM);
     sets.push_back(b);
+    sets.push_back("contact.wall.tangential_model=MOLLIFIED_COULOMB");
+    std::snprintf(b, sizeof b, "contact.wall.slip_velocity_m_per_s=%.17g", spec::design::kSlipVelocityMPerS);
+    sets.push_back(b);
+    sets.push_back("contact.wall.tangential_damping_ratio=0");
     return true;
   }
   return false;
@@ -109,7 +112,11 @@ int main(int argc, char** argv) {
     return 2;
   }
   extra.insert(extra.begin(), floor_sets.begin(), floor_sets.end());
-  if (floor_case == "design") implicit_extra.insert(implicit_extra.begin(), "solver.mode=DESIGN");
+  std::vector<std::string> explicit_extra;
+  if (floor_case == "design") {
+    implicit_extra.insert(implicit_extra.begin(), "solver.mode=DESIGN");
+    explicit_extra.push_back("solver.multi_rate=true");
+  }
   if (!(period_s > 0) || !(start_s >= 0) || threads < 1) {
     std::fprintf(stderr, "bench_solvers: --period-s must be > 0, --start-s >= 0, --threads >= 1\n");
     return 2;
@@ -123,6 +130,7 @@ int main(int argc, char** argv) {
     try {
       std::vector<std::string> sets = extra;
       if (k == 0) sets.insert(sets.end(), implicit_extra.begin(), implicit_extra.end());
+      if (k == 1) sets.insert(sets.end(), explicit_extra.begin(), explicit_extra.end());
       res[k] = run_one(preset_name, ref, methods[k], period_s, start_s, threads, sets);
     } catch (const std::exception& e) {
       std::printf("  %-8s failed: %s\n", methods[k], e.what());

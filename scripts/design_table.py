@@ -11,6 +11,7 @@ cycles). The table goes into docs/validation.md between its two markers.
 import csv
 import json
 import os
+import re
 import shutil
 import sys
 
@@ -21,11 +22,34 @@ RUNS = os.path.join(ROOT, "results", "runs", "design-mode")
 CHECKS = os.path.join(ROOT, "results", "paper_checks.json")
 PAGE = os.path.join(ROOT, "docs", "validation.md")
 BEGIN, END = "<!-- design-table: begin (scripts/design_table.py) -->", "<!-- design-table: end -->"
+MODE_BEGIN, MODE_END = "<!-- design-mode-table: begin (scripts/design_table.py) -->", "<!-- design-mode-table: end -->"
+MODE_HEADER = os.path.join(ROOT, "spec", "design_mode.h")
+CALIBRATED_ON = "crawl-anti-6d"  # the preset whose faithful mean the mode's slip speed was fitted to
 FIELD_START_S = 0.3  # the decks' landing; a cilium counts as on the floor in a frame from then on
 
 
 def fmt(x):
     return f"{x:+.3f}".replace("-", "−")
+
+
+def mode_wall():
+    """The design mode's wall constants as spec/design_mode.h states them: (gamma, zone, eps_v)."""
+    text = open(MODE_HEADER).read()
+    value = {}
+    for name in ("kCohesionJPerM2", "kZoneLengthM", "kSlipVelocityMPerS"):
+        m = re.search(name + r" = ([0-9.eE+-]+);", text)
+        if not m:
+            sys.exit(f"design_table.py: {MODE_HEADER} has no '{name} = ...;'")
+        value[name] = float(m.group(1))
+    return value["kCohesionJPerM2"], value["kZoneLengthM"], value["kSlipVelocityMPerS"]
+
+
+def is_mode_wall(spec):
+    w, (gamma, zone, eps) = spec["contact"]["wall"], mode_wall()
+    same = lambda a, b: abs(a - b) <= 1e-9 * abs(b)  # noqa: E731
+    return (w.get("normal_model") == "COHESIVE_ZONE" and w.get("tangential_model") == "MOLLIFIED_COULOMB" and
+            same(w.get("cohesion_j_per_m2", 0), gamma) and same(w.get("cohesive_zone_length_m", 0), zone) and
+            same(w.get("slip_velocity_m_per_s", 0), eps) and same(w.get("friction_coefficient", 0), 1.0))
 
 
 def floor_statistics(friction_csv):
@@ -103,7 +127,7 @@ def rows():
                  f"{meta['cilia_on_floor_max']})")
         contact = s["contact"]
         out.append((preset, wall_key(spec), wall_text(spec), crawl, ref, ratio, floor, contact["liftoffs"], s["steps"],
-                    s["wall_seconds"], name))
+                    s["wall_seconds"], name, is_mode_wall(spec), faithful.get(preset)))
     order = {p: i for i, p in enumerate(faithful)}
     out.sort(key=lambda r: (order.get(r[0], 99), r[1]))
     return out
@@ -113,19 +137,45 @@ def table():
     lines = ["| preset | design wall (J/m², m/s) | crawl, mm per cycle | faithful: mean ± SE (seeds) | design / "
              "faithful | cilia on the floor (of 20) | lift-offs in the frames | steps | wall s (one thread) | run |",
              "|---|---|---|---|---|---|---|---|---|---|"]
-    for preset, _, wall, crawl, ref, ratio, floor, lifts, steps, wall_s, name in rows():
+    for preset, _, wall, crawl, ref, ratio, floor, lifts, steps, wall_s, name, _, _ in rows():
         lines.append(f"| {preset} | {wall} | **{fmt(crawl)}** | {ref} | {ratio} | {floor} | {lifts} | {steps:,} | "
                      f"{wall_s:,.0f} | `{name}` |")
     return "\n".join(lines)
 
 
+def verdict(crawl, faithful):
+    """issue 34's target: the direction right and the crawl within max(0.3 mm, 25 %) of the faithful mean."""
+    mean = faithful[0]
+    bound = max(0.3, 0.25 * abs(mean))
+    off = crawl - mean
+    if abs(off) <= bound and (crawl > 0) == (mean > 0):
+        return f"met ({fmt(off)} mm, within ±{bound:.2f})"
+    direction = "right" if (crawl > 0) == (mean > 0) else "**wrong**"
+    return f"**missed** by {abs(off) - bound:.2f} mm ({fmt(off)} against ±{bound:.2f}); direction {direction}"
+
+
+def mode_table():
+    gamma, zone, eps = mode_wall()
+    lines = [f"| preset | faithful: mean ± SE (seeds) | the mode (γ {gamma:g} J/m², δ_c {zone * 1e6:g} µm, ε_v {short(eps)} m/s) "
+             "| design / faithful | target: direction, within max(0.3 mm, 25 %) |", "|---|---|---|---|---|"]
+    for preset, _, _, crawl, ref, ratio, _, _, _, _, name, mode, faithful in rows():
+        if mode and faithful:
+            role = " — fitted on it" if preset == CALIBRATED_ON else ""
+            lines.append(f"| {preset} | {ref} | **{fmt(crawl)}** | {ratio} | {verdict(crawl, faithful)}{role} |")
+    return "\n".join(lines)
+
+
+def put(text, begin, end, body):
+    if begin not in text or end not in text:
+        sys.exit(f"design_table.py: {PAGE} has no '{begin}' ... '{end}' markers")
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    return f"{head}{begin}\n{body}\n{end}{tail}"
+
+
 def page_with_table():
     text = open(PAGE).read()
-    if BEGIN not in text or END not in text:
-        sys.exit(f"design_table.py: {PAGE} has no '{BEGIN}' ... '{END}' markers")
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    return text, f"{head}{BEGIN}\n{table()}\n{END}{tail}"
+    return text, put(put(text, BEGIN, END, table()), MODE_BEGIN, MODE_END, mode_table())
 
 
 def main(argv):

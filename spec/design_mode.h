@@ -15,9 +15,9 @@
 namespace metachron::spec {
 
 namespace design {
-inline constexpr double kCohesionJPerM2 = 0.022;    // the design wall's adhesion energy
+inline constexpr double kCohesionJPerM2 = 0.015;    // the design wall's adhesion energy
 inline constexpr double kZoneLengthM = 1e-5;        // its cohesive zone's length
-inline constexpr double kSlipVelocityMPerS = 1e-5;  // its friction's mollifier
+inline constexpr double kSlipVelocityMPerS = 0.05;  // its friction's mollifier: noise-like, docs/contact.md §4.7
 // The conditions of the calibration: the crawling presets at the decks' field and 12.0005-s
 // period, on the decks' wall (modulus, friction coefficient 1).
 inline constexpr double kCalibratedPeriodS = 12.0005;
