@@ -157,6 +157,12 @@ class Optimize(unittest.TestCase):
             (study(set={"solver.mode": "DESIGN", "solver.method": "EXPLICIT", "solver.temperature_j": 1e-9},
                    seeds={"count": 3}), "seeds.count"),
             (study(sampler={"name": "annealing"}), "sampler.name"),
+            (study(parameters=[{"path": "magnetization.uniform_angle_deg", "float": [0, 180],
+                                "also": [{"path": "field.initial_angle_dg"}]}]), "parameters[0].also[0].path"),
+            (study(parameters=[{"path": "magnetization.uniform_angle_deg", "float": [0, 180],
+                                "also": [{"path": "field.initial_angle_deg", "factor": 2}]}]), "parameters[0].also[0]"),
+            (study(parameters=[{"path": "magnetization.uniform_angle_deg", "float": [0, 180],
+                                "also": [{"path": "magnetization.uniform_angle_deg"}]}]), "parameters[0].also[0].path"),
         ]
         for i, (doc, field) in enumerate(cases):
             out = os.path.join(self.root, f"bad-{i}")
@@ -164,6 +170,29 @@ class Optimize(unittest.TestCase):
             self.assertEqual(p.returncode, 2, (field, p.stdout, p.stderr))
             self.assertIn(field, p.stderr)
             self.assertFalse(os.path.exists(os.path.join(out, "study.db")), field)
+
+    def test_a_parameter_sets_its_also_paths_by_their_affine_map(self):
+        # A symmetric design (the paper's two stiff ends) is one parameter setting several paths.
+        out = os.path.join(self.root, "also")
+        doc = study(parameters=[{"path": "magnetization.uniform_angle_deg", "float": [0, 180],
+                                 "also": [{"path": "field.initial_angle_deg", "scale": 0.5, "offset": 10}]}],
+                    budget={"trials": 3}, sampler={"name": "random", "seed": 2})
+        p = self.optimize(self.write("also.json", doc), "--out", out)
+        self.assertEqual(p.returncode, 0, p.stderr + p.stdout)
+        with open(os.path.join(out, "trials.csv")) as f:
+            rows = list(csv.DictReader(f))
+        self.assertEqual(len(rows), 3)
+        for r in rows:
+            self.assertEqual(r["state"], "COMPLETE", r)
+            angle = float(r["magnetization.uniform_angle_deg"])
+            with open(os.path.join(r["jobs"].split()[0], "spec.json")) as f:
+                spec = json.load(f)
+            self.assertAlmostEqual(spec["magnetization"]["uniform_angle_deg"], angle, places=9)
+            self.assertAlmostEqual(spec["field"]["initial_angle_deg"], 0.5 * angle + 10, places=9)
+        with open(os.path.join(out, "best_spec.json")) as f:
+            best = json.load(f)
+        self.assertAlmostEqual(best["field"]["initial_angle_deg"], 0.5 * best["magnetization"]["uniform_angle_deg"] + 10,
+                               places=9)
 
     def test_a_trial_the_validator_refuses_is_infeasible_not_a_crash(self):
         out = os.path.join(self.root, "infeasible")

@@ -204,12 +204,40 @@ class Study:
                 if kind == "int" and (lo != int(lo) or hi != int(hi)):
                     raise StudyError(f"{where}.int", f"[{rng[0]}, {rng[1]}]: whole numbers")
                 probes = [int(lo), int(hi)] if kind == "int" else [lo, hi]
-            for v in probes:  # the path exists and takes the range's values (the validator checks the physics)
-                try:
-                    set_path(copy.deepcopy(self.base), path, v)
-                except (SpecError, ValueError, TypeError) as e:
-                    raise StudyError(f"{where}.path", str(e)) from None
-            out.append({"path": path, "kind": kind, "range": rng})
+            also = self._also(where, p.get("also", []), kind, seen)
+            for v in probes:  # the paths exist and take the range's values (the validator checks the physics)
+                for field, target, value in [(f"{where}.path", path, v)] + [
+                        (f"{where}.also[{j}].path", a["path"], _mapped(a, v)) for j, a in enumerate(also)]:
+                    try:
+                        set_path(copy.deepcopy(self.base), target, value)
+                    except (SpecError, ValueError, TypeError) as e:
+                        raise StudyError(field, str(e)) from None
+            out.append({"path": path, "kind": kind, "range": rng, "also": also})
+        return out
+
+    @staticmethod
+    def _also(where, also, kind, seen):
+        """Further spec paths a parameter sets (a symmetric design: both ends of a robot), each to
+        scale * value + offset (default 1 and 0; a choice's values are copied as they are)."""
+        if not isinstance(also, list):
+            raise StudyError(f"{where}.also", 'a list of {"path": SPEC_PATH, "scale": A, "offset": B}')
+        out = []
+        for j, a in enumerate(also):
+            at = f"{where}.also[{j}]"
+            if not isinstance(a, dict) or not isinstance(a.get("path"), str):
+                raise StudyError(f"{at}.path", "required: the spec path set with the parameter")
+            unknown = set(a) - {"path", "scale", "offset"}
+            if unknown:
+                raise StudyError(at, f"unknown key(s) {', '.join(sorted(unknown))} (allowed: path, scale, offset)")
+            if a["path"] in seen:
+                raise StudyError(f"{at}.path", f"'{a['path']}' is set twice")
+            seen.add(a["path"])
+            scale, offset = _number(f"{at}.scale", a.get("scale", 1)), _number(f"{at}.offset", a.get("offset", 0))
+            if kind == "choice" and (scale != 1 or offset != 0):
+                raise StudyError(at, "a choice's value is copied as it is: no scale or offset")
+            if kind == "int" and (scale != int(scale) or offset != int(offset)):
+                raise StudyError(at, "an int parameter's scale and offset must be whole numbers")
+            out.append({"path": a["path"], "scale": scale, "offset": offset})
         return out
 
     @staticmethod
@@ -233,11 +261,24 @@ class Study:
 
     def trial_spec(self, params, seed_index):
         spec = copy.deepcopy(self.base)
-        for path, value in params.items():
-            set_path(spec, path, value)
+        for p in self.parameters:
+            if p["path"] not in params:
+                continue
+            value = params[p["path"]]
+            set_path(spec, p["path"], value)
+            for a in p["also"]:
+                set_path(spec, a["path"], _mapped(a, value))
         if seed_index:
             spec.solver.seed = spec.solver.seed + seed_index
         return spec
+
+
+def _mapped(also, value):
+    """The value an `also` path gets: scale * value + offset, a choice's value as it is."""
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        return value
+    out = also["scale"] * value + also["offset"]
+    return int(out) if isinstance(value, int) else out
 
 
 def check_summary_paths(study, cli):
