@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <string>
@@ -18,6 +19,15 @@
 #include "core/util/units.h"
 
 namespace metachron {
+namespace {
+// A duration for a message: the minimum step is 1e-7 s, which std::to_string prints as 0.000000.
+std::string short_seconds(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", s);
+  return b;
+}
+}  // namespace
+
 
 namespace {
 double inf_norm_free(const std::vector<double>& r, const TangentMatrix& tm) {
@@ -481,7 +491,7 @@ void ImplicitEuler::advance_to(State& s, double t) {
     h_ = 0.5 * h;
     if (h_ < cfg_.min_step)
       throw SimulationError("implicit solver did not converge at t = " + std::to_string(s.time * units::kSPerTime) +
-                            " s even with a step of " + std::to_string(h * units::kSPerTime) + " s (last try: " +
+                            " s even with a step of " + short_seconds(h * units::kSPerTime) + " s (last try: " +
                             describe(*why) + "); try solver.method EXPLICIT or a smaller solver.time_step_s");
   }
 }
