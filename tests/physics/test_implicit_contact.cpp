@@ -16,12 +16,14 @@ namespace metachron {
 namespace {
 using namespace metachron::paper;
 
-Run crawler(const char* method, const char* step = "solver.time_step_s=0") {
-  return run_spec(preset("crawl-anti-6d", {"field.rotation_rate_deg_per_s=300", "solver.temperature_j=0",
-                                           "solver.duration_s=0.15", "output.frame_interval_s=0.005",
-                                           "field.start_time_s=0.03", "geometry.carpet.mesh_size_m=0.0008",
-                                           "geometry.carpet.cilia_count=3", "contact.self.enabled=false",
-                                           std::string("solver.method=") + method, step}));
+Run crawler(const char* method, const char* step = "solver.time_step_s=0", const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> sets = {"field.rotation_rate_deg_per_s=300", "solver.temperature_j=0",
+                                   "solver.duration_s=0.15", "output.frame_interval_s=0.005",
+                                   "field.start_time_s=0.03", "geometry.carpet.mesh_size_m=0.0008",
+                                   "geometry.carpet.cilia_count=3", "contact.self.enabled=false",
+                                   std::string("solver.method=") + method, step};
+  sets.insert(sets.end(), extra.begin(), extra.end());
+  return run_spec(preset("crawl-anti-6d", sets));
 }
 
 struct Gap {
@@ -246,17 +248,12 @@ using namespace metachron::paper;
 // enough for the explicit step too, so the two solvers can be held to one law: the reduced
 // crawler on a cohesive zone with mollified friction, landing and driven by the field.
 Run design_wall_crawler(const char* method, const char* step = "solver.time_step_s=0") {
-  std::vector<std::string> sets = {"field.rotation_rate_deg_per_s=300", "solver.temperature_j=0",
-                                   "solver.duration_s=0.15", "output.frame_interval_s=0.005",
-                                   "field.start_time_s=0.03", "geometry.carpet.mesh_size_m=0.0008",
-                                   "geometry.carpet.cilia_count=3", "contact.self.enabled=false",
-                                   step, "contact.wall.normal_model=COHESIVE_ZONE",
-                                   "contact.wall.cohesion_j_per_m2=0.015", "contact.wall.cohesive_zone_length_m=1e-5",
+  std::vector<std::string> wall = {"contact.wall.normal_model=COHESIVE_ZONE", "contact.wall.cohesion_j_per_m2=0.015",
+                                   "contact.wall.cohesive_zone_length_m=1e-5",
                                    "contact.wall.tangential_model=MOLLIFIED_COULOMB",
-                                   "contact.wall.slip_velocity_m_per_s=0.1", "contact.wall.tangential_damping_ratio=0",
-                                   std::string("solver.method=") + method};
-  if (std::string(method) == "EXPLICIT") sets.push_back("solver.multi_rate=true");
-  return run_spec(preset("crawl-anti-6d", sets));
+                                   "contact.wall.slip_velocity_m_per_s=0.1", "contact.wall.tangential_damping_ratio=0"};
+  if (std::string(method) == "EXPLICIT") wall.push_back("solver.multi_rate=true");
+  return crawler(method, step, wall);
 }
 
 TEST(DesignWall, TheExplicitSolverRunsItAndTheImplicitOneFollows) {
