@@ -219,9 +219,11 @@ void ImplicitEuler::Impl::group_solve(const int* nodes, int k, std::vector<doubl
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) A(3 * a + r, 3 * b + c) = C[3 * r + c];
     }
-  for (int a = 0; a < k; ++a)
+  for (int a = 0; a < k; ++a) {
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) A(3 * a + r, 3 * a + c) -= blocks[9 * nodes[a] + 3 * r + c];  // lattice + mass
+    for (int r = 0; r < 3; ++r) A(3 * a + r, 3 * a + r) += mass_shift(nodes[a]);  // the step's inertia
+  }
   auto is_free = [&](int q) { return !tm.fixed(3 * nodes[q / 3] + q % 3); };
   W.y0.resize(d), W.f0.resize(d), W.dy.resize(d), W.step.resize(d);
   for (GroupPoint* q : {&W.p, &W.trial}) q->y.resize(d), q->g.resize(d), q->f.resize(d);
@@ -279,6 +281,7 @@ void ImplicitEuler::Impl::sweep_solve(std::vector<double>& xs, const std::vector
       double A[9];
       tm.diagonal_block(i, A);
       for (int k = 0; k < 9; ++k) A[k] -= blocks[9 * i + k];  // lattice + mass part only
+      for (int r = 0; r < 3; ++r) A[4 * r] += mass_shift(i);   // the step's inertia
       const Eigen::Vector3d y0(xs[3 * i], xs[3 * i + 1], xs[3 * i + 2]), r0(Ri[0], Ri[1], Ri[2]);
       Eigen::Vector3d f0;
       node_wall_force(i, y0.data(), f0.data());

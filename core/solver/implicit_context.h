@@ -80,6 +80,13 @@ struct ImplicitEuler::Impl {
   double h_prev = 0;
   double velocity(int q, double xq) const { return bdf2 ? (xq - x_v[q]) * c_v : (xq - x_n[q]) * inv_h; }
   double mass_coeff = 0;  // M's coefficient in the tangent: 1/h^2 + 1/(h tau_drag)
+  // mass_coeff of the last assembled tangent. The local contact solves read its lattice blocks
+  // during a step that may be shorter (after a rejection) or longer: they add
+  // M (mass_coeff - assembled_mass_coeff) to its diagonal so that their inertia is the step's
+  // (a short step's inertial residual M v_n / h against a long step's small inertia moves the
+  // contact nodes by a finite amount however short the step).
+  double assembled_mass_coeff = 0;
+  double mass_shift(int i) const { return m.mass[i] * (mass_coeff - assembled_mass_coeff); }
   double rounding = 0;    // residual floor of the inertial term's rounding (see begin_step)
   std::int64_t step1 = 0;
   double tol = 0;         // residual tolerance (mN) of the step

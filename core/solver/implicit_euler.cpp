@@ -218,6 +218,7 @@ bool ImplicitEuler::Impl::factorize() {
   {
     const PhaseClock tick2(stats.assemble_seconds);
     tm.assemble(m, x.data(), mass_coeff, tangent_blocks.data(), m.solver.threads, t1);
+    assembled_mass_coeff = mass_coeff;
   }
   const bool ok = factor.factorize(tm.matrix());
   ++stats.factorizations;
@@ -266,6 +267,7 @@ void ImplicitEuler::Impl::newton_direction(bool fresh) {
     const PhaseClock tick(stats.assemble_seconds);
     contact_blocks();
     tm.assemble(m, x.data(), mass_coeff, tangent_blocks.data(), m.solver.threads, t1);
+    assembled_mass_coeff = mass_coeff;
   }
   const PhaseClock tick(stats.solve_seconds);
   rhs = -Rv;

@@ -247,13 +247,18 @@ using namespace metachron::paper;
 // The design wall at a slip speed like the decks' noise (docs/contact.md §4.7: 0.1 m/s) is smooth
 // enough for the explicit step too, so the two solvers can be held to one law: the reduced
 // crawler on a cohesive zone with mollified friction, landing and driven by the field.
-Run design_wall_crawler(const char* method, const char* step = "solver.time_step_s=0") {
+std::vector<std::string> design_wall(const char* method, const char* slip_velocity = "0.1") {
   std::vector<std::string> wall = {"contact.wall.normal_model=COHESIVE_ZONE", "contact.wall.cohesion_j_per_m2=0.015",
                                    "contact.wall.cohesive_zone_length_m=1e-5",
                                    "contact.wall.tangential_model=MOLLIFIED_COULOMB",
-                                   "contact.wall.slip_velocity_m_per_s=0.1", "contact.wall.tangential_damping_ratio=0"};
+                                   std::string("contact.wall.slip_velocity_m_per_s=") + slip_velocity,
+                                   "contact.wall.tangential_damping_ratio=0"};
   if (std::string(method) == "EXPLICIT") wall.push_back("solver.multi_rate=true");
-  return crawler(method, step, wall);
+  return wall;
+}
+
+Run design_wall_crawler(const char* method, const char* step = "solver.time_step_s=0") {
+  return crawler(method, step, design_wall(method));
 }
 
 TEST(DesignWall, TheExplicitSolverRunsItAndTheImplicitOneFollows) {
@@ -286,6 +291,50 @@ TEST(DesignWall, TheExplicitSolverRunsItAndTheImplicitOneFollows) {
   EXPECT_LT(gf.worst, g.worst);
   EXPECT_LT(gf.centroid, 0.005);
   EXPECT_LT(i.summary.steps * 20, e.summary.steps);
+}
+
+
+// A step far shorter than the last one (a rejected step halved many times, or a frame time just
+// ahead) starts with the local contact solve on the tangent assembled for the longer step. Its
+// inertia must be the short step's: otherwise the step's inertial residual M v_n / h meets the
+// long step's small inertia, the contact nodes move by a finite amount however short the step,
+// and a rejected step that halves its way down can invert an element at every try. The short
+// step moves every node by about h v, as it must.
+TEST(ImplicitContact, AStepFarShorterThanTheLastMovesTheContactNodesByTheirVelocityTimesIt) {
+  std::vector<std::string> sets = {"field.rotation_rate_deg_per_s=300", "solver.temperature_j=0",
+                                   "solver.duration_s=0.15", "field.start_time_s=0.03",
+                                   "geometry.carpet.mesh_size_m=0.0008", "geometry.carpet.cilia_count=3",
+                                   "contact.self.enabled=false", "solver.method=IMPLICIT", "solver.time_step_s=0"};
+  for (const std::string& w : design_wall("IMPLICIT", "0.05")) sets.push_back(w);
+  const Model model = compile(spec::to_scene(preset("crawl-anti-6d", sets)));
+  ImplicitEuler solver(model);
+  State s = initial_state(model);
+  solver.advance_to(s, 100);  // landed and driven, at the default 5-ms step
+  const State start = s;
+  const ImplicitEuler::Stats before = solver.stats();
+  int touching = 0;
+  for (std::uint8_t t : start.wall.touching) touching += t;
+  ASSERT_GT(touching, 0) << "the robot must stand on the floor";
+  const double last = solver.current_step();
+  ASSERT_GT(last, 1.0);
+  const double h = 1e-3;  // 1 us: thousands of times shorter than the last step, 10x the minimum
+  solver.advance_to(s, start.time + h);
+  double moved = 0, predicted = 0;
+  for (size_t q = 0; q < s.x.size(); ++q) {
+    moved = std::max(moved, std::abs(s.x[q] - start.x[q]));
+    predicted = std::max(predicted, std::abs(start.v[q]) * h);
+  }
+  const ImplicitEuler::Stats& after = solver.stats();
+  std::printf("[ short step ] %d floor-contact nodes; a %.0e-ms step after %.2f-ms steps: %lld tries rejected, "
+              "%lld Newton iterations; largest node move %.3g mm against |v| h = %.3g mm\n",
+              touching, h, last, (long long)(after.rejected - before.rejected),
+              (long long)(after.iterations - before.iterations), moved, predicted);
+  EXPECT_EQ(after.rejected, before.rejected);
+  EXPECT_EQ(after.rejections(StepRejection::kInverted), 0);
+  EXPECT_LT(moved, 2 * predicted + 1e-9);
+  // The local solve with the step's own inertia lands next to the answer (measured: 2 Newton
+  // iterations; with the long step's inertia 4, its first iterate far from it).
+  EXPECT_LE(after.iterations - before.iterations, 2);
 }
 
 }  // namespace
