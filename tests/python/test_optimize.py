@@ -194,6 +194,35 @@ class Optimize(unittest.TestCase):
         self.assertAlmostEqual(best["field"]["initial_angle_deg"], 0.5 * best["magnetization"]["uniform_angle_deg"] + 10,
                                places=9)
 
+    def test_enqueued_trials_run_first_once_and_bad_ones_are_named(self):
+        # A baseline (the unmodified design) as trial 0, the sampler's trials after it; resumed with
+        # a larger budget, the study does not run the baseline again.
+        out = os.path.join(self.root, "enqueued")
+        doc = study(enqueue=[{"magnetization.uniform_angle_deg": 90}], budget={"trials": 2},
+                    sampler={"name": "random", "seed": 2})
+        path = self.write("enqueued.json", doc)
+        p = self.optimize(path, "--out", out, "--local", "1")
+        self.assertEqual(p.returncode, 0, p.stderr + p.stdout)
+        doc["budget"] = {"trials": 3}
+        self.write("enqueued.json", doc)
+        p = self.optimize(path, "--out", out, "--local", "1", "--resume")
+        self.assertEqual(p.returncode, 0, p.stderr + p.stdout)
+        with open(os.path.join(out, "trials.csv")) as f:
+            rows = {int(r["trial"]): r for r in csv.DictReader(f)}
+        self.assertEqual(sorted(rows), [0, 1, 2])
+        self.assertEqual(float(rows[0]["magnetization.uniform_angle_deg"]), 90.0)
+        self.assertAlmostEqual(float(rows[0]["value"]), tip_excursion(self.root, 90), places=12)
+        self.assertEqual([float(r["magnetization.uniform_angle_deg"]) for r in rows.values()].count(90.0), 1)
+        for i, (bad, field) in enumerate([
+                ([{"field.magnitude_t": 0.04}], "enqueue[0].field.magnitude_t"),
+                ([{"magnetization.uniform_angle_deg": 200}], "enqueue[0].magnetization.uniform_angle_deg"),
+                ({"magnetization.uniform_angle_deg": 90}, "enqueue")]):
+            bad_out = os.path.join(self.root, f"bad-enqueue-{i}")
+            p = self.optimize(self.write(f"bad-enqueue-{i}.json", study(enqueue=bad)), "--out", bad_out)
+            self.assertEqual(p.returncode, 2, (field, p.stdout, p.stderr))
+            self.assertIn(field, p.stderr)
+            self.assertFalse(os.path.exists(os.path.join(bad_out, "study.db")), field)
+
     def test_a_trial_the_validator_refuses_is_infeasible_not_a_crash(self):
         out = os.path.join(self.root, "infeasible")
         doc = study(parameters=[{"path": "magnetization.uniform_angle_deg", "float": [0, 180]},

@@ -33,8 +33,8 @@ from metachron.v1 import jobspec_pb2
 KINDS = ("float", "log", "int", "choice")
 SAMPLERS = ("tpe", "cmaes", "random")
 AGGREGATES = ("mean", "mean-k-se")
-STUDY_KEYS = ("name", "base", "set", "parameters", "objective", "constraints", "seeds", "budget", "sampler",
-              "parallel")
+STUDY_KEYS = ("name", "base", "set", "parameters", "enqueue", "objective", "constraints", "seeds", "budget",
+              "sampler", "parallel")
 
 
 class StudyError(ValueError):
@@ -104,6 +104,7 @@ class Study:
             except (SpecError, ValueError, TypeError) as e:
                 raise StudyError(f"set.{path}", str(e)) from None
         self.parameters = self._parameters(doc.get("parameters"))
+        self.enqueue = self._enqueue(doc.get("enqueue") or [])
         obj = doc.get("objective")
         if not isinstance(obj, dict):
             raise StudyError("objective", 'required: {"path": SUMMARY_PATH, "direction": "maximize"|"minimize"}')
@@ -239,6 +240,31 @@ class Study:
                 raise StudyError(at, "an int parameter's scale and offset must be whole numbers")
             out.append({"path": a["path"], "scale": scale, "offset": offset})
         return out
+
+    def _enqueue(self, trials):
+        """Trials to run first, in order (a baseline such as the unmodified robot): each an object of
+        parameter path -> value inside the parameter's range; parameters left out are sampled."""
+        if not isinstance(trials, list):
+            raise StudyError("enqueue", "a list of {PARAMETER_PATH: VALUE} objects, the trials to run first")
+        kinds = {p["path"]: p for p in self.parameters}
+        for i, t in enumerate(trials):
+            where = f"enqueue[{i}]"
+            if not isinstance(t, dict) or not t:
+                raise StudyError(where, "an object {PARAMETER_PATH: VALUE, ...}")
+            for path, v in t.items():
+                p = kinds.get(path)
+                if p is None:
+                    raise StudyError(f"{where}.{path}", f"not a parameter of the study (parameters: {', '.join(kinds)})")
+                if p["kind"] == "choice":
+                    if v not in p["range"]:
+                        raise StudyError(f"{where}.{path}", f"{v!r} is not one of the choices {p['range']}")
+                    continue
+                lo, hi = p["range"]
+                if (isinstance(v, bool) or not isinstance(v, (int, float)) or not lo <= v <= hi
+                        or (p["kind"] == "int" and v != int(v))):
+                    whole = " (a whole number)" if p["kind"] == "int" else ""
+                    raise StudyError(f"{where}.{path}", f"{v!r}: outside the parameter's range [{lo}, {hi}]{whole}")
+        return [{path: (int(v) if kinds[path]["kind"] == "int" else v) for path, v in t.items()} for t in trials]
 
     @staticmethod
     def _constraints(cs):
@@ -503,6 +529,9 @@ def open_study(study, out_dir, resume, storage_url=None):
     storage = optuna.storages.RDBStorage(storage_url)
     s = optuna.create_study(storage=storage, study_name=study.name, direction=study.direction, sampler=sampler,
                             load_if_exists=True)
+    if not resume:  # stored as waiting trials: a resumed study has them already, run or not
+        for params in study.enqueue:
+            s.enqueue_trial(params)
     # Trials in flight when the study stopped (Ctrl-C, a crash, a lost daemon): failed, and their
     # parameters asked again first, so none is lost and none counts twice.
     for t in s.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
