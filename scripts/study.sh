@@ -1,11 +1,15 @@
 #!/usr/bin/env bash
-# Carries an unfinished paper_checks / `metachron run` directory from one working machine to the
-# next (studies/README.md): a run of more hours than a sitting has goes on from its last
-# checkpoint only where its directory survives, and here only the repository does.
+# Carries an unfinished paper_checks / `metachron run` directory, or a `metachron optimize` study
+# folder, from one working machine to the next (studies/README.md): a run of more hours than a
+# sitting has goes on from its last checkpoint only where its directory survives, and here only
+# the repository does.
 #   scripts/study.sh save RUN_DIR NAME      RUN_DIR -> studies/NAME.tar.xz (+ the revision)
 #   scripts/study.sh restore NAME OUT_DIR   studies/NAME.tar.xz -> OUT_DIR/<the run's folder>
 # `save` may be run while the run goes on: the checkpoint is archived before the result files,
-# which only grow, and a resume truncates them to the sizes the checkpoint recorded.
+# which only grow, and a resume truncates them to the sizes the checkpoint recorded. A study
+# folder (it holds study.db) is archived with its trials' finished runs (their small files, no
+# checkpoints): `metachron optimize STUDY.json --out OUT_DIR/<folder> --resume` reruns the trials
+# that were in flight.
 # METACHRON_STUDIES_DIR replaces studies/ (the tests use a scratch one).
 set -euo pipefail
 usage() { sed -n 5,6p "$0" | sed 's/^# *//' >&2; exit 2; }
@@ -13,9 +17,37 @@ usage() { sed -n 5,6p "$0" | sed 's/^# *//' >&2; exit 2; }
 repo=$(cd "$(dirname "$0")/.." && pwd)
 studies=${METACHRON_STUDIES_DIR:-$repo/studies}
 
+save_design_study() {
+  local run="$1" name="$2" base
+  # stage: not local, the EXIT trap reads it after the function returns
+  case "$name" in *[!A-Za-z0-9._-]*|'') echo "study.sh: NAME: letters, digits, . _ - only" >&2; exit 2;; esac
+  mkdir -p "$studies"
+  base=$(basename "$run")
+  stage=$(mktemp -d) && trap 'rm -rf "$stage"' EXIT
+  mkdir -p "$stage/$base"
+  # A copy of the database through SQLite itself: consistent even while the study writes to it.
+  /usr/bin/python3 -c 'import sqlite3, sys; a = sqlite3.connect(sys.argv[1]); b = sqlite3.connect(sys.argv[2]); a.backup(b); b.close()' \
+    "$run/study.db" "$stage/$base/study.db"
+  for f in trials.csv best_spec.json; do
+    if [ -f "$run/$f" ]; then cp "$run/$f" "$stage/$base/"; fi
+  done
+  for trial in "$run"/runs/*/; do
+    [ -f "$trial/summary.json" ] || continue   # in flight: rerun by --resume
+    mkdir -p "$stage/$base/runs/$(basename "$trial")"
+    for f in spec.json summary.json tips.csv friction.csv centroid.csv; do
+      if [ -f "$trial/$f" ]; then cp "$trial/$f" "$stage/$base/runs/$(basename "$trial")/"; fi
+    done
+  done
+  { git -C "$repo" describe --always --dirty --abbrev=40 2>/dev/null || echo "unknown (not a git checkout)"; } > "$stage/$base/REVISION"
+  tar -C "$stage" --owner=0 --group=0 --numeric-owner -cJf "$studies/$name.tar.xz.tmp" "$base"
+  mv "$studies/$name.tar.xz.tmp" "$studies/$name.tar.xz"
+  echo "study.sh: $studies/$name.tar.xz ($(du -h "$studies/$name.tar.xz" | cut -f1)) from the design study $run"
+}
+
 case "$1" in
   save)
     run="${2%/}" name="$3"
+    if [ -f "$run/study.db" ]; then save_design_study "$run" "$name"; exit 0; fi
     [ -f "$run/checkpoint.bin" ] || { echo "study.sh: $run/checkpoint.bin: no checkpoint to save" >&2; exit 2; }
     [ -f "$run/spec.json" ] || { echo "study.sh: $run/spec.json: not a run directory" >&2; exit 2; }
     case "$name" in *[!A-Za-z0-9._-]*|'') echo "study.sh: NAME: letters, digits, . _ - only" >&2; exit 2;; esac
@@ -37,7 +69,7 @@ case "$1" in
     archive="$studies/$name.tar.xz"
     [ -f "$archive" ] || { echo "study.sh: $archive: no such study" >&2; exit 2; }
     base=$(tar -tJf "$archive" | awk -F/ 'NR == 1 { print $1 }')
-    if [ -e "$out/$base/checkpoint.bin" ]; then
+    if [ -e "$out/$base/checkpoint.bin" ] || [ -e "$out/$base/study.db" ]; then
       echo "study.sh: $out/$base already holds a run; restore into another OUT_DIR" >&2; exit 2
     fi
     mkdir -p "$out"

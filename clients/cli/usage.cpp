@@ -57,13 +57,14 @@ constexpr const char* kPlot =
     "  another interpreter).\n";
 constexpr const char* kOptimize =
     "metachron optimize STUDY.json [--out DIR] [--local N | --server A,B,... [--pool]] [--resume]\n"
-    "                   [--storage postgresql://...]\n"
+    "                   [--storage postgresql://...] [--wall-s S]\n"
     "  A design study (docs/design.md): the parameters of STUDY.json varied by Optuna (TPE,\n"
     "  CMA-ES or random), each trial run locally with this CLI (--local N at once) or as jobs\n"
     "  on daemons, its objective read from the runs' summary.json; the study's state in\n"
     "  DIR/study.db (default: STUDY's folder / its name) or the --storage database (a pool's\n"
     "  PostgreSQL), so --resume goes on after Ctrl-C or a crash. Writes DIR/trials.csv,\n"
-    "  DIR/best_spec.json, history, slices and importance plots.\n";
+    "  DIR/best_spec.json, history, slices and importance plots. --wall-s S starts no trial\n"
+    "  after S seconds (a study that must stop between trials; --resume goes on).\n";
 constexpr const char* kCommon =
     "Options:\n"
     "  --set path=value  override a spec field by its protobuf path, e.g.\n"

@@ -223,6 +223,53 @@ class Optimize(unittest.TestCase):
             self.assertIn(field, p.stderr)
             self.assertFalse(os.path.exists(os.path.join(bad_out, "study.db")), field)
 
+    def test_wall_s_stops_starting_trials_and_resume_goes_on(self):
+        # A sitting's end: no trial starts after the time; --resume goes on with the budget.
+        out = os.path.join(self.root, "walled")
+        path = self.write("walled.json", study(budget={"trials": 3}, sampler={"name": "random", "seed": 4}))
+        p = self.optimize(path, "--out", out, "--local", "1", "--wall-s", "0.001")
+        self.assertEqual(p.returncode, 1, p.stderr + p.stdout)  # the time was up before the first trial
+        self.assertIn("no feasible trial finished", p.stderr)
+        self.assertEqual(completed(out), [])
+        p = self.optimize(path, "--out", out, "--local", "1", "--resume")
+        self.assertEqual(p.returncode, 0, p.stderr + p.stdout)
+        self.assertEqual(completed(out), [(0, "COMPLETE"), (1, "COMPLETE"), (2, "COMPLETE")])
+        p = self.optimize(path, "--out", os.path.join(self.root, "walled-0"), "--wall-s", "0")
+        self.assertEqual(p.returncode, 2, p.stdout + p.stderr)
+        self.assertIn("--wall-s", p.stderr)
+
+    def test_a_study_archived_by_study_sh_resumes_on_another_machine(self):
+        # scripts/study.sh carries a design study between sittings: the database and the finished
+        # trials' runs; restored elsewhere, --resume keeps the trials done and runs the rest.
+        study_sh = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "scripts", "study.sh")
+        out = os.path.join(self.root, "carried", "tip-angle")
+        doc = study(budget={"trials": 2}, sampler={"name": "random", "seed": 5})
+        path = self.write("carried.json", doc)
+        p = self.optimize(path, "--out", out, "--local", "1")
+        self.assertEqual(p.returncode, 0, p.stderr + p.stdout)
+        env = dict(os.environ, METACHRON_STUDIES_DIR=os.path.join(self.root, "archives"))
+        subprocess.run(["bash", study_sh, "save", out, "tip-angle-carried"], check=True, env=env, capture_output=True)
+        elsewhere = os.path.join(self.root, "elsewhere")
+        subprocess.run(["bash", study_sh, "restore", "tip-angle-carried", elsewhere], check=True, env=env,
+                       capture_output=True)
+        moved = os.path.join(elsewhere, "tip-angle")
+        self.assertTrue(os.path.isfile(os.path.join(moved, "REVISION")))
+        self.assertEqual(len(os.listdir(os.path.join(moved, "runs"))), 2)
+        doc["budget"] = {"trials": 3}
+        self.write("carried.json", doc)
+        p = self.optimize(path, "--out", moved, "--local", "1", "--resume")
+        self.assertEqual(p.returncode, 0, p.stderr + p.stdout)
+        self.assertEqual(completed(moved), [(0, "COMPLETE"), (1, "COMPLETE"), (2, "COMPLETE")])
+        with open(os.path.join(out, "trials.csv")) as f:
+            before = {r["trial"]: r["value"] for r in csv.DictReader(f)}
+        with open(os.path.join(moved, "trials.csv")) as f:
+            after = {r["trial"]: r["value"] for r in csv.DictReader(f)}
+        self.assertEqual({k: after[k] for k in before}, before)
+        p = subprocess.run(["bash", study_sh, "restore", "tip-angle-carried", elsewhere], env=env,
+                           capture_output=True, text=True)
+        self.assertEqual(p.returncode, 2, p.stdout + p.stderr)  # never over a study
+        self.assertIn("already holds", p.stderr)
+
     def test_a_trial_the_validator_refuses_is_infeasible_not_a_crash(self):
         out = os.path.join(self.root, "infeasible")
         doc = study(parameters=[{"path": "magnetization.uniform_angle_deg", "float": [0, 180]},

@@ -755,6 +755,9 @@ def main(argv=None):
     ap.add_argument("--pool", action="store_true", help="the --server daemons share one store (a pool)")
     ap.add_argument("--local", type=int, help="run N trials at once locally with the CLI (default: the study's parallel)")
     ap.add_argument("--resume", action="store_true", help="go on with the study in --out (or --storage)")
+    ap.add_argument("--wall-s", type=float, help="start no trial after S seconds of this invocation (replaces "
+                                                 "budget.wall_s): a study that must stop at a sitting's end, "
+                                                 "between trials; --resume goes on")
     ap.add_argument("--storage", help="keep the study in this database (an SQLAlchemy URL such as the pool's "
                                       "postgresql://...) instead of OUT/study.db")
     ap.add_argument("--cli", default=os.environ.get("METACHRON_CLI", "metachron"), help=argparse.SUPPRESS)
@@ -773,6 +776,10 @@ def main(argv=None):
             if not 1 <= a.local <= 256:
                 raise StudyError("--local", f"{a.local}: 1..256 trials at once")
             study.parallel = a.local
+        if a.wall_s is not None:
+            if not a.wall_s > 0:
+                raise StudyError("--wall-s", f"{a.wall_s:g}: seconds > 0")
+            study.wall_s = a.wall_s
         check_summary_paths(study, a.cli)
         out_dir = a.out or os.path.join(os.path.dirname(os.path.abspath(a.study)), study.name)
         runner = (ServiceRunner([x for x in a.server.split(",") if x], pool=a.pool) if a.server
