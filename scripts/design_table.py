@@ -13,6 +13,7 @@ import json
 import os
 import re
 import shutil
+import subprocess
 import sys
 
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
@@ -44,8 +45,24 @@ def mode_wall():
     return value["kCohesionJPerM2"], value["kZoneLengthM"], value["kSlipVelocityMPerS"]
 
 
+def wall_as_run(spec):
+    """The floor a run had: a solver.mode DESIGN spec.json keeps the wall as written, which the mode
+    replaced by its own where it was not already a cohesive zone / mollified friction
+    (spec/design_mode.cpp, docs/solvers.md "The design mode")."""
+    w = dict(spec["contact"]["wall"])
+    if spec.get("solver", {}).get("mode") != "DESIGN":
+        return w
+    gamma, zone, eps = mode_wall()
+    if w.get("normal_model") != "COHESIVE_ZONE":
+        w.update(normal_model="COHESIVE_ZONE", cohesion_j_per_m2=gamma, cohesive_zone_length_m=zone)
+    if w.get("tangential_model") != "MOLLIFIED_COULOMB":
+        w.update(tangential_model="MOLLIFIED_COULOMB", slip_velocity_m_per_s=eps)
+    w["tangential_damping_ratio"] = 0
+    return w
+
+
 def is_mode_wall(spec):
-    w, (gamma, zone, eps) = spec["contact"]["wall"], mode_wall()
+    w, (gamma, zone, eps) = wall_as_run(spec), mode_wall()
     same = lambda a, b: abs(a - b) <= 1e-9 * abs(b)  # noqa: E731
     return (w.get("normal_model") == "COHESIVE_ZONE" and w.get("tangential_model") == "MOLLIFIED_COULOMB" and
             same(w.get("cohesion_j_per_m2", 0), gamma) and same(w.get("cohesive_zone_length_m", 0), zone) and
@@ -75,6 +92,8 @@ def collect(run, name, preset):
     os.makedirs(out, exist_ok=True)
     for f in ("summary.json", "spec.json", "centroid.csv"):
         shutil.copy(os.path.join(run, f), out)
+    subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "machine_paths.py"), "--fix-spec",
+                    os.path.join(out, "spec.json")], check=True)  # the decks by their relative path
     meta = {"preset": preset, **floor_statistics(os.path.join(run, "friction.csv"))}
     with open(os.path.join(out, "design_run.json"), "w") as f:
         json.dump(meta, f, indent=2)
@@ -93,12 +112,12 @@ def short(x):
 
 
 def wall_key(spec):
-    w = spec["contact"]["wall"]
+    w = wall_as_run(spec)
     return (w.get("cohesion_j_per_m2", 0), w.get("slip_velocity_m_per_s", 0), w.get("friction_coefficient", 0))
 
 
 def wall_text(spec):
-    w = spec["contact"]["wall"]
+    w = wall_as_run(spec)
     if w.get("normal_model") != "COHESIVE_ZONE":
         return "the decks' wall"
     parts = [f"γ {w['cohesion_j_per_m2']:g}", f"δ_c {w['cohesive_zone_length_m'] * 1e6:g} µm"]

@@ -132,6 +132,8 @@ gtest_discover_tests(physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 L
 add_test(NAME PaperPage.MatchesItsData COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/paper_page.py --check)
 # docs/validation.md's design-mode table is what the runs in results/runs/design-mode/ give (issue 34).
 add_test(NAME DesignTable.MatchesItsRuns COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/design_table.py --check)
+# The committed results name no machine's paths (results/README.md).
+add_test(NAME Results.HoldNoMachinePaths COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/machine_paths.py --check)
 # README's timings table is what the runs in results/runs/ measured (issue 36).
 add_test(NAME ReadmeTimings.AreTheRunsOwn COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/timings_table.py --check)
 # docs/figures/ is what `metachron plot results --out docs/figures` draws from results/ (issue 36).
