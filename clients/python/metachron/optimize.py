@@ -24,6 +24,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import warnings
 
 from google.protobuf import json_format
 
@@ -505,6 +506,8 @@ def open_study(study, out_dir, resume, storage_url=None):
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
+    # TPE's constraints_func is marked experimental in Debian's Optuna; the study relies on it knowingly.
+    warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
     if storage_url is None:
         db = os.path.join(out_dir, "study.db")
         if os.path.exists(db) and not resume:
