@@ -1,8 +1,9 @@
 // What a non-uniform field source costs a step (docs/fields.md, "Cost"): the 20-cilium crawler
 // (crawl-anti-6d, native mesh, the decks' noise, multi-rate explicit step, one thread) for a short
 // stretch with each kind of source beside the uniform field, as wall time per simulated ms and
-// as a ratio against the uniform field alone, measured in the same run.
-//   build/bench/bench_fields [--duration-s S] [--threads N]
+// as a ratio against the uniform field alone, measured in the same run: the field sampled at
+// every step (the default) and with the explicit solvers' cache at field.source_reach_m R.
+//   build/bench/bench_fields [--duration-s S] [--threads N] [--reach-m R]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +15,7 @@
 #include "bench/bench_args.h"
 #include "core/model/compile.h"
 #include "core/simulation.h"
+#include "core/solver/multirate_verlet.h"
 #include "spec/presets.h"
 #include "spec/spec_io.h"
 #include "spec/translate.h"
@@ -62,11 +64,16 @@ void add_source(spec::JobSpec& s, const std::string& kind, const std::string& ta
   }
 }
 
+// The multi-rate step over the spec's duration; with sources, at the spec's field.source_reach_m
+// (0: the field sampled at every step).
 double wall_per_ms(const spec::JobSpec& s) {
   const Model m = compile(spec::to_scene(s));
+  MultiRateVerlet integrator(m);
+  State state = initial_state(m);
+  const double end_ms = s.solver().duration_s() * 1e3;
   const auto t0 = std::chrono::steady_clock::now();
-  run(m, {});
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / (s.solver().duration_s() * 1e3);
+  integrator.advance_to(state, end_ms);
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / end_ms;
 }
 
 }  // namespace
@@ -74,13 +81,15 @@ double wall_per_ms(const spec::JobSpec& s) {
 int main(int argc, char** argv) {
   double duration = 0.002;
   int threads = 1;
+  std::string reach = "5e-6";  // field.source_reach_m of the second column
   auto fail = [](const std::string& why) { std::fprintf(stderr, "bench_fields: %s\n", why.c_str()); };
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--duration-s") duration = std::stod(bench::flag_value(argc, argv, i, fail));
     else if (a == "--threads") threads = std::stoi(bench::flag_value(argc, argv, i, fail));
+    else if (a == "--reach-m") reach = bench::flag_value(argc, argv, i, fail);
     else {
-      fail("unknown argument " + a + " (usage: bench_fields [--duration-s S] [--threads N])");
+      fail("unknown argument " + a + " (usage: bench_fields [--duration-s S] [--threads N] [--reach-m R])");
       return 2;
     }
   }
@@ -91,14 +100,18 @@ int main(int argc, char** argv) {
   spec::apply_override(base, "solver.duration_s=" + std::to_string(duration));
   spec::apply_override(base, "solver.threads=" + std::to_string(threads));
   std::printf("crawl-anti-6d, native mesh, multi-rate explicit, %g ms simulated, %d thread(s)\n", duration * 1e3, threads);
-  std::printf("%-22s %16s %10s\n", "field", "wall s per ms", "ratio");
+  std::printf("%-22s %16s %10s %18s %10s\n", "field", "wall s per ms", "ratio", ("reach " + reach + " m").c_str(),
+              "ratio");
   const double baseline = wall_per_ms(base);
   std::printf("%-22s %16.3f %10.2f\n", "uniform (baseline)", baseline, 1.0);
   for (const char* kind : {"dipole", "block magnet", "coil pair", "table"}) {
     spec::JobSpec s = base;
     add_source(s, kind, table);
+    const double fresh = wall_per_ms(s);
+    spec::apply_override(s, "field.source_reach_m=" + reach);
     const double w = wall_per_ms(s);
-    std::printf("%-22s %16.3f %10.2f\n", (std::string("uniform + ") + kind).c_str(), w, w / baseline);
+    std::printf("%-22s %16.3f %10.2f %18.3f %10.2f\n", (std::string("uniform + ") + kind).c_str(), fresh,
+                fresh / baseline, w, w / baseline);
   }
   std::filesystem::remove(table);
 }

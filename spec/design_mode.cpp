@@ -38,6 +38,7 @@ v1::JobSpec resolve_mode(const v1::JobSpec& spec) {
   s->set_temperature_j(0);
   s->set_time_step_s(0);
   s->set_multi_rate(false);
+  if (r.has_field()) r.mutable_field()->set_source_reach_m(0);  // the explicit solvers' cache of the sources' field
   if (r.contact().wall().enabled()) put_design_wall(*r.mutable_contact()->mutable_wall());
   return r;
 }

@@ -126,6 +126,7 @@ Scene translate_resolved(const v1::JobSpec& spec, const TranslateOptions& option
   if (spec.field().has_program()) scene.field.program = translate_program(spec.field().program());
   if (spec.field().sources_size() > 0) {
     scene.field_sources = translate_field_sources(spec.field(), placed_bounds(g.mesh, scene.placement_offset), options, errors);
+    scene.field_source_reach = spec.field().source_reach_m() * units::kLengthPerM;
     if (!errors.empty()) throw SpecError(std::move(errors));
   }
   if (spec.gravity().enabled()) {

@@ -56,6 +56,16 @@ void validate_field(const v1::JobSpec& spec, Checker& c) {
   c.check("field.tilt_deg", f.tilt_deg(), magnitude(90));
   c.check("field.start_time_s", f.start_time_s(), non_negative(kMaxDurationS));
   validate_field_program_and_sources(f, c);
+  if (f.source_reach_m() != 0) {
+    c.check("field.source_reach_m", f.source_reach_m(), non_negative(1e-4));
+    if (f.sources_size() == 0)
+      c.add("field.source_reach_m", format_number(f.source_reach_m()) +
+                                        " without field.sources: the reach is the sources' cache (allowed 0 without sources)");
+    else if (spec.solver().method() == v1::Solver::IMPLICIT)
+      c.add("field.source_reach_m", format_number(f.source_reach_m()) +
+                                        " with solver.method=IMPLICIT: its Newton tangent needs the field itself "
+                                        "(allowed 0 with IMPLICIT; 0 .. 1e-4 m with EXPLICIT)");
+  }
 }
 
 void validate_node_box(const v1::NodeBox& box, const std::string& path, Checker& c) {

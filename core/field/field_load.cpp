@@ -68,16 +68,56 @@ void FieldLoad::point_state(const GaussPoint& p, const double* xe, Vec3& xg, Vec
   }
 }
 
-bool FieldLoad::element_force(int k, const FieldSnapshot& field, const double* x, double* out) const {
+void FieldCache::begin(const FieldSnapshot& now) {
+  bool same = !stale && epoch > 0 && now.count == pose.count;
+  Vec3 d;
+  for (int k = 0; same && k < now.count; ++k) {
+    const PosedSource &a = now.posed[k], &b = pose.posed[k];
+    same = a.source == b.source && a.scale == b.scale;
+    for (int i = 0; same && i < 3; ++i)
+      for (int j = 0; j < 3; ++j) same = same && a.r[i][j] == b.r[i][j];
+    const Vec3 dk = a.centre - b.centre;
+    if (k == 0) d = dk;
+    same = same && norm(dk - d) <= 1e-12 * (1 + norm(a.centre));
+  }
+  if (same) {
+    shift = d;
+    return;
+  }
+  pose = now;
+  shift = {};
+  ++epoch;
+  stale = false;
+}
+
+namespace {
+// B and its gradient at x from the cache's point `q`, sampled afresh where it is out of reach.
+FieldValue cached_sample(FieldCache& c, int q, const FieldSnapshot& field, const Vec3& x) {
+  FieldCache::Point& p = c.points[q];
+  const Vec3 y = x - c.shift, d = y - p.x;
+  if (p.epoch == c.epoch && std::abs(d.x) <= c.reach && std::abs(d.y) <= c.reach && std::abs(d.z) <= c.reach) {
+    FieldValue v = p.v;
+    for (int j = 0; j < 3; ++j) v.b[j] += p.v.grad[0][j] * d.x + p.v.grad[1][j] * d.y + p.v.grad[2][j] * d.z;
+    return v;
+  }
+  p.v = field.sample(x);
+  p.x = y;
+  p.epoch = c.epoch;
+  return p.v;
+}
+}  // namespace
+
+bool FieldLoad::element_force(int k, const FieldSnapshot& field, const double* x, double* out, FieldCache* cache) const {
   const Element& el = elements_[k];
   double xe[24];
   gather_positions(el, x, xe);
   double acc[24] = {};
   double check = 0;
-  for (const GaussPoint& p : el.points) {
+  for (int g = 0; g < 8; ++g) {
+    const GaussPoint& p = el.points[g];
     Vec3 xg, fm;
     point_state(p, xe, xg, fm);
-    const FieldValue v = field.sample(xg);
+    const FieldValue v = cache ? cached_sample(*cache, 8 * k + g, field, xg) : field.sample(xg);
     double body[3];  // grad (m . B) at fixed m = F M
     for (int i = 0; i < 3; ++i) body[i] = v.grad[i][0] * fm.x + v.grad[i][1] * fm.y + v.grad[i][2] * fm.z;
     const double bw[3] = {p.weight * v.b.x, p.weight * v.b.y, p.weight * v.b.z};
@@ -90,10 +130,11 @@ bool FieldLoad::element_force(int k, const FieldSnapshot& field, const double* x
   return std::isfinite(check);
 }
 
-void FieldLoad::element_forces(const FieldSnapshot& field, const double* x, double* scratch, int& bad) const {
+void FieldLoad::element_forces(const FieldSnapshot& field, const double* x, double* scratch, int& bad,
+                               FieldCache* cache) const {
 #pragma omp for schedule(static)
   for (int k = 0; k < element_count(); ++k)
-    if (!element_force(k, field, x, scratch + 24 * k)) {
+    if (!element_force(k, field, x, scratch + 24 * k, cache)) {
 #pragma omp atomic write
       bad = elements_[k].mesh_element;
     }

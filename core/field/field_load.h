@@ -7,6 +7,7 @@
 // volume term: element forces into a buffer (parallel over the magnetic elements), then a
 // gather per node in a fixed order, so the result does not depend on the thread count.
 #include <array>
+#include <cstdint>
 #include <vector>
 
 #include "core/field/field_source.h"
@@ -14,6 +15,31 @@
 #include "core/util/simd.h"
 
 namespace metachron {
+
+// The sources' field at each Gauss point, sampled once and carried to nearby positions by its
+// gradient (explicit solvers: docs/fields.md, "Cost"). A point's sample is used while the point
+// is within `reach` of where it was sampled, positions taken in the frame of the sources' common
+// translation since the cache's epoch (a magnet dragged along a path moves that frame: the
+// field is the same function of the position relative to it); any other change of the sources'
+// pose (a turn, a ramp, a source switched on, sources moving apart) starts a new epoch. The
+// error is second order in the reach for B and first order for its gradient. It lives in the
+// force workspace: the compiled model stays immutable.
+struct FieldCache {
+  struct Point {
+    Vec3 x;  // where it was sampled, in the epoch's frame
+    FieldValue v;
+    std::uint64_t epoch = 0;
+  };
+  bool enabled = false;
+  double reach = 0;  // mm (field.source_reach_m)
+  std::vector<Point> points;  // slot * 8 + Gauss point
+  FieldSnapshot pose;         // the sources at the epoch's start
+  Vec3 shift;                 // their common translation since
+  std::uint64_t epoch = 0;    // 0: none yet
+  bool stale = true;          // the next evaluation starts a new epoch (checkpoints)
+  // Once per force evaluation, by one thread, before the element loop.
+  void begin(const FieldSnapshot& now);
+};
 
 class FieldLoad {
  public:
@@ -28,8 +54,12 @@ class FieldLoad {
 
   // 24 forces (mN) per slot into scratch; orphaned `omp for` (serial outside a parallel region).
   // A slot whose field is not finite stores its mesh element in `bad`.
-  void element_forces(const FieldSnapshot& field, const double* x, double* scratch, int& bad) const;
-  bool element_force(int k, const FieldSnapshot& field, const double* x, double* out) const;
+  // With a cache (enabled, begun for `field`), B at each point comes from it (FieldCache).
+  void element_forces(const FieldSnapshot& field, const double* x, double* scratch, int& bad,
+                      FieldCache* cache = nullptr) const;
+  bool element_force(int k, const FieldSnapshot& field, const double* x, double* out,
+                     FieldCache* cache = nullptr) const;
+  int point_count() const { return 8 * element_count(); }
   [[gnu::always_inline]] Xyz gather(int i, const double* scratch) const {
     Xyz s = {0, 0, 0, 0};
     for (int q = incidence_start_[i]; q < incidence_start_[i + 1]; ++q) s += load_xyz(scratch + 3 * incidence_[q]);

@@ -296,6 +296,7 @@ Model compile(const Scene& s) {
   m.field = s.field;
   if (!s.field_sources.empty()) {
     m.sources = FieldSources(s.field_sources);
+    m.source_reach = s.field_source_reach;
     m.field_load = FieldLoad(s.mesh, s.element_magnetization);
     check_field_finite(m);
   }

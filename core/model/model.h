@@ -32,6 +32,7 @@ struct Model {
   FieldProgram field;
   FieldSources sources;               // non-uniform field sources (empty: the uniform field alone)
   FieldLoad field_load;               // their load on the magnetic elements (empty without sources)
+  double source_reach = 0;            // mm: the explicit solvers' FieldCache reach (0: sampled every step)
   WallContact wall;
   SelfContact self;
   std::vector<double> gravity_force;  // 3N, mN (m_a * g)

@@ -98,6 +98,7 @@ struct Scene {
   Vec3 placement_offset;             // mm, added to the reference coordinates at t = 0
   FieldProgram field;
   std::vector<FieldSource> field_sources;  // non-uniform sources, superposed on `field`
+  double field_source_reach = 0;           // mm: the explicit solvers' FieldCache (0: none)
   Vec3 gravity;                      // acceleration, mm/ms^2 (e.g. (0,0,-0.0098))
   Constraints constraints;
   ContactSettings contact;

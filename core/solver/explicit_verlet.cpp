@@ -19,7 +19,9 @@ State initial_state(const Model& m) {
   return s;
 }
 
-ExplicitVerlet::ExplicitVerlet(const Model& model) : model_(model), ws_(model) {}
+ExplicitVerlet::ExplicitVerlet(const Model& model, bool cache_field) : model_(model), ws_(model) {
+  ws_.cache_field(cache_field);
+}
 
 void ExplicitVerlet::setup(State& s) {
   // LAMMPS' run setup: forces at the current (full-step) velocities; histories not advanced.

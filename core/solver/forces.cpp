@@ -54,7 +54,10 @@ double noise_uniform_keyed(std::uint64_t key, std::uint64_t component) {
 ForceWorkspace::ForceWorkspace(const Model& m)
     : element_scratch(24 * m.volume.element_count()),
       noise_hash(noise_hash_table(m)),
-      field_scratch(24 * static_cast<size_t>(m.field_load.element_count())) {}
+      field_scratch(24 * static_cast<size_t>(m.field_load.element_count())) {
+  field_cache.points.resize(m.field_load.point_count());
+  field_cache.reach = m.source_reach;
+}
 
 void check_field_finite(const Model& m, ForceWorkspace& ws, const double* x, double time) {
   if (ws.field_bad < 0) return;
@@ -177,8 +180,15 @@ void force_pass(const Model& m, ForceWorkspace& ws, const ForceInputs& in, doubl
                 int& inverted) {
   double* scratch = ws.element_scratch.data();
   m.volume.element_forces(in.x, scratch, inverted);  // ends with a barrier
-  if (m.field_load.element_count() > 0)  // ends with a barrier
-    m.field_load.element_forces(m.sources.at(in.time), in.x, ws.field_scratch.data(), ws.field_bad);
+  if (m.field_load.element_count() > 0) {
+#pragma omp single
+    {
+      ws.field_now = m.sources.at(in.time);
+      if (ws.field_cache.enabled) ws.field_cache.begin(ws.field_now);
+    }  // ends with a barrier
+    m.field_load.element_forces(ws.field_now, in.x, ws.field_scratch.data(), ws.field_bad,
+                                ws.field_cache.enabled ? &ws.field_cache : nullptr);  // ends with a barrier
+  }
   const int n = m.node_count;
   const NodeForceTerms terms = node_force_terms(m, ws, in, in.time);
   const bool noisy = terms.noisy;
@@ -206,9 +216,12 @@ int fine_node_forces(const Model& m, ForceWorkspace& ws, const ForceInputs& in, 
   for (int e : elements)
     if (!m.volume.element_force(e, in.x, scratch + 24 * e)) inverted = e;
   if (m.field_load.element_count() > 0) {
-    const FieldSnapshot field = m.sources.at(in.time);
+    ws.field_now = m.sources.at(in.time);
+    FieldCache* cache = ws.field_cache.enabled ? &ws.field_cache : nullptr;
+    if (cache) cache->begin(ws.field_now);
     for (int e : elements)
-      if (const int k = m.field_load.slot(e); k >= 0 && !m.field_load.element_force(k, field, in.x, ws.field_scratch.data() + 24 * k))
+      if (const int k = m.field_load.slot(e);
+          k >= 0 && !m.field_load.element_force(k, ws.field_now, in.x, ws.field_scratch.data() + 24 * k, cache))
         ws.field_bad = e;
   }
   const NodeForceTerms terms = node_force_terms(m, ws, in, in.time);

@@ -22,6 +22,13 @@ struct ForceWorkspace {
   // check_field_finite after it).
   std::vector<double> field_scratch;
   int field_bad = -1;
+  // The sources' field carried between evaluations (FieldCache): enabled by the explicit
+  // solvers, whose steps move the Gauss points by nanometres; the implicit solver, whose Newton
+  // tangent is the exact field's, evaluates it afresh.
+  FieldCache field_cache;
+  FieldSnapshot field_now;  // the sources at the evaluation's time (one snapshot for all threads)
+  void cache_field(bool on) { field_cache.enabled = on && field_cache.reach > 0 && !field_cache.points.empty(); }
+  void sync_field_cache() { field_cache.stale = true; }  // a checkpoint: the next evaluation samples afresh
 };
 
 // Throws SimulationError naming the source when the last force pass found the non-uniform field

@@ -117,7 +117,7 @@ void ImplicitEuler::load_state(const std::string& bytes) {
 void ImplicitEuler::checkpoint_sync() { impl_->refresh = impl_->restart = true; }
 
 void ImplicitEuler::setup(State& s) {
-  ExplicitVerlet(model_).setup(s);  // forces at the start, contact state sized, histories kept
+  ExplicitVerlet(model_, false).setup(s);  // forces at the start, contact state sized, histories kept
 }
 
 // --- stages -------------------------------------------------------------------------------------

@@ -34,12 +34,15 @@ class Integrator {
 
 // Velocity Verlet in LAMMPS' order: v += dt/2 f/m; x += dt v; f(x, v_half, t + dt);
 // v += dt/2 f/m. Clamped nodes are reset to their reference position with zero velocity.
+// cache_field: the sources' field carried between steps by its gradient (FieldCache); false
+// samples it afresh at every step (the tests' comparison).
 class ExplicitVerlet final : public Integrator {
  public:
-  explicit ExplicitVerlet(const Model& model);
+  explicit ExplicitVerlet(const Model& model, bool cache_field = true);
   std::string name() const override { return "explicit-verlet"; }
   void setup(State& state) override;
   void step(State& state) override;
+  void checkpoint_sync() override { ws_.sync_field_cache(); }
 
  private:
   const Model& model_;

@@ -8,12 +8,14 @@
 
 namespace metachron {
 
-MultiRateVerlet::MultiRateVerlet(const Model& model)
+MultiRateVerlet::MultiRateVerlet(const Model& model, bool cache_field)
     : model_(model),
       ws_(model),
       fine_(model.node_count, 0),
       mark_(model.node_count, -1),
-      element_mark_(model.volume.element_count(), -1) {}
+      element_mark_(model.volume.element_count(), -1) {
+  ws_.cache_field(cache_field);
+}
 
 std::string MultiRateVerlet::save_state() const {
   ByteWriter w;

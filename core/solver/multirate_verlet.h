@@ -16,10 +16,11 @@ namespace metachron {
 
 class MultiRateVerlet final : public Integrator {
  public:
-  explicit MultiRateVerlet(const Model& model);
+  explicit MultiRateVerlet(const Model& model, bool cache_field = true);  // as ExplicitVerlet's
   std::string name() const override { return "explicit-verlet-multirate"; }
   void setup(State& state) override;
   void step(State& state) override;
+  void checkpoint_sync() override { ws_.sync_field_cache(); }
   std::string save_state() const override;  // the band (it has hysteresis) and the stats
   void load_state(const std::string& bytes) override;
 

@@ -330,6 +330,96 @@ TEST(NonUniformField, AUniformTableGivesTheDeadLoadOfTheUniformField) {
   for (size_t q = 0; q < f.size(); ++q) EXPECT_NEAR(f[q], expected[q], 1e-12 * scale) << "dof " << q;
 }
 
+// The explicit solvers' cache (FieldCache): a point moved within its reach gets B carried by the
+// field's gradient, the gradient as sampled (an error of about reach / distance in the gradient
+// force: 5e-4 mm against sources 1-4 mm away here); a point moved beyond it, and every point after
+// a turn, gets the exact field; a source dragged along a path carries the cache's frame with it.
+std::vector<double> cached_load(const FieldLoad& L, FieldCache& c, const FieldSnapshot& f,
+                                const std::vector<double>& x, int nodes) {
+  std::vector<double> scratch(24 * L.element_count()), out(3 * nodes, 0.0);
+  int bad = -1;
+  c.begin(f);
+  L.element_forces(f, x.data(), scratch.data(), bad, &c);
+  EXPECT_EQ(bad, -1);
+  for (int i = 0; i < nodes; ++i) {
+    const Xyz g = L.gather(i, scratch.data());
+    for (int dd = 0; dd < 3; ++dd) out[3 * i + dd] = g[dd];
+  }
+  return out;
+}
+
+double largest_gap(const std::vector<double>& a, const std::vector<double>& b) {
+  double gap = 0;
+  for (size_t q = 0; q < a.size(); ++q) gap = std::max(gap, std::abs(a[q] - b[q]));
+  return gap;
+}
+
+TEST(FieldCache, CarriesTheFieldWithinItsReachAndFollowsADraggedSource) {
+  const Deformed d;
+  const int nodes = d.mesh.node_count();
+  FieldCache c;
+  c.enabled = true;
+  c.reach = 5e-3;  // mm: field.source_reach_m 5e-6
+  c.points.resize(d.load.point_count());
+  const FieldSnapshot snap = d.field.at(0);
+  const std::vector<double> exact = load(d.load, snap, d.x, nodes);
+  double scale = 0;
+  for (double q : exact) scale = std::max(scale, std::abs(q));
+  EXPECT_EQ(largest_gap(cached_load(d.load, c, snap, d.x, nodes), exact), 0.0) << "first: sampled";
+
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> within(-0.4 * c.reach, 0.4 * c.reach), beyond(3 * c.reach, 4 * c.reach);
+  std::vector<double> near = d.x, far = d.x;
+  for (double& q : near) q += within(rng);
+  for (double& q : far) q += beyond(rng);
+  const double near_gap = largest_gap(cached_load(d.load, c, snap, near, nodes), load(d.load, snap, near, nodes));
+  std::printf("[ field cache ] within reach (%.1e mm): largest force off by %.2e of the largest force\n", c.reach,
+              near_gap / scale);
+  EXPECT_GT(near_gap, 0.0) << "carried, not sampled";
+  EXPECT_LT(near_gap, 1e-3 * scale);
+  EXPECT_EQ(largest_gap(cached_load(d.load, c, snap, far, nodes), load(d.load, snap, far, nodes)), 0.0)
+      << "beyond reach: sampled";
+
+  // A dipole dragged 2 mm along x in 1 s, and the body moved with it: the field relative to the
+  // dipole is unchanged, and so are the cached forces (the frame moved, nothing was sampled).
+  FieldSource dragged = dipole_source({0.5, 0, 2}, {0.5, 0.3, 0.5});
+  dragged.program.segments = {{1000, 0, false, 1, true, {2.5, 0.3, 0.5}}};
+  const FieldSources moving({dragged});
+  const FieldLoad& L = d.load;
+  FieldCache m;
+  m.enabled = true;
+  m.reach = c.reach;
+  m.points.resize(L.point_count());
+  const std::vector<double> at0 = cached_load(L, m, moving.at(0), d.x, nodes);
+  const std::uint64_t epoch = m.epoch;
+  std::vector<double> carried = d.x;
+  const Vec3 shift = moving.at(400).posed[0].centre - moving.at(0).posed[0].centre;
+  ASSERT_GT(norm(shift), 0.5);
+  for (int i = 0; i < nodes; ++i)
+    for (int k = 0; k < 3; ++k) carried[3 * i + k] += shift[k];
+  const std::vector<double> at400 = cached_load(L, m, moving.at(400), carried, nodes);
+  EXPECT_EQ(m.epoch, epoch) << "a translation is not a new epoch";
+  double s0 = 0;
+  for (double q : at0) s0 = std::max(s0, std::abs(q));
+  EXPECT_LT(largest_gap(at400, load(L, moving.at(400), carried, nodes)), 1e-9 * s0);
+
+  // Turned: a new epoch, the exact field.
+  FieldSource turning = dipole_source({0.5, 0, 2}, {0.5, 0.3, 0.5});
+  turning.program.segments = {{1000, kPi / 2, false, 1, false, {}}};
+  const FieldSources turns({turning});
+  FieldCache t;
+  t.enabled = true;
+  t.reach = c.reach;
+  t.points.resize(L.point_count());
+  cached_load(L, t, turns.at(0), d.x, nodes);
+  EXPECT_EQ(largest_gap(cached_load(L, t, turns.at(300), d.x, nodes), load(L, turns.at(300), d.x, nodes)), 0.0);
+  EXPECT_EQ(t.epoch, 2u);
+  // A checkpoint: the next evaluation samples afresh.
+  t.stale = true;
+  cached_load(L, t, turns.at(300), d.x, nodes);
+  EXPECT_EQ(t.epoch, 3u);
+}
+
 TEST(FieldProgram, SegmentsTurnHoldRampAndMoveAndRepeat) {
   MotionProgram p;
   p.segments = {{6000, kPi, false, 1, false, {}}, {2000, 0, true, 0.5, true, {10, 0, 0}}};

@@ -76,6 +76,32 @@ TEST(FieldSpec, BadSourcesNameTheirFields) {
   EXPECT_TRUE(has_error(e, "field.sources[4].table.file", "missing")) << describe(e);
 }
 
+TEST(FieldSpec, TheSourcesReachIsCheckedAndReachesTheModel) {
+  JobSpec s = crawler();
+  auto* d = s.mutable_field()->add_sources()->mutable_dipole();
+  set(d->mutable_moment_a_m2(), 0, 0, 0.5);
+  set(d->mutable_position_m(), 0.004, 0, -0.005);
+  s.mutable_field()->set_source_reach_m(5e-6);
+  EXPECT_TRUE(validate(s).empty()) << describe(validate(s));
+  EXPECT_DOUBLE_EQ(compile(to_scene(s)).source_reach, 5e-3);  // mm
+
+  JobSpec far = s;
+  far.mutable_field()->set_source_reach_m(2e-4);
+  EXPECT_TRUE(has_error(validate(far), "field.source_reach_m", "must be")) << describe(validate(far));
+  JobSpec alone = crawler();
+  alone.mutable_field()->set_source_reach_m(5e-6);
+  EXPECT_TRUE(has_error(validate(alone), "field.source_reach_m", "without field.sources")) << describe(validate(alone));
+  JobSpec implicit = s;
+  implicit.mutable_solver()->set_method(v1::Solver::IMPLICIT);
+  implicit.mutable_solver()->set_temperature_j(0);
+  implicit.mutable_solver()->set_time_step_s(0);
+  EXPECT_TRUE(has_error(validate(implicit), "field.source_reach_m", "with solver.method=IMPLICIT"))
+      << describe(validate(implicit));
+  JobSpec design = s;  // the mode runs the implicit solver and drops the explicit solvers' cache
+  design.mutable_solver()->set_mode(v1::Solver::DESIGN);
+  for (const auto& e : validate(design)) EXPECT_NE(e.path, "field.source_reach_m") << e.message;
+}
+
 TEST(FieldSpec, ProgramsAreChecked) {
   JobSpec s = crawler();  // rotates at 30 deg/s
   auto* p = s.mutable_field()->mutable_program();
