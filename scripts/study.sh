@@ -38,6 +38,22 @@ save_design_study() {
       if [ -f "$trial/$f" ]; then cp "$trial/$f" "$stage/$base/runs/$(basename "$trial")/"; fi
     done
   done
+  # Nothing of this machine's paths in the archive: the trials' run folders named relative to the
+  # study folder (trials.csv, the database's job records), the decks as ../shared/reference/...
+  /usr/bin/python3 - "$(cd "$run" && pwd)/" "$stage/$base" <<'PY'
+import os, sqlite3, sys
+prefix, folder = sys.argv[1], sys.argv[2]
+for name in ("trials.csv",):
+    path = os.path.join(folder, name)
+    if os.path.exists(path):
+        with open(path) as f:
+            text = f.read()
+        with open(path, "w") as f:
+            f.write(text.replace(prefix, ""))
+with sqlite3.connect(os.path.join(folder, "study.db")) as db:
+    db.execute("UPDATE trial_user_attributes SET value_json = replace(value_json, ?, '')", (prefix,))
+PY
+  find "$stage/$base" -name '*spec.json' -exec /usr/bin/python3 "$repo/scripts/machine_paths.py" --fix-spec {} \;
   { git -C "$repo" describe --always --dirty --abbrev=40 2>/dev/null || echo "unknown (not a git checkout)"; } > "$stage/$base/REVISION"
   tar -C "$stage" --owner=0 --group=0 --numeric-owner -cJf "$studies/$name.tar.xz.tmp" "$base"
   mv "$studies/$name.tar.xz.tmp" "$studies/$name.tar.xz"
