@@ -234,6 +234,18 @@ class Optimize(unittest.TestCase):
         p = self.optimize(path, "--out", out, "--local", "1", "--resume")
         self.assertEqual(p.returncode, 0, p.stderr + p.stdout)
         self.assertEqual(completed(out), [(0, "COMPLETE"), (1, "COMPLETE"), (2, "COMPLETE")])
+        # A resumed seeded sampler does not ask its start-up parameters again.
+        doc = study(budget={"trials": 2}, sampler={"name": "random", "seed": 6})
+        again = os.path.join(self.root, "seeded")
+        path = self.write("seeded.json", doc)
+        self.assertEqual(self.optimize(path, "--out", again, "--local", "1").returncode, 0)
+        doc["budget"] = {"trials": 4}
+        self.write("seeded.json", doc)
+        self.assertEqual(self.optimize(path, "--out", again, "--local", "1", "--resume").returncode, 0)
+        with open(os.path.join(again, "trials.csv")) as f:
+            angles = [r["magnetization.uniform_angle_deg"] for r in csv.DictReader(f)]
+        self.assertEqual(len(angles), 4)
+        self.assertEqual(len(set(angles)), 4, angles)
         p = self.optimize(path, "--out", os.path.join(self.root, "walled-0"), "--wall-s", "0")
         self.assertEqual(p.returncode, 2, p.stdout + p.stderr)
         self.assertIn("--wall-s", p.stderr)

@@ -500,6 +500,15 @@ def _storage_holds(url, name):
         raise StudyError("--storage", f"cannot read the study storage: {type(e).__name__}: {e}") from None
 
 
+def _stored_trials(url, name):
+    import optuna
+
+    try:
+        return len(optuna.load_study(study_name=name, storage=url).get_trials(deepcopy=False))
+    except KeyError:
+        return 0
+
+
 def open_study(study, out_dir, resume, storage_url=None):
     """The study in its storage: OUT/study.db (SQLite) by default, or `storage_url` (an SQLAlchemy
     URL, e.g. the pool's postgresql://...: the daemons' database holds the study beside its jobs)."""
@@ -523,6 +532,10 @@ def open_study(study, out_dir, resume, storage_url=None):
         if resume and not held:
             raise StudyError("--resume", f"the storage holds no study named '{study.name}' to resume")
     seed = study.sampler_seed
+    if resume and seed is not None:
+        # A sampler made anew with the study's seed would start its sequence again and ask the
+        # start-up trials' parameters once more: a resumed study's sampler is seeded past them.
+        seed = int(seed) + _stored_trials(storage_url, study.name)
     if study.sampler == "cmaes":
         sampler = optuna.samplers.CmaEsSampler(seed=seed)
     elif study.sampler == "random":
