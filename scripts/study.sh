@@ -17,14 +17,28 @@ usage() { sed -n 5,6p "$0" | sed 's/^# *//' >&2; exit 2; }
 repo=$(cd "$(dirname "$0")/.." && pwd)
 studies=${METACHRON_STUDIES_DIR:-$repo/studies}
 
-save_design_study() {
-  local run="$1" name="$2" base
-  # stage: not local, the EXIT trap reads it after the function returns
-  case "$name" in *[!A-Za-z0-9._-]*|'') echo "study.sh: NAME: letters, digits, . _ - only" >&2; exit 2;; esac
-  mkdir -p "$studies"
-  base=$(basename "$run")
+# The archive's parts, for both kinds: NAME checked, an empty folder staged for the run's files
+# (removed on exit), and the staged folder packed with the checkout's revision.
+check_name() {
+  case "$1" in *[!A-Za-z0-9._-]*|'') echo "study.sh: NAME: letters, digits, . _ - only" >&2; exit 2;; esac
+}
+stage_folder() {  # sets stage and base
+  base=$(basename "$1")
   stage=$(mktemp -d) && trap 'rm -rf "$stage"' EXIT
   mkdir -p "$stage/$base"
+}
+pack() {  # NAME FROM
+  mkdir -p "$studies"
+  { git -C "$repo" describe --always --dirty --abbrev=40 2>/dev/null || echo "unknown (not a git checkout)"; } > "$stage/$base/REVISION"
+  tar -C "$stage" --owner=0 --group=0 --numeric-owner -cJf "$studies/$1.tar.xz.tmp" "$base"
+  mv "$studies/$1.tar.xz.tmp" "$studies/$1.tar.xz"
+  echo "study.sh: $studies/$1.tar.xz ($(du -h "$studies/$1.tar.xz" | cut -f1)) from $2"
+}
+
+save_design_study() {
+  local run="$1" name="$2"
+  check_name "$name"
+  stage_folder "$run"
   # A copy of the database through SQLite itself: consistent even while the study writes to it.
   /usr/bin/python3 -c 'import sqlite3, sys; a = sqlite3.connect(sys.argv[1]); b = sqlite3.connect(sys.argv[2]); a.backup(b); b.close()' \
     "$run/study.db" "$stage/$base/study.db"
@@ -40,24 +54,21 @@ save_design_study() {
   done
   # Nothing of this machine's paths in the archive: the trials' run folders named relative to the
   # study folder (trials.csv, the database's job records), the decks as ../shared/reference/...
+  # (the trials' specs are records; a resumed study runs new trials from the study file).
   /usr/bin/python3 - "$(cd "$run" && pwd)/" "$stage/$base" <<'PY'
 import os, sqlite3, sys
 prefix, folder = sys.argv[1], sys.argv[2]
-for name in ("trials.csv",):
-    path = os.path.join(folder, name)
-    if os.path.exists(path):
-        with open(path) as f:
-            text = f.read()
-        with open(path, "w") as f:
-            f.write(text.replace(prefix, ""))
+path = os.path.join(folder, "trials.csv")
+if os.path.exists(path):
+    with open(path) as f:
+        text = f.read()
+    with open(path, "w") as f:
+        f.write(text.replace(prefix, ""))
 with sqlite3.connect(os.path.join(folder, "study.db")) as db:
     db.execute("UPDATE trial_user_attributes SET value_json = replace(value_json, ?, '')", (prefix,))
 PY
   find "$stage/$base" -name '*spec.json' -exec /usr/bin/python3 "$repo/scripts/machine_paths.py" --fix-spec {} \;
-  { git -C "$repo" describe --always --dirty --abbrev=40 2>/dev/null || echo "unknown (not a git checkout)"; } > "$stage/$base/REVISION"
-  tar -C "$stage" --owner=0 --group=0 --numeric-owner -cJf "$studies/$name.tar.xz.tmp" "$base"
-  mv "$studies/$name.tar.xz.tmp" "$studies/$name.tar.xz"
-  echo "study.sh: $studies/$name.tar.xz ($(du -h "$studies/$name.tar.xz" | cut -f1)) from the design study $run"
+  pack "$name" "the design study $run"
 }
 
 case "$1" in
@@ -66,19 +77,13 @@ case "$1" in
     if [ -f "$run/study.db" ]; then save_design_study "$run" "$name"; exit 0; fi
     [ -f "$run/checkpoint.bin" ] || { echo "study.sh: $run/checkpoint.bin: no checkpoint to save" >&2; exit 2; }
     [ -f "$run/spec.json" ] || { echo "study.sh: $run/spec.json: not a run directory" >&2; exit 2; }
-    case "$name" in *[!A-Za-z0-9._-]*|'') echo "study.sh: NAME: letters, digits, . _ - only" >&2; exit 2;; esac
-    mkdir -p "$studies"
-    parent=$(dirname "$run") base=$(basename "$run")
-    stage=$(mktemp -d) && trap 'rm -rf "$stage"' EXIT
-    mkdir "$stage/$base"
+    check_name "$name"
+    stage_folder "$run"
     cp "$run/checkpoint.bin" "$stage/$base/"   # first: the files below only grow after it
     for f in spec.json tips.csv friction.csv centroid.csv summary.json; do
       if [ -f "$run/$f" ]; then cp "$run/$f" "$stage/$base/"; fi
     done
-    { git -C "$repo" describe --always --dirty --abbrev=40 2>/dev/null || echo "unknown (not a git checkout)"; } > "$stage/$base/REVISION"
-    tar -C "$stage" --owner=0 --group=0 --numeric-owner -cJf "$studies/$name.tar.xz.tmp" "$base"
-    mv "$studies/$name.tar.xz.tmp" "$studies/$name.tar.xz"
-    echo "study.sh: $studies/$name.tar.xz ($(du -h "$studies/$name.tar.xz" | cut -f1)) from $parent/$base"
+    pack "$name" "$run"
     ;;
   restore)
     name="$2" out="${3%/}"

@@ -59,6 +59,13 @@ ForceWorkspace::ForceWorkspace(const Model& m)
   field_cache.reach = m.source_reach;
 }
 
+FieldCache* begin_field(const Model& m, ForceWorkspace& ws, double time) {
+  ws.field_now = m.sources.at(time);
+  if (!ws.field_cache.enabled) return nullptr;
+  ws.field_cache.begin(ws.field_now);
+  return &ws.field_cache;
+}
+
 void check_field_finite(const Model& m, ForceWorkspace& ws, const double* x, double time) {
   if (ws.field_bad < 0) return;
   const int e = ws.field_bad;
@@ -181,13 +188,10 @@ void force_pass(const Model& m, ForceWorkspace& ws, const ForceInputs& in, doubl
   double* scratch = ws.element_scratch.data();
   m.volume.element_forces(in.x, scratch, inverted);  // ends with a barrier
   if (m.field_load.element_count() > 0) {
-#pragma omp single
-    {
-      ws.field_now = m.sources.at(in.time);
-      if (ws.field_cache.enabled) ws.field_cache.begin(ws.field_now);
-    }  // ends with a barrier
-    m.field_load.element_forces(ws.field_now, in.x, ws.field_scratch.data(), ws.field_bad,
-                                ws.field_cache.enabled ? &ws.field_cache : nullptr);  // ends with a barrier
+    FieldCache* cache = nullptr;
+#pragma omp single copyprivate(cache)
+    cache = begin_field(m, ws, in.time);  // ends with a barrier
+    m.field_load.element_forces(ws.field_now, in.x, ws.field_scratch.data(), ws.field_bad, cache);  // ends with a barrier
   }
   const int n = m.node_count;
   const NodeForceTerms terms = node_force_terms(m, ws, in, in.time);
@@ -216,9 +220,7 @@ int fine_node_forces(const Model& m, ForceWorkspace& ws, const ForceInputs& in, 
   for (int e : elements)
     if (!m.volume.element_force(e, in.x, scratch + 24 * e)) inverted = e;
   if (m.field_load.element_count() > 0) {
-    ws.field_now = m.sources.at(in.time);
-    FieldCache* cache = ws.field_cache.enabled ? &ws.field_cache : nullptr;
-    if (cache) cache->begin(ws.field_now);
+    FieldCache* cache = begin_field(m, ws, in.time);
     for (int e : elements)
       if (const int k = m.field_load.slot(e);
           k >= 0 && !m.field_load.element_force(k, ws.field_now, in.x, ws.field_scratch.data() + 24 * k, cache))

@@ -31,6 +31,11 @@ struct ForceWorkspace {
   void sync_field_cache() { field_cache.stale = true; }  // a checkpoint: the next evaluation samples afresh
 };
 
+// The sources at `time` into ws.field_now and, where the workspace caches their field, the cache's
+// epoch begun for them: the cache to pass to FieldLoad, or null (sampled afresh). Once per force
+// evaluation, by one thread.
+FieldCache* begin_field(const Model& model, ForceWorkspace& ws, double time);
+
 // Throws SimulationError naming the source when the last force pass found the non-uniform field
 // not finite at an element (a node reached a magnet or left a table's grid).
 void check_field_finite(const Model& model, ForceWorkspace& ws, const double* x, double time);

@@ -26,10 +26,7 @@ std::string short_seconds(double s) {
   std::snprintf(b, sizeof b, "%.3g", s);
   return b;
 }
-}  // namespace
 
-
-namespace {
 double inf_norm_free(const std::vector<double>& r, const TangentMatrix& tm) {
   double m = 0;
   for (size_t q = 0; q < r.size(); ++q)

@@ -16,14 +16,19 @@ namespace metachron {
 namespace {
 using namespace metachron::paper;
 
-Run crawler(const char* method, const char* step = "solver.time_step_s=0", const std::vector<std::string>& extra = {}) {
+spec::JobSpec crawler_spec(const char* method, const char* step = "solver.time_step_s=0",
+                           const std::vector<std::string>& extra = {}) {
   std::vector<std::string> sets = {"field.rotation_rate_deg_per_s=300", "solver.temperature_j=0",
                                    "solver.duration_s=0.15", "output.frame_interval_s=0.005",
                                    "field.start_time_s=0.03", "geometry.carpet.mesh_size_m=0.0008",
                                    "geometry.carpet.cilia_count=3", "contact.self.enabled=false",
                                    std::string("solver.method=") + method, step};
   sets.insert(sets.end(), extra.begin(), extra.end());
-  return run_spec(preset("crawl-anti-6d", sets));
+  return preset("crawl-anti-6d", sets);
+}
+
+Run crawler(const char* method, const char* step = "solver.time_step_s=0", const std::vector<std::string>& extra = {}) {
+  return run_spec(crawler_spec(method, step, extra));
 }
 
 struct Gap {
@@ -301,12 +306,8 @@ TEST(DesignWall, TheExplicitSolverRunsItAndTheImplicitOneFollows) {
 // and a rejected step that halves its way down can invert an element at every try. The short
 // step moves every node by about h v, as it must.
 TEST(ImplicitContact, AStepFarShorterThanTheLastMovesTheContactNodesByTheirVelocityTimesIt) {
-  std::vector<std::string> sets = {"field.rotation_rate_deg_per_s=300", "solver.temperature_j=0",
-                                   "solver.duration_s=0.15", "field.start_time_s=0.03",
-                                   "geometry.carpet.mesh_size_m=0.0008", "geometry.carpet.cilia_count=3",
-                                   "contact.self.enabled=false", "solver.method=IMPLICIT", "solver.time_step_s=0"};
-  for (const std::string& w : design_wall("IMPLICIT", "0.05")) sets.push_back(w);
-  const Model model = compile(spec::to_scene(preset("crawl-anti-6d", sets)));
+  const Model model =
+      compile(spec::to_scene(crawler_spec("IMPLICIT", "solver.time_step_s=0", design_wall("IMPLICIT", "0.05"))));
   ImplicitEuler solver(model);
   State s = initial_state(model);
   solver.advance_to(s, 100);  // landed and driven, at the default 5-ms step
