@@ -14,7 +14,7 @@
 // at all with friction 0.5, or the design mode (solver.mode=DESIGN for the implicit run; the
 // explicit one, multi-rate, gets the same design wall: at the mode's noise-like slip speed the
 // explicit step resolves the mollified friction, docs/contact.md §4.7). --set adds any other override to both runs, --implicit-set to
-// the implicit one only (e.g. solver.implicit_order=2).
+// the implicit one only.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>

@@ -5,8 +5,7 @@
 //                                [--duration-s D] [--windows K] [--save-at T FILE] [--load FILE]
 //                                [--max-step-ms H] [--max-iterations N] [--refresh-after N] [--stick-mm E]
 //                                [--krylov N] [--krylov-tol T] [--residual-tol T] [--double-factor]
-//                                [--no-pair-tangent] [--pair-law-friction] [--native]
-//                                [--growth-accepts N] [--growth-factor G] [--potential-merit] [--bdf2]
+//                                [--native] [--growth-accepts N] [--growth-factor G]
 //                                [--tips FILE] [--threads N] [--set path=value]...
 // The settings flags override ImplicitSettings (--krylov 0: modified Newton without GMRES).
 // --save-at writes the state at T s to FILE (raw, this build only); --load starts from it.
@@ -105,13 +104,8 @@ int profile(int argc, char** argv) {
     else if (a == "--krylov-tol") cfg.krylov_tol = value();
     else if (a == "--residual-tol") cfg.residual_tol = value();
     else if (a == "--double-factor") cfg.single_precision_factor = false;
-    else if (a == "--no-pair-tangent") cfg.pair_tangent = false;
-    else if (a == "--pair-law-friction") cfg.smooth_pair_friction = false;
     else if (a == "--growth-accepts") cfg.growth_accepts = static_cast<int>(value());
     else if (a == "--growth-factor") cfg.growth_factor = value();
-    else if (a == "--potential-merit") cfg.merit = ImplicitSettings::Merit::kPotential;
-    else if (a == "--settle-rounds") cfg.settle_rounds = static_cast<int>(value());
-    else if (a == "--bdf2") cfg.order = 2;
     else if (a == "--tips" && i + 1 < argc) tips_path = argv[++i];
     else if (a == "--set" && i + 1 < argc) extra_sets.push_back(argv[++i]);
     else if (a == "--threads") threads = static_cast<int>(value());
@@ -121,7 +115,7 @@ int profile(int argc, char** argv) {
       std::fprintf(stderr, "usage: implicit_profile [REF_DIR] [--preset NAME] [--period-s P] [--start-s S] "
                            "[--duration-s D] [--windows K] [--save-at T FILE] [--load FILE] [--max-step-ms H] "
                            "[--max-iterations N] [--refresh-after N] [--stick-mm E] [--krylov N] [--krylov-tol T] "
-                           "[--residual-tol T] [--double-factor] [--no-pair-tangent] [--pair-law-friction] [--native] [--growth-accepts N] [--growth-factor G] [--potential-merit] [--settle-rounds N] [--tips FILE] [--threads N] [--set path=value]...\n");
+                           "[--residual-tol T] [--double-factor] [--native] [--growth-accepts N] [--growth-factor G] [--tips FILE] [--threads N] [--set path=value]...\n");
       return 2;
     }
   }

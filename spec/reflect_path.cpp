@@ -97,16 +97,21 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
-// Fields renamed for a unit in the name: the old name is refused (its proto name is
-// reserved) with the new one, so an old spec fails with the fix rather than a guess.
+// Fields renamed for a unit in the name, or removed: the old name is refused (its proto name
+// is reserved) with the new one or the reason, so an old spec fails with the fix rather than a
+// guess.
 struct RenamedField {
   const char* message;  // full proto name of the message holding it
   const char* old_name;
-  const char* new_name;
+  const char* new_name;  // nullptr: removed
   const char* what;
 };
 constexpr RenamedField kRenamedFields[] = {
     {"metachron.v1.Solver", "temperature", "temperature_j", "the same k_B T, in joules"},
+    {"metachron.v1.Solver", "mass_scale", nullptr,
+     "inertial mass scaling failed its ensemble test (docs/solvers.md, \"Mass scaling\")"},
+    {"metachron.v1.Solver", "implicit_order", nullptr,
+     "the implicit solver is backward Euler; BDF2 bought nothing on the lift-off gait (docs/solvers.md, \"Removed: the potential merit and BDF2\")"},
 };
 }  // namespace
 
@@ -114,7 +119,8 @@ std::string unknown_field_hint(const pb::Descriptor* type, const std::string& na
   if (type == nullptr) return "";
   for (const RenamedField& r : kRenamedFields)
     if (type->full_name() == r.message && name == r.old_name)
-      return std::string("; renamed '") + r.new_name + "' (" + r.what + ")";
+      return r.new_name != nullptr ? std::string("; renamed '") + r.new_name + "' (" + r.what + ")"
+                                   : std::string("; removed: ") + r.what;
   const pb::FieldDescriptor* best = nullptr;
   std::size_t best_d = 3;  // more than two edits away is not a typo
   for (int i = 0; i < type->field_count(); ++i) {

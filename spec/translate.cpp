@@ -89,7 +89,6 @@ SolverSettings translate_solver(const v1::Solver& s) {
   o.seed = s.seed();
   o.threads = s.threads() == 0 ? 1 : static_cast<int>(s.threads());
   o.multi_rate = s.multi_rate();
-  o.implicit_order = s.implicit_order() == 2 ? 2 : 1;
   o.replicas = s.replicas() > 1 ? static_cast<int>(s.replicas()) : 1;
   return o;
 }

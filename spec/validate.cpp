@@ -180,13 +180,6 @@ void validate_solver_output(const v1::JobSpec& spec, Checker& c) {
   if (s.multi_rate() && s.method() == v1::Solver::IMPLICIT)
     c.add("solver.multi_rate", "true with solver.method=IMPLICIT: sub-stepping is for the explicit solver "
                                "(allowed false with IMPLICIT; true or false with EXPLICIT)");
-  if (s.implicit_order() > 2)
-    c.add("solver.implicit_order", std::to_string(s.implicit_order()) +
-                                       " is not an order (allowed 0 or 1: backward Euler, 2: BDF2)");
-  else if (s.implicit_order() != 0 && s.method() != v1::Solver::IMPLICIT)
-    c.add("solver.implicit_order", std::to_string(s.implicit_order()) +
-                                       " with solver.method=EXPLICIT: the order is the implicit solver's (allowed 0 "
-                                       "with EXPLICIT; 0..2 with IMPLICIT)");
   validate_replicas(s, c);
   if (s.threads() > static_cast<unsigned>(kMaxThreads))
     c.add("solver.threads", std::to_string(s.threads()) + " must be <= " +

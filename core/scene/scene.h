@@ -80,7 +80,6 @@ struct SolverSettings {
   bool multi_rate = false;    // EXPLICIT: sub-steps for the nodes near the floor (Model::substeps)
   // Noise replicas (core/replicas.h): the run is repeated with seeds seed, seed + 1, ...
   int replicas = 1;
-  int implicit_order = 1;     // IMPLICIT: 1 backward Euler, 2 BDF2 (ImplicitSettings::order)
 };
 
 struct OutputSettings {

@@ -83,7 +83,7 @@ void ImplicitEuler::Impl::node_wall_tangent(int i, const double* y, const double
 // a fixed-point iteration inside Newton, which converges only for steps of ~0.02 ms.
 void ImplicitEuler::Impl::pair_tangents() {
   pair_blocks.clear();
-  if (!m.self.enabled || !cfg.pair_tangent) return;
+  if (!m.self.enabled) return;
   const double eps = 1e-9;
   for (const ContactPair& p : self_start.pairs) {
     contact::TangentialHistory hist = p.history;

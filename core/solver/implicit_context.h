@@ -68,17 +68,8 @@ struct ImplicitEuler::Impl {
 
   // --- the step being solved ------------------------------------------------------------------
   double h = 0, t1 = 0, inv_h = 0, inv_h2 = 0;
-  // The step's velocity v(x) = c_v (x - x_v) (begin_step): backward Euler c_v = 1/h, x_v = x_n;
-  // BDF2 (ImplicitSettings::order 2, once a previous step exists) with w = h/h_prev,
-  // c_v = (1+2w)/((1+w)h), x_v = ((1+w)^2 x_n - w^2 x_prev)/(1+2w), and the acceleration
-  // c_v (v - v_v) with v_v formed from v_n, v_prev alike. bdf2 says which.
-  bool bdf2 = false;
-  double c_v = 0;
-  std::vector<double> x_v, v_v;
-  // The accepted step before this one (order 2): its start state and length.
-  std::vector<double> x_prev, v_prev;
-  double h_prev = 0;
-  double velocity(int q, double xq) const { return bdf2 ? (xq - x_v[q]) * c_v : (xq - x_n[q]) * inv_h; }
+  // The step's velocity, backward Euler's.
+  double velocity(int q, double xq) const { return (xq - x_n[q]) * inv_h; }
   double mass_coeff = 0;  // M's coefficient in the tangent: 1/h^2 + 1/(h tau_drag)
   // mass_coeff of the last assembled tangent. The local contact solves read its lattice blocks
   // during a step that may be shorter (after a rejection) or longer: they add
@@ -139,7 +130,7 @@ struct ImplicitEuler::Impl {
   std::vector<double> tangent_blocks;  // floor blocks + the pairs' diagonal parts, 9N
   PairFrictionSmoothing pair_smoothing;  // the step's node-node friction (begin_step)
   const PairFrictionSmoothing* pair_law() const {
-    return m.self.enabled && cfg.smooth_pair_friction ? &pair_smoothing : nullptr;
+    return m.self.enabled ? &pair_smoothing : nullptr;
   }
 
   // --- stages of a step (implicit_euler.cpp) --------------------------------------------------
@@ -154,8 +145,6 @@ struct ImplicitEuler::Impl {
   std::optional<StepRejection> iterate(int max_iterations);
   void newton_direction(bool fresh);  // dx for the current iterate
   bool line_search();                 // x + alpha dx accepted into x (false: no descent)
-  bool potential_decreases(double l2try) const;  // the potential merit's test for x_try
-  double contact_residual(const std::vector<double>& Rs) const;  // ||R||_inf on the contact groups
   std::optional<StepRejection> settle_touch_down();
   bool snaps() const;  // some element deformed by more than the snap limit
   void commit(State& s);

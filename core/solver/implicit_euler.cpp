@@ -67,7 +67,6 @@ ImplicitEuler::Impl::Impl(const Model& model, const ImplicitSettings& settings, 
 
 ImplicitEuler::ImplicitEuler(const Model& model, ImplicitSettings settings)
     : model_(model), cfg_(settings), impl_(nullptr) {
-  if (cfg_.order == 0) cfg_.order = model.solver.implicit_order;
   impl_ = std::make_unique<Impl>(model, cfg_, stats_);
   // The fastest the field turns (a field program's fastest segment or table interval, or its
   // sources' programs), as a period.
@@ -89,11 +88,6 @@ std::string ImplicitEuler::save_state() const {
   w.put(h_);
   w.put(streak_);
   w.put(stats_);
-  if (cfg_.order == 2) {  // BDF2's previous step: a resumed run goes on exactly as it would have
-    w.put(impl_->h_prev);
-    w.put_vector(impl_->x_prev);
-    w.put_vector(impl_->v_prev);
-  }
   return w.bytes();
 }
 
@@ -103,11 +97,6 @@ void ImplicitEuler::load_state(const std::string& bytes) {
   r.get(h_);
   r.get(streak_);
   r.get(stats_);
-  if (cfg_.order == 2) {
-    r.get(impl_->h_prev);
-    r.get_vector(impl_->x_prev);
-    r.get_vector(impl_->v_prev);
-  }
   impl_->refresh = true;
 }
 
@@ -127,20 +116,7 @@ void ImplicitEuler::Impl::begin_step(const State& s, double step) {
   inv_h2 = inv_h * inv_h;
   x_n = s.x;
   v_n = s.v;
-  bdf2 = cfg.order == 2 && h_prev > 0;
-  if (bdf2) {
-    const double w = h / h_prev, a = (1 + w) * (1 + w), b = w * w, c = 1 + 2 * w;
-    c_v = c / ((1 + w) * h);
-    x_v.resize(x_n.size());
-    v_v.resize(v_n.size());
-    for (std::size_t q = 0; q < x_n.size(); ++q) {
-      x_v[q] = (a * x_n[q] - b * x_prev[q]) / c;
-      v_v[q] = (a * v_n[q] - b * v_prev[q]) / c;
-    }
-    mass_coeff = c_v * c_v + (m.solver.drag_time > 0 ? c_v / m.solver.drag_time : 0.0);
-  } else {
-    mass_coeff = inv_h2 + (m.solver.drag_time > 0 ? inv_h / m.solver.drag_time : 0.0);
-  }
+  mass_coeff = inv_h2 + (m.solver.drag_time > 0 ? inv_h / m.solver.drag_time : 0.0);
   wall_start = s.wall;
   self_start = s.self;
   // Tiny steps: the inertial term M (x - x_n)/h^2 carries a rounding error of ~eps |x| m/h^2,
@@ -175,11 +151,8 @@ double ImplicitEuler::Impl::evaluate(const std::vector<double>& xs, std::vector<
   }
   in.pair_smoothing = pair_law();
   compute_forces(m, ws, in, Fs.data());
-  if (bdf2)  // M c_v (v(x) - v_v)
-    for (int q = 0; q < n3; ++q) Rs[q] = tm.fixed(q) ? 0.0 : m.mass[q / 3] * c_v * (v[q] - v_v[q]) - Fs[q];
-  else
-    for (int q = 0; q < n3; ++q)
-      Rs[q] = tm.fixed(q) ? 0.0 : m.mass[q / 3] * (xs[q] - x_n[q] - h * v_n[q]) * inv_h2 - Fs[q];
+  for (int q = 0; q < n3; ++q)
+    Rs[q] = tm.fixed(q) ? 0.0 : m.mass[q / 3] * (xs[q] - x_n[q] - h * v_n[q]) * inv_h2 - Fs[q];
   double two = 0;
   for (int q = 0; q < n3; ++q) two += Rs[q] * Rs[q];
   last_l2 = std::sqrt(two);
@@ -294,26 +267,13 @@ bool ImplicitEuler::Impl::line_search() {
     try {
       rtry = evaluate(x_try, F_try, R_try);
       if (m.wall.enabled) {
-        // The potential merit needs the trial's contact equations solved (the local solve's
-        // lattice is linearized): otherwise its next local solve moves the contact nodes by a
-        // finite amount however short the next trial step, and no trial ever decreases.
-        const int rounds = cfg.merit == ImplicitSettings::Merit::kPotential ? 1 + cfg.settle_rounds : 1;
-        for (int round = 0; round < rounds && (round == 0 || contact_residual(R_try) > 0.1 * tol); ++round) {
-          eliminate_contact(x_try, R_try, 0.1 * tol);
-          rtry = evaluate(x_try, F_try, R_try);
-        }
+        eliminate_contact(x_try, R_try, 0.1 * tol);
+        rtry = evaluate(x_try, F_try, R_try);
       }
     } catch (const SimulationError&) {
       rtry = INFINITY;
     }
     l2try = std::isfinite(rtry) ? last_l2 : INFINITY;
-    if (cfg.merit == ImplicitSettings::Merit::kPotential) {
-      if (potential_decreases(l2try)) {
-        accepted = true;
-        break;
-      }
-      continue;
-    }
     // The ceiling is growth_factor over the best iterate of the step, not over the last one:
     // accepted growths must not compound (three of 100x each took a lift-off step from
     // ||R|| = 0.45 to 2e3 mN and into an inverted element).
@@ -338,31 +298,6 @@ bool ImplicitEuler::Impl::line_search() {
   best_l2 = std::min(best_l2, l2try);
   converged = rnorm <= tol || dxmax <= cfg.step_tol;
   return true;
-}
-
-// ||R||_inf over the free dofs of the contact groups' nodes (the set and its halo layers).
-double ImplicitEuler::Impl::contact_residual(const std::vector<double>& Rs) const {
-  double worst = 0;
-  for (int i : group_nodes)
-    for (int d = 0; d < 3; ++d)
-      if (!tm.fixed(3 * i + d)) worst = std::max(worst, std::abs(Rs[3 * i + d]));
-  return worst;
-}
-
-// The potential merit's test for the trial x_try (residual R_try, ||R_try||_2 = l2try): the
-// incremental potential's change along the segment x -> x_try, by the trapezoid rule on its
-// gradient R, is a fraction of its first-order prediction R(x)·(x_try - x), which must be a
-// descent (the trial point is off the line where the local contact solve moved it). Under the
-// residual's ceiling over the step's best iterate, so that an accepted step cannot run away.
-bool ImplicitEuler::Impl::potential_decreases(double l2try) const {
-  if (!(l2try < cfg.growth_factor * best_l2)) return false;
-  double slope = 0, change = 0;
-  for (size_t q = 0; q < x.size(); ++q) {
-    const double d = x_try[q] - x[q];
-    slope += R[q] * d;
-    change += 0.5 * (R[q] + R_try[q]) * d;
-  }
-  return slope < 0 && change <= 1e-4 * slope;
 }
 
 std::optional<StepRejection> ImplicitEuler::Impl::iterate(int max_iterations) {
@@ -426,11 +361,6 @@ void ImplicitEuler::Impl::commit(State& s) {
   evaluate(x, F, R);
   s.x = x;
   for (int q = 0; q < 3 * m.node_count; ++q) s.v[q] = velocity(q, x[q]);
-  if (cfg.order == 2) {  // the next step's BDF2 history
-    x_prev = x_n;
-    v_prev = v_n;
-    h_prev = h;
-  }
   s.f = F;
   s.wall = work.wall;
   s.self = work.self;

@@ -7,9 +7,10 @@
 //   R(x) = M (x - x_n - h v_n)/h^2 - F(x, v, t_{n+1}) = 0,
 // where F is the same total force as the explicit solver's (lattice, volume term, magnetic,
 // gravity, Langevin drag, floor and self contact, axis locks). Newton iterations use the exact
-// lattice tangent (springs + volume Hessian), the mass/drag diagonal and each floor-contact
-// node's law tangent; node-node contact is evaluated in every residual but its small stiffness
-// is left out of the matrix. The factorization (single precision) is kept across iterations
+// lattice tangent (springs + volume Hessian), the mass/drag diagonal, each floor-contact
+// node's law tangent and the touching node pairs' blocks (implicit_contact.cpp), whose friction
+// is smoothed as the floor's with the cap fixed per step (PairFrictionSmoothing: the pair law's
+// own kinked stick/slip makes Newton converge only linearly). The factorization (single precision) is kept across iterations
 // and steps and serves as the preconditioner of GMRES on the current tangent (inexact Newton),
 // refreshed when GMRES needs too many vectors or a step too many iterations; the symbolic
 // analysis is done once per job.
@@ -45,35 +46,14 @@ struct ImplicitSettings {
   // Keep the factorization in single precision (tangent_factor.h): faster preconditioner
   // solves, the same answer (GMRES works on the double tangent). Ignored without GMRES.
   bool single_precision_factor = true;
-  // Full Newton steps that may raise ||R||_2 (by less than growth_factor) per step.
+  // The line search accepts a trial point where ||R||_2 decreases (Armijo), and up to
+  // growth_accepts full Newton steps per step that raise it by less than growth_factor over the
+  // step's best iterate.
   int growth_accepts = 3;
   double growth_factor = 100;
-  // Line-search merit. kResidual: ||R||_2 decreases (Armijo), with the growth allowance above.
-  // kPotential: the step's incremental potential (R is its gradient up to the non-conservative
-  // parts: pair damping, the lagged caps) decreases, estimated from the residuals at both ends
-  // of the trial step (trapezoid: dE = (R(x) + R(x'))·(x' - x)/2), so no energy function is
-  // needed; ||R||_2 may grow up to growth_factor over the step's best iterate.
-  enum class Merit { kResidual, kPotential };
-  Merit merit = Merit::kResidual;  // kPotential is not the default: docs/solvers.md, "The merit"
-  // kPotential: further local contact solves at a trial point while its contact nodes' residual
-  // is above a tenth of the tolerance (the local solve's lattice is linearized).
-  int settle_rounds = 3;
-  // 1: backward Euler. 2: variable-step BDF2 (second order, still L-stable) from the second step
-  // on: the same Newton system with the velocity and acceleration of BDF2 (implicit_context.h).
-  // 0: the model's (solver.implicit_order, 1 unless the spec asks for 2). Not the default:
-  // docs/solvers.md, "BDF2".
-  int order = 0;
   // Floor friction: the stick spring is softened so that the cap is reached after at least this
   // tangential displacement (mm); the law's own spring reaches it after ~1e-6 mm.
   double stick_displacement = 1e-4;
-  // Touching node pairs in the Newton system (implicit_contact.cpp); false leaves them out of
-  // the tangent, as before they were added (for comparison only: Newton then converges only
-  // for steps of ~0.02 ms while cilia press on each other).
-  bool pair_tangent = true;
-  // Node-node friction smoothed as the floor's, with the cap fixed per step (self_contact.h,
-  // PairFrictionSmoothing); false: the pair law's own kinked stick/slip, whose switches within
-  // the Newton iterations make them converge only linearly (for comparison).
-  bool smooth_pair_friction = true;
 };
 
 // Why a step was rejected (and retried with half the step). The values index

@@ -88,10 +88,10 @@ TEST(Implicit, FollowsTheExplicitSolverOnARotatingField) {
   EXPECT_GT(norm(tips[0].back() - tips[0].front()), 0.5);  // it did move
 }
 
-// ImplicitSettings::order 2 (BDF2) converges as h^2 where backward Euler converges as h: the
-// tip after a quarter turn of a fast field (a 120-ms period, drag 1 ms) at steps of 2, 1 and
-// 0.5 ms, against the explicit solver (0.4-us steps: exact at this scale).
-TEST(Implicit, Bdf2ConvergesAtSecondOrder) {
+// Backward Euler converges as h: the tip after a quarter turn of a fast field (a 120-ms period,
+// drag 1 ms) at steps of 2, 1 and 0.5 ms, against the explicit solver (0.4-us steps: exact at
+// this scale).
+TEST(Implicit, BackwardEulerConvergesAtFirstOrder) {
   REQUIRE_REFERENCE(ref("single_cilium/cilium.lam"));
   Scene s = deck_scene(single(0, 0.040, 3000));
   s.solver.drag_time = 1.0;
@@ -100,28 +100,21 @@ TEST(Implicit, Bdf2ConvergesAtSecondOrder) {
   const Model me = compile(s);
   const Vec3 exact = tip(me, run(me, {}).final_state);
   s.solver.method = SolverMethod::kImplicit;
-  double err[2][3];
+  double err[3];
   const double steps[3] = {2.0, 1.0, 0.5};
-  for (int order = 1; order <= 2; ++order)
-    for (int k = 0; k < 3; ++k) {
-      s.solver.time_step = steps[k];
-      const Model m = compile(s);
-      ImplicitSettings cfg;
-      cfg.order = order;
-      cfg.residual_tol = 1e-10;  // Newton's tolerance well below the discretization error
-      State st = initial_state(m);
-      ImplicitEuler ie(m, cfg);
-      ie.setup(st);
-      ie.advance_to(st, s.solver.duration);
-      err[order - 1][k] = norm(tip(m, st) - exact);
-    }
-  std::printf("[ implicit ] tip error at h = 2, 1, 0.5 ms: backward Euler %.3e %.3e %.3e mm, BDF2 %.3e %.3e %.3e mm\n",
-              err[0][0], err[0][1], err[0][2], err[1][0], err[1][1], err[1][2]);
-  for (int k = 0; k < 2; ++k) {
-    EXPECT_NEAR(err[0][k] / err[0][k + 1], 2.0, 0.5) << "backward Euler, first order";
-    EXPECT_GT(err[1][k] / err[1][k + 1], 3.0) << "BDF2, second order";
-    EXPECT_LT(err[1][k], 0.5 * err[0][k]);
+  for (int k = 0; k < 3; ++k) {
+    s.solver.time_step = steps[k];
+    const Model m = compile(s);
+    ImplicitSettings cfg;
+    cfg.residual_tol = 1e-10;  // Newton's tolerance well below the discretization error
+    State st = initial_state(m);
+    ImplicitEuler ie(m, cfg);
+    ie.setup(st);
+    ie.advance_to(st, s.solver.duration);
+    err[k] = norm(tip(m, st) - exact);
   }
+  std::printf("[ implicit ] tip error at h = 2, 1, 0.5 ms: %.3e %.3e %.3e mm\n", err[0], err[1], err[2]);
+  for (int k = 0; k < 2; ++k) EXPECT_NEAR(err[k] / err[k + 1], 2.0, 0.5) << "backward Euler, first order";
 }
 
 }  // namespace

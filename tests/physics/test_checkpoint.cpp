@@ -104,14 +104,6 @@ TEST(Checkpoint, ImplicitResumedRunIsBitIdentical) {
   expect_same(run_with_stops(m, 20, {}), run_with_stops(m, 20, {5, 9}));
 }
 
-// BDF2 carries the previous step in the integrator's saved state.
-TEST(Checkpoint, ImplicitBdf2ResumedRunIsBitIdentical) {
-  const Model m = crawler({"solver.duration_s=0.08", "solver.method=IMPLICIT", "solver.temperature_j=0",
-                           "output.frame_interval_s=0.005", "solver.implicit_order=2"});
-  ASSERT_EQ(m.solver.implicit_order, 2);
-  expect_same(run_with_stops(m, 20, {}), run_with_stops(m, 20, {5, 9}));
-}
-
 // A finished run extended to a longer duration from its last checkpoint (`run --resume DIR --set
 // solver.duration_s=S`, paper_checks --cycles) is the longer run: same frames, state, summary.
 Outcome extended(const Model& shorter, const Model& longer, double every_ms) {

@@ -134,12 +134,10 @@ TEST(ImplicitContact, KeepsLargeStepsWhileCiliaPressOnEachOther) {
 
 
 // Tips that lift off and land every stroke: the wall's cohesion at 1/100 of the decks' (issue 18),
-// a 6-cilium crawler (the native mesh) over the first 0.1 s of a 1.2-s field cycle. With the line search on ||R||_2 the steps
-// that lose or gain whole tip faces found no descent even with a fresh factorization and were
-// halved; the merit on the step's incremental potential keeps the steps (docs/solvers.md,
-// "Lift-off and the line search's merit"). Both merits converge to the same backward-Euler
-// steps where both accept them, so the answers stay close to each other and to the explicit
-// solver's.
+// a 6-cilium crawler (the native mesh) over the first 0.1 s of a 1.2-s field cycle, advanced in
+// 30 chunks of the automatic 5-ms step. Steps that lose or gain whole tip faces may find no
+// descent and be halved (docs/solvers.md, "Lift-off and the line search's merit"); the run stays
+// close to the explicit solver's.
 struct LiftOffRun {
   State s;
   ImplicitEuler::Stats stats;
@@ -211,35 +209,24 @@ double node_rms(const State& a, const State& b) {
 TEST(ImplicitContact, KeepsLargeStepsThroughLiftOffAndLanding) {
   const Model model = compile(spec::to_scene(lifting_crawler("IMPLICIT")));
   const Model explicit_model = compile(spec::to_scene(lifting_crawler("EXPLICIT")));
-  auto implicit_run = [&](ImplicitSettings::Merit merit, int order = 1) {
-    ImplicitSettings cfg;
-    cfg.merit = merit;
-    cfg.order = order;
-    ImplicitEuler solver(model, cfg);
-    LiftOffRun r = run_lifting(model, [&](State& s, double t) { solver.advance_to(s, t); });
-    r.stats = solver.stats();
-    return r;
-  };
-  const LiftOffRun potential = implicit_run(ImplicitSettings::Merit::kPotential);
-  const LiftOffRun residual = implicit_run(ImplicitSettings::Merit::kResidual);
-  const LiftOffRun bdf2 = implicit_run(ImplicitSettings::Merit::kPotential, 2);
+  ImplicitEuler solver(model);
+  LiftOffRun r = run_lifting(model, [&](State& s, double t) { solver.advance_to(s, t); });
+  r.stats = solver.stats();
   auto integrator = make_integrator(explicit_model);
   const LiftOffRun e = run_lifting(explicit_model, [&](State& s, double t) { integrator->advance_to(s, t); });
-  for (const auto* r : {&potential, &residual, &bdf2})
-    std::printf("[ lift-off ] %s: %lld steps, %lld rejected (%lld no descent), %lld iterations, "
-                "%d lift-offs, %d touch-downs, nodes %.4f mm RMS from the explicit solver's\n",
-                r == &potential ? "potential merit" : r == &residual ? "residual merit" : "BDF2, potential merit", (long long)r->stats.steps, (long long)r->stats.rejected,
-                (long long)r->stats.rejections(StepRejection::kNoDescent), (long long)r->stats.iterations, r->lift_offs,
-                r->touch_downs, node_rms(r->s, e.s));
+  std::printf("[ lift-off ] implicit: %lld steps, %lld rejected (%lld no descent), %lld iterations, "
+              "%d lift-offs, %d touch-downs, nodes %.4f mm RMS from the explicit solver's\n",
+              (long long)r.stats.steps, (long long)r.stats.rejected,
+              (long long)r.stats.rejections(StepRejection::kNoDescent), (long long)r.stats.iterations, r.lift_offs,
+              r.touch_downs, node_rms(r.s, e.s));
   std::printf("[ lift-off ] explicit: %d lift-offs, %d touch-downs\n", e.lift_offs, e.touch_downs);
   EXPECT_GT(e.lift_offs, 0);  // the scenario does lift tips off the floor
-  EXPECT_GT(potential.lift_offs, 0);
-  EXPECT_LT(potential.stats.rejected, residual.stats.rejected);
-  EXPECT_LE(potential.stats.steps + potential.stats.rejected, residual.stats.steps + residual.stats.rejected);
-  // Measured 0.025 mm (0.6 % of the 4-mm cilium) for either merit, 30 steps against 44 (3 of
-  // them rejected: Newton out of iterations).
-  EXPECT_LT(node_rms(potential.s, e.s), 0.05);
-  EXPECT_LT(node_rms(potential.s, residual.s), 0.05);
+  EXPECT_GT(r.lift_offs, 0);
+  // Large steps: at least the 30 chunks, few more (the explicit solver takes ~10^5).
+  EXPECT_LT(r.stats.steps + r.stats.rejected, 100);
+  // Measured 0.025 mm (0.6 % of the 4-mm cilium) in 44 steps (3 of them rejected: Newton out of
+  // iterations).
+  EXPECT_LT(node_rms(r.s, e.s), 0.05);
 }
 
 }  // namespace

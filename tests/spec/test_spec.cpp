@@ -88,6 +88,11 @@ TEST(SpecJson, UnknownFieldIsAnErrorNamingIt) {
   // A field renamed for its unit is refused with its new name, not a guess.
   errors = errors_of([] { parse_spec_json(R"({"solver": {"temperature": 1e-9}})"); });
   EXPECT_TRUE(has_error(errors, "solver.temperature", "renamed 'temperature_j' (the same k_B T, in joules)"));
+  // A removed field is refused with the reason.
+  errors = errors_of([] { parse_spec_json(R"({"solver": {"implicit_order": 2}})"); });
+  EXPECT_TRUE(has_error(errors, "solver.implicit_order", "removed: the implicit solver is backward Euler"));
+  errors = errors_of([] { parse_spec_json(R"({"solver": {"mass_scale": 4}})"); });
+  EXPECT_TRUE(has_error(errors, "solver.mass_scale", "removed: inertial mass scaling failed"));
 
   errors = errors_of([] {
     parse_spec_json(R"({"constraints": {"clamped": [{}, {"max_m": {"w": 1}}]}})");
@@ -280,12 +285,6 @@ TEST(SpecValidate, MalformedSpecsReportTheFieldPath) {
          s.mutable_solver()->set_multi_rate(true);
          s.mutable_solver()->set_method(v1::Solver::IMPLICIT);
        }, "solver.multi_rate", "allowed false with IMPLICIT"},
-      {"no such order", [](JobSpec& s) {
-         s.mutable_solver()->set_implicit_order(3);
-         s.mutable_solver()->set_method(v1::Solver::IMPLICIT);
-       }, "solver.implicit_order", "allowed 0 or 1: backward Euler, 2: BDF2"},
-      {"an order with the explicit solver", [](JobSpec& s) { s.mutable_solver()->set_implicit_order(2); },
-       "solver.implicit_order", "allowed 0 with EXPLICIT"},
       {"a huge preset name", [](JobSpec& s) { s.set_preset(std::string(1 << 20, 'p')); }, "preset",
        "1048576 characters, at most 64"},
       {"a preset name with a newline", [](JobSpec& s) { s.set_preset("crawl\nforged"); }, "preset",
