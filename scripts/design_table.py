@@ -24,6 +24,8 @@ CHECKS = os.path.join(ROOT, "results", "paper_checks.json")
 PAGE = os.path.join(ROOT, "docs", "validation.md")
 BEGIN, END = "<!-- design-table: begin (scripts/design_table.py) -->", "<!-- design-table: end -->"
 MODE_BEGIN, MODE_END = "<!-- design-mode-table: begin (scripts/design_table.py) -->", "<!-- design-mode-table: end -->"
+HALVES_BEGIN, HALVES_END = "<!-- design-halves-table: begin (scripts/design_table.py) -->", "<!-- design-halves-table: end -->"
+FAITHFUL_RUNS = os.path.join(ROOT, "results", "runs")
 MODE_HEADER = os.path.join(ROOT, "spec", "design_mode.h")
 CALIBRATED_ON = "crawl-anti-6d"  # the preset whose faithful mean the mode's slip speed was fitted to
 FIELD_START_S = 0.3  # the decks' landing; a cilium counts as on the floor in a frame from then on
@@ -184,6 +186,55 @@ def mode_table():
     return "\n".join(lines)
 
 
+def cycle_halves(centroid_csv, spec):
+    """The centroid's x advance (mm) over the first and the second half of the first field cycle."""
+    field = spec["field"]
+    start, period = field.get("start_time_s", 0.0), 360.0 / field["rotation_rate_deg_per_s"]
+    with open(centroid_csv) as f:
+        points = [(float(r["time_s"]), float(r["x_m"]) * 1e3) for r in csv.DictReader(f)]
+
+    def x_at(t):
+        time, x = min(points, key=lambda p: abs(p[0] - t))
+        if abs(time - t) > 0.051:
+            sys.exit(f"design_table.py: {centroid_csv} has no frame near {t:.2f} s")
+        return x
+    x0, xh, x1 = x_at(start), x_at(start + period / 2), x_at(start + period)
+    return xh - x0, x1 - xh
+
+
+def faithful_halves():
+    """Each preset's faithful first-cycle halves from the committed noisy runs that have a centroid
+    (results/runs/PRESET-seedN-12s*)."""
+    out = {}
+    for name in sorted(os.listdir(FAITHFUL_RUNS)):
+        m = re.fullmatch(r"(crawl-[a-z]+-\d+d)-seed\d+-12s(-\d+cycles)?", name)
+        path = os.path.join(FAITHFUL_RUNS, name, "centroid.csv")
+        if m and os.path.exists(path):
+            spec = json.load(open(os.path.join(FAITHFUL_RUNS, name, "spec.json")))
+            out.setdefault(m.group(1), []).append(cycle_halves(path, spec))
+    return out
+
+
+def halves_table():
+    faithful = faithful_halves()
+    lines = ["| preset | the mode: first / second half-cycle, mm | faithful: first / second half-cycle, mm, mean "
+             "(each seed) | runs |", "|---|---|---|---|"]
+    for preset, _, _, _, _, _, _, _, _, _, name, mode, _ in rows():
+        if not mode or not preset.startswith("crawl-"):
+            continue
+        d = os.path.join(RUNS, name)
+        first, second = cycle_halves(os.path.join(d, "centroid.csv"), json.load(open(os.path.join(d, "spec.json"))))
+        seeds = faithful.get(preset, [])
+        if seeds:
+            f1, f2 = (sum(h[i] for h in seeds) / len(seeds) for i in (0, 1))
+            each = ", ".join(f"{fmt(a)} / {fmt(b)}" for a, b in seeds)
+            ref = f"{fmt(f1)} / {fmt(f2)} ({each})"
+        else:
+            ref = "— (no committed centroid)"
+        lines.append(f"| {preset} | {fmt(first)} / **{fmt(second)}** | {ref} | {len(seeds)} |")
+    return "\n".join(lines)
+
+
 def put(text, begin, end, body):
     if begin not in text or end not in text:
         sys.exit(f"design_table.py: {PAGE} has no '{begin}' ... '{end}' markers")
@@ -194,7 +245,8 @@ def put(text, begin, end, body):
 
 def page_with_table():
     text = open(PAGE).read()
-    return text, put(put(text, BEGIN, END, table()), MODE_BEGIN, MODE_END, mode_table())
+    text_new = put(put(text, BEGIN, END, table()), MODE_BEGIN, MODE_END, mode_table())
+    return text, put(text_new, HALVES_BEGIN, HALVES_END, halves_table())
 
 
 def main(argv):
