@@ -10,10 +10,10 @@
 // lattice tangent (springs + volume Hessian), the mass/drag diagonal, each floor-contact
 // node's law tangent and the touching node pairs' blocks (implicit_contact.cpp), whose friction
 // is smoothed as the floor's with the cap fixed per step (PairFrictionSmoothing: the pair law's
-// own kinked stick/slip makes Newton converge only linearly). The factorization (single precision) is kept across iterations
-// and steps and serves as the preconditioner of GMRES on the current tangent (inexact Newton),
-// refreshed when GMRES needs too many vectors or a step too many iterations; the symbolic
-// analysis is done once per job.
+// own kinked stick/slip makes Newton converge only linearly). The factorization (single
+// precision) is kept across iterations and steps and serves as the preconditioner of GMRES on
+// the current tangent (inexact Newton), refreshed when GMRES needs too many vectors or a step
+// too many iterations; the symbolic analysis is done once per job.
 // Floor contact (docs/solvers.md): the contact set and the Coulomb cap are fixed per step (the
 // cap lags one step), touch-down within a step re-solves with the grown set, the contact nodes'
 // equations are eliminated by local 3x3 solves after each global update, and the friction
