@@ -115,7 +115,8 @@ def short(x):
 
 def wall_key(spec):
     w = wall_as_run(spec)
-    return (w.get("cohesion_j_per_m2", 0), w.get("slip_velocity_m_per_s", 0), w.get("friction_coefficient", 0))
+    return (w.get("cohesion_j_per_m2", 0), w.get("cohesive_zone_length_m", 0), w.get("slip_velocity_m_per_s", 0),
+            w.get("friction_coefficient", 0))
 
 
 def wall_text(spec):
@@ -147,19 +148,22 @@ def rows():
         floor = (f"{meta['cilia_on_floor_mean']:.1f} ({meta['cilia_on_floor_min']}-"
                  f"{meta['cilia_on_floor_max']})")
         contact = s["contact"]
+        halves = "—"
+        if preset.startswith("crawl-"):
+            halves = " / ".join(fmt(h) for h in cycle_halves(os.path.join(d, "centroid.csv"), spec))
         out.append((preset, wall_key(spec), wall_text(spec), crawl, ref, ratio, floor, contact["liftoffs"], s["steps"],
-                    s["wall_seconds"], name, is_mode_wall(spec), faithful.get(preset)))
+                    s["wall_seconds"], name, is_mode_wall(spec), faithful.get(preset), halves))
     order = {p: i for i, p in enumerate(faithful)}
     out.sort(key=lambda r: (order.get(r[0], 99), r[1]))
     return out
 
 
 def table():
-    lines = ["| preset | design wall (J/m², m/s) | crawl, mm per cycle | faithful: mean ± SE (seeds) | design / "
-             "faithful | cilia on the floor (of 20) | lift-offs in the frames | steps | wall s (one thread) | run |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
-    for preset, _, wall, crawl, ref, ratio, floor, lifts, steps, wall_s, name, _, _ in rows():
-        lines.append(f"| {preset} | {wall} | **{fmt(crawl)}** | {ref} | {ratio} | {floor} | {lifts} | {steps:,} | "
+    lines = ["| preset | design wall (J/m², m/s) | crawl, mm per cycle | first / second half-cycle, mm | faithful: mean ± "
+             "SE (seeds) | design / faithful | cilia on the floor (of 20) | lift-offs in the frames | steps | wall s "
+             "(one thread) | run |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for preset, _, wall, crawl, ref, ratio, floor, lifts, steps, wall_s, name, _, _, halves in rows():
+        lines.append(f"| {preset} | {wall} | **{fmt(crawl)}** | {halves} | {ref} | {ratio} | {floor} | {lifts} | {steps:,} | "
                      f"{wall_s:,.0f} | `{name}` |")
     return "\n".join(lines)
 
@@ -179,7 +183,7 @@ def mode_table():
     gamma, zone, eps = mode_wall()
     lines = [f"| preset | faithful: mean ± SE (seeds) | the mode (γ {gamma:g} J/m², δ_c {zone * 1e6:g} µm, ε_v {short(eps)} m/s) "
              "| design / faithful | target: direction, within max(0.3 mm, 25 %) |", "|---|---|---|---|---|"]
-    for preset, _, _, crawl, ref, ratio, _, _, _, _, name, mode, faithful in rows():
+    for preset, _, _, crawl, ref, ratio, _, _, _, _, name, mode, faithful, _ in rows():
         if mode and faithful:
             role = " — fitted on it" if preset == CALIBRATED_ON else ""
             lines.append(f"| {preset} | {ref} | **{fmt(crawl)}** | {ratio} | {verdict(crawl, faithful)}{role} |")
@@ -219,7 +223,7 @@ def halves_table():
     faithful = faithful_halves()
     lines = ["| preset | the mode: first / second half-cycle, mm | faithful: first / second half-cycle, mm, mean "
              "(each seed) | runs |", "|---|---|---|---|"]
-    for preset, _, _, _, _, _, _, _, _, _, name, mode, _ in rows():
+    for preset, _, _, _, _, _, _, _, _, _, name, mode, _, _ in rows():
         if not mode or not preset.startswith("crawl-"):
             continue
         d = os.path.join(RUNS, name)
