@@ -63,7 +63,18 @@ def wall_as_run(spec):
     return w
 
 
+def mesh_text(spec):
+    """The body's mesh: the decks' data file, or the native mesh at its element size."""
+    g = spec.get("geometry", {})
+    if "lammps_data" in g:
+        return ""
+    return f", native {g.get('carpet', {}).get('mesh_size_m', 0) * 1e3:g}-mm mesh"
+
+
 def is_mode_wall(spec):
+    """The mode as calibrated: its own wall on the decks' mesh."""
+    if mesh_text(spec):
+        return False
     w, (gamma, zone, eps) = wall_as_run(spec), mode_wall()
     same = lambda a, b: abs(a - b) <= 1e-9 * abs(b)  # noqa: E731
     return (w.get("normal_model") == "COHESIVE_ZONE" and w.get("tangential_model") == "MOLLIFIED_COULOMB" and
@@ -115,7 +126,7 @@ def short(x):
 
 def wall_key(spec):
     w = wall_as_run(spec)
-    return (w.get("cohesion_j_per_m2", 0), w.get("cohesive_zone_length_m", 0), w.get("slip_velocity_m_per_s", 0),
+    return (mesh_text(spec), w.get("cohesion_j_per_m2", 0), w.get("cohesive_zone_length_m", 0), w.get("slip_velocity_m_per_s", 0),
             w.get("friction_coefficient", 0))
 
 
@@ -129,7 +140,7 @@ def wall_text(spec):
     else:
         parts.append(w.get("tangential_model", "").lower())
     parts.append(f"μ {w.get('friction_coefficient', 0):g}")
-    return ", ".join(parts)
+    return ", ".join(parts) + mesh_text(spec)
 
 
 def rows():
