@@ -25,6 +25,7 @@ PAGE = os.path.join(ROOT, "docs", "validation.md")
 BEGIN, END = "<!-- design-table: begin (scripts/design_table.py) -->", "<!-- design-table: end -->"
 MODE_BEGIN, MODE_END = "<!-- design-mode-table: begin (scripts/design_table.py) -->", "<!-- design-mode-table: end -->"
 HALVES_BEGIN, HALVES_END = "<!-- design-halves-table: begin (scripts/design_table.py) -->", "<!-- design-halves-table: end -->"
+WAVE_BEGIN, WAVE_END = "<!-- design-wave-table: begin (scripts/design_table.py) -->", "<!-- design-wave-table: end -->"
 FAITHFUL_RUNS = os.path.join(ROOT, "results", "runs")
 MODE_HEADER = os.path.join(ROOT, "spec", "design_mode.h")
 CALIBRATED_ON = "crawl-anti-6d"  # the preset whose faithful mean the mode's slip speed was fitted to
@@ -250,6 +251,29 @@ def halves_table():
     return "\n".join(lines)
 
 
+def wave_table():
+    """Each wave number's antiplectic and symplectic crawls split into the part they share (the
+    stroke's own, (anti + sym)/2) and the part of opposite sign (the wave's, (anti - sym)/2), for
+    the faithful means and the mode on the decks' mesh."""
+    faithful, mode = faithful_means(), {}
+    for preset, _, _, crawl, _, _, _, _, _, _, _, is_mode, _, _ in rows():
+        if is_mode:
+            mode[preset] = crawl
+    lines = ["| wave | faithful: shared (stroke) / opposite (wave), mm per cycle | the mode: shared / opposite | "
+             "mode − faithful: shared / opposite |", "|---|---|---|---|"]
+    for k in ("6d", "10d", "20d"):
+        a, s = f"crawl-anti-{k}", f"crawl-sym-{k}"
+        if a not in faithful or s not in faithful or a not in mode or s not in mode:
+            continue
+        fb, fw = (faithful[a][0] + faithful[s][0]) / 2, (faithful[a][0] - faithful[s][0]) / 2
+        mb, mw = (mode[a] + mode[s]) / 2, (mode[a] - mode[s]) / 2
+        lines.append(f"| {k} | {fmt(fb)} / {fmt(fw)} | {fmt(mb)} / {fmt(mw)} | {fmt(mb - fb)} / {fmt(mw - fw)} |")
+    if "crawl-anti-0d" in faithful and "crawl-anti-0d" in mode:
+        f0, m0 = faithful["crawl-anti-0d"][0], mode["crawl-anti-0d"]
+        lines.append(f"| 0d (no wave: anti-0d alone) | {fmt(f0)} / — | {fmt(m0)} / — | {fmt(m0 - f0)} / — |")
+    return "\n".join(lines)
+
+
 def put(text, begin, end, body):
     if begin not in text or end not in text:
         sys.exit(f"design_table.py: {PAGE} has no '{begin}' ... '{end}' markers")
@@ -261,7 +285,8 @@ def put(text, begin, end, body):
 def page_with_table():
     text = open(PAGE).read()
     text_new = put(put(text, BEGIN, END, table()), MODE_BEGIN, MODE_END, mode_table())
-    return text, put(text_new, HALVES_BEGIN, HALVES_END, halves_table())
+    text_new = put(text_new, HALVES_BEGIN, HALVES_END, halves_table())
+    return text, put(text_new, WAVE_BEGIN, WAVE_END, wave_table())
 
 
 def main(argv):
