@@ -80,7 +80,8 @@ def is_mode_wall(spec):
     same = lambda a, b: abs(a - b) <= 1e-9 * abs(b)  # noqa: E731
     return (w.get("normal_model") == "COHESIVE_ZONE" and w.get("tangential_model") == "MOLLIFIED_COULOMB" and
             same(w.get("cohesion_j_per_m2", 0), gamma) and same(w.get("cohesive_zone_length_m", 0), zone) and
-            same(w.get("slip_velocity_m_per_s", 0), eps) and same(w.get("friction_coefficient", 0), 1.0))
+            same(w.get("slip_velocity_m_per_s", 0), eps) and same(w.get("friction_coefficient", 0), 1.0) and
+            w.get("legacy_friction_cap", False))
 
 
 def floor_statistics(friction_csv):
@@ -127,7 +128,7 @@ def short(x):
 
 def wall_key(spec):
     w = wall_as_run(spec)
-    return (mesh_text(spec), w.get("cohesion_j_per_m2", 0), w.get("cohesive_zone_length_m", 0), w.get("slip_velocity_m_per_s", 0),
+    return (mesh_text(spec), not w.get("legacy_friction_cap", False), w.get("cohesion_j_per_m2", 0), w.get("cohesive_zone_length_m", 0), w.get("slip_velocity_m_per_s", 0),
             w.get("friction_coefficient", 0))
 
 
@@ -141,6 +142,8 @@ def wall_text(spec):
     else:
         parts.append(w.get("tangential_model", "").lower())
     parts.append(f"μ {w.get('friction_coefficient', 0):g}")
+    if not w.get("legacy_friction_cap", False):
+        parts.append("documented cap")  # mu (F_ne + 2 F_po), docs/contact.md §4.2, instead of the decks' legacy mu F_ne
     return ", ".join(parts) + mesh_text(spec)
 
 
