@@ -8,6 +8,7 @@ cycles). The table goes into docs/validation.md between its two markers.
     scripts/design_table.py --check              # exit 1 when the page is not what the runs give
     scripts/design_table.py collect RUN NAME PRESET   # copies a finished run in as NAME
 """
+import collections
 import csv
 import json
 import os
@@ -128,8 +129,8 @@ def short(x):
 
 def wall_key(spec):
     w = wall_as_run(spec)
-    return (mesh_text(spec), not w.get("legacy_friction_cap", False), w.get("cohesion_j_per_m2", 0), w.get("cohesive_zone_length_m", 0), w.get("slip_velocity_m_per_s", 0),
-            w.get("friction_coefficient", 0))
+    return (mesh_text(spec), not w.get("legacy_friction_cap", False), w.get("cohesion_j_per_m2", 0),
+            w.get("cohesive_zone_length_m", 0), w.get("slip_velocity_m_per_s", 0), w.get("friction_coefficient", 0))
 
 
 def wall_text(spec):
@@ -143,8 +144,14 @@ def wall_text(spec):
         parts.append(w.get("tangential_model", "").lower())
     parts.append(f"μ {w.get('friction_coefficient', 0):g}")
     if not w.get("legacy_friction_cap", False):
-        parts.append("documented cap")  # mu (F_ne + 2 F_po), docs/contact.md §4.2, instead of the decks' legacy mu F_ne
+        # mu (F_ne + 2 F_po), docs/contact.md §4.2, instead of the decks' legacy mu F_ne
+        parts.append("documented cap")
     return ", ".join(parts) + mesh_text(spec)
+
+
+# One design-mode run as the tables read it; halves is (first, second) in mm, or None off a crawler.
+Row = collections.namedtuple(
+    "Row", "preset key wall crawl ref ratio floor lifts steps wall_s name mode faithful halves")
 
 
 def rows():
@@ -162,24 +169,22 @@ def rows():
             ref, ratio = "—", "—"
         floor = (f"{meta['cilia_on_floor_mean']:.1f} ({meta['cilia_on_floor_min']}-"
                  f"{meta['cilia_on_floor_max']})")
-        contact = s["contact"]
-        halves = "—"
-        if preset.startswith("crawl-"):
-            halves = " / ".join(fmt(h) for h in cycle_halves(os.path.join(d, "centroid.csv"), spec))
-        out.append((preset, wall_key(spec), wall_text(spec), crawl, ref, ratio, floor, contact["liftoffs"], s["steps"],
-                    s["wall_seconds"], name, is_mode_wall(spec), faithful.get(preset), halves))
+        halves = cycle_halves(os.path.join(d, "centroid.csv"), spec) if preset.startswith("crawl-") else None
+        out.append(Row(preset, wall_key(spec), wall_text(spec), crawl, ref, ratio, floor, s["contact"]["liftoffs"],
+                       s["steps"], s["wall_seconds"], name, is_mode_wall(spec), faithful.get(preset), halves))
     order = {p: i for i, p in enumerate(faithful)}
-    out.sort(key=lambda r: (order.get(r[0], 99), r[1]))
+    out.sort(key=lambda r: (order.get(r.preset, 99), r.key))
     return out
 
 
-def table():
-    lines = ["| preset | design wall (J/m², m/s) | crawl, mm per cycle | first / second half-cycle, mm | faithful: mean ± "
-             "SE (seeds) | design / faithful | cilia on the floor (of 20) | lift-offs in the frames | steps | wall s "
+def table(runs):
+    lines = ["| preset | design wall (J/m², m/s) | crawl, mm per cycle | first / second half-cycle, mm | "
+             "faithful: mean ± SE (seeds) | design / faithful | cilia on the floor (of 20) | lift-offs in the frames | steps | wall s "
              "(one thread) | run |", "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for preset, _, wall, crawl, ref, ratio, floor, lifts, steps, wall_s, name, _, _, halves in rows():
-        lines.append(f"| {preset} | {wall} | **{fmt(crawl)}** | {halves} | {ref} | {ratio} | {floor} | {lifts} | {steps:,} | "
-                     f"{wall_s:,.0f} | `{name}` |")
+    for r in runs:
+        halves = " / ".join(fmt(h) for h in r.halves) if r.halves else "—"
+        lines.append(f"| {r.preset} | {r.wall} | **{fmt(r.crawl)}** | {halves} | {r.ref} | {r.ratio} | {r.floor} | "
+                     f"{r.lifts} | {r.steps:,} | {r.wall_s:,.0f} | `{r.name}` |")
     return "\n".join(lines)
 
 
@@ -194,14 +199,15 @@ def verdict(crawl, faithful):
     return f"**missed** by {abs(off) - bound:.2f} mm ({fmt(off)} against ±{bound:.2f}); direction {direction}"
 
 
-def mode_table():
+def mode_table(runs):
     gamma, zone, eps = mode_wall()
     lines = [f"| preset | faithful: mean ± SE (seeds) | the mode (γ {gamma:g} J/m², δ_c {zone * 1e6:g} µm, ε_v {short(eps)} m/s) "
              "| design / faithful | target: direction, within max(0.3 mm, 25 %) |", "|---|---|---|---|---|"]
-    for preset, _, _, crawl, ref, ratio, _, _, _, _, name, mode, faithful, _ in rows():
-        if mode and faithful:
-            role = " — fitted on it" if preset == CALIBRATED_ON else ""
-            lines.append(f"| {preset} | {ref} | **{fmt(crawl)}** | {ratio} | {verdict(crawl, faithful)}{role} |")
+    for r in runs:
+        if r.mode and r.faithful:
+            role = " — fitted on it" if r.preset == CALIBRATED_ON else ""
+            lines.append(f"| {r.preset} | {r.ref} | **{fmt(r.crawl)}** | {r.ratio} | "
+                         f"{verdict(r.crawl, r.faithful)}{role} |")
     return "\n".join(lines)
 
 
@@ -234,34 +240,30 @@ def faithful_halves():
     return out
 
 
-def halves_table():
+def halves_table(runs):
     faithful = faithful_halves()
     lines = ["| preset | the mode: first / second half-cycle, mm | faithful: first / second half-cycle, mm, mean "
              "(each seed) | runs |", "|---|---|---|---|"]
-    for preset, _, _, _, _, _, _, _, _, _, name, mode, _, _ in rows():
-        if not mode or not preset.startswith("crawl-"):
+    for r in runs:
+        if not r.mode or not r.halves:
             continue
-        d = os.path.join(RUNS, name)
-        first, second = cycle_halves(os.path.join(d, "centroid.csv"), json.load(open(os.path.join(d, "spec.json"))))
-        seeds = faithful.get(preset, [])
+        first, second = r.halves
+        seeds = faithful.get(r.preset, [])
         if seeds:
             f1, f2 = (sum(h[i] for h in seeds) / len(seeds) for i in (0, 1))
             each = ", ".join(f"{fmt(a)} / {fmt(b)}" for a, b in seeds)
             ref = f"{fmt(f1)} / {fmt(f2)} ({each})"
         else:
             ref = "— (no committed centroid)"
-        lines.append(f"| {preset} | {fmt(first)} / **{fmt(second)}** | {ref} | {len(seeds)} |")
+        lines.append(f"| {r.preset} | {fmt(first)} / **{fmt(second)}** | {ref} | {len(seeds)} |")
     return "\n".join(lines)
 
 
-def wave_table():
+def wave_table(runs):
     """Each wave number's antiplectic and symplectic crawls split into the part they share (the
     stroke's own, (anti + sym)/2) and the part of opposite sign (the wave's, (anti - sym)/2), for
     the faithful means and the mode on the decks' mesh."""
-    faithful, mode = faithful_means(), {}
-    for preset, _, _, crawl, _, _, _, _, _, _, _, is_mode, _, _ in rows():
-        if is_mode:
-            mode[preset] = crawl
+    faithful, mode = faithful_means(), {r.preset: r.crawl for r in runs if r.mode}
     lines = ["| wave | faithful: shared (stroke) / opposite (wave), mm per cycle | the mode: shared / opposite | "
              "mode − faithful: shared / opposite |", "|---|---|---|---|"]
     for k in ("6d", "10d", "20d"):
@@ -286,10 +288,12 @@ def put(text, begin, end, body):
 
 
 def page_with_table():
-    text = open(PAGE).read()
-    text_new = put(put(text, BEGIN, END, table()), MODE_BEGIN, MODE_END, mode_table())
-    text_new = put(text_new, HALVES_BEGIN, HALVES_END, halves_table())
-    return text, put(text_new, WAVE_BEGIN, WAVE_END, wave_table())
+    text, runs = open(PAGE).read(), rows()
+    new = text
+    for begin, end, make in ((BEGIN, END, table), (MODE_BEGIN, MODE_END, mode_table),
+                             (HALVES_BEGIN, HALVES_END, halves_table), (WAVE_BEGIN, WAVE_END, wave_table)):
+        new = put(new, begin, end, make(runs))
+    return text, new
 
 
 def main(argv):
