@@ -130,7 +130,8 @@ def short(x):
 def wall_key(spec):
     w = wall_as_run(spec)
     return (mesh_text(spec), not w.get("legacy_friction_cap", False), w.get("cohesion_j_per_m2", 0),
-            w.get("cohesive_zone_length_m", 0), w.get("slip_velocity_m_per_s", 0), w.get("friction_coefficient", 0))
+            w.get("cohesive_zone_length_m", 0), w.get("slip_velocity_m_per_s", 0), w.get("friction_coefficient", 0),
+            w.get("agitation_load_n", 0))
 
 
 def wall_text(spec):
@@ -143,6 +144,8 @@ def wall_text(spec):
     else:
         parts.append(w.get("tangential_model", "").lower())
     parts.append(f"μ {w.get('friction_coefficient', 0):g}")
+    if w.get("agitation_load_n", 0):
+        parts.append(f"F_ag {w['agitation_load_n'] * 1e3:g} mN")  # docs/contact.md §4.8
     if not w.get("legacy_friction_cap", False):
         # mu (F_ne + 2 F_po), docs/contact.md §4.2, instead of the decks' legacy mu F_ne
         parts.append("documented cap")

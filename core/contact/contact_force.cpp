@@ -292,8 +292,11 @@ void contact_force(const ContactLaw& law, double delta, double R_eff, double m_e
       // The DMT cap measured from the pull-off point of the adhesion acting now (F_po inside
       // the contact, F_po w across the gap): mu F_po w at zero overlap and across the gap,
       // falling to 0 with the adhesion. The legacy cap (|F_ne|) is the same across the gap.
+      // The agitation load stands in for the floor's thermal kicks, which load every touching
+      // node whatever its share of the weight; it fades with the same window.
       const double f_adh = adhesion_pulloff(NormalModel::kCohesiveZone, law.cohesion, R_eff) * ne.window;
       f_n0 = law.models.legacy_friction_cap ? std::fabs(ne.force) : std::fabs(ne.force + 2.0 * f_adh);
+      f_n0 += law.agitation_load * ne.window;
       break;
     }
     default:

@@ -104,7 +104,10 @@ ContactLaw make_wall_law(const ContactModels& models, const MaterialParams& wall
   }
   law.jkr_modulus = 0.75 * law.k_n;
   if (is_adhesive(models.normal)) law.cohesion = wall.cohesion;
-  if (models.normal == NormalModel::kCohesiveZone) law.cohesive_length = wall.cohesive_length;
+  if (models.normal == NormalModel::kCohesiveZone) {
+    law.cohesive_length = wall.cohesive_length;
+    law.agitation_load = wall.agitation_load;
+  }
   law.eta_n0 = damping_coefficient(wall, models.damping);
   if (uses_history(models.tangential)) {
     if (wall.tangential_stiffness == 0 && is_mindlin(models.tangential)) {

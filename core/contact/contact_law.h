@@ -57,6 +57,7 @@ struct MaterialParams {
   double normal_stiffness = 0; // k_n given directly (hooke: mN/mm, hertz: mN/mm^2)
   double cohesion = 0;         // gamma, surface energy N/m (dmt, jkr, cohesive zone)
   double cohesive_length = 0;  // delta_c, mm: the gap over which the cohesive zone's adhesion falls
+  double agitation_load = 0;   // F_ag, mN: the cohesive zone's load-independent part of each node's cap
   double normal_damping = 0;   // eta_n0; for tsuji: the coefficient of restitution in (0, 1]
   double tangential_stiffness = 0;      // k_t; 0 = NULL (derived, mindlin* + material model only)
   double tangential_damping_ratio = 0;  // x_gamma_t: gamma_t = x_gamma_t * (normal damping prefactor)
@@ -86,6 +87,7 @@ struct ContactLaw {
   double jkr_modulus = 0;  // E_eff = (3/4) k_n, the modulus in the JKR relations
   double cohesion = 0;     // gamma
   double cohesive_length = 0;  // delta_c (cohesive zone), mm
+  double agitation_load = 0;   // F_ag (cohesive zone), mN: added to F_n0 with the zone's window
   double eta_n0 = 0;       // normal damping coefficient (tsuji: polynomial of restitution)
   double k_t = 0;          // linear_history: k_T; mindlin*: k_T per contact radius a
   double tangential_damping_ratio = 0;  // x_gamma_t

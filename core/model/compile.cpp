@@ -168,28 +168,37 @@ void build_contact(const Scene& s, Model& m) {
   }
 }
 
-// Tangent stiffness of a contact law near its working point: for adhesive laws twice the
-// overlap of adhesive equilibrium (where a resting node sits), otherwise 1e-3 of the radius.
-double contact_stiffness(const contact::ContactLaw& law, double R) {
-  auto normal = [&](double delta) {
-    contact::TangentialHistory h;
-    const double n[3] = {0, 0, 1}, v[3] = {0, 0, 0};
-    double f[3];
-    contact::contact_force(law, delta, R, 1.0, n, v, 0.0, true, h, f);
-    return f[2];
-  };
-  double delta = 1e-3 * R;
-  if (contact::pulloff_force(law, R) > 0) {
-    double lo = 0, hi = R;
-    for (int k = 0; k < 200 && normal(hi) < 0; ++k) hi *= 2;
-    for (int k = 0; k < 200; ++k) {
-      const double mid = 0.5 * (lo + hi);
-      (normal(mid) < 0 ? lo : hi) = mid;
-    }
-    delta = 2 * hi;
+// Force of a law on a node at overlap delta moving with velocity v (rest: v = 0).
+void probe_force(const contact::ContactLaw& law, double R, double delta, const double v[3], double f[3]) {
+  contact::TangentialHistory h;
+  const double n[3] = {0, 0, 1};
+  contact::contact_force(law, delta, R, 1.0, n, v, 0.0, true, h, f);
+}
+double normal_at_rest(const contact::ContactLaw& law, double R, double delta) {
+  const double v[3] = {0, 0, 0};
+  double f[3];
+  probe_force(law, R, delta, v, f);
+  return f[2];
+}
+
+// Overlap at which a node works on a law: for adhesive laws twice the overlap of adhesive
+// equilibrium (where a resting node sits), otherwise 1e-3 of the radius.
+double working_overlap(const contact::ContactLaw& law, double R) {
+  if (contact::pulloff_force(law, R) <= 0) return 1e-3 * R;
+  double lo = 0, hi = R;
+  for (int k = 0; k < 200 && normal_at_rest(law, R, hi) < 0; ++k) hi *= 2;
+  for (int k = 0; k < 200; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (normal_at_rest(law, R, mid) < 0 ? lo : hi) = mid;
   }
+  return 2 * hi;
+}
+
+// Tangent stiffness of a contact law at its working overlap.
+double contact_stiffness(const contact::ContactLaw& law, double R) {
+  const double delta = working_overlap(law, R);
   const double h = 1e-3 * delta;
-  const double kn = (normal(delta + h) - normal(delta - h)) / (2 * h);
+  const double kn = (normal_at_rest(law, R, delta + h) - normal_at_rest(law, R, delta - h)) / (2 * h);
   // Tangential spring k_t (linear) or k_t a (Mindlin) is of the same order; take the larger.
   const double a = std::sqrt(R * delta);
   const double kt = law.classic_hooke_history ? law.k_t : contact::stick_stiffness(law, a);
@@ -197,6 +206,19 @@ double contact_stiffness(const contact::ContactLaw& law, double R) {
   const double reach = contact::contact_reach(law);
   const double k_gap = reach > 0 ? 1.5 * contact::pulloff_force(law, R) / reach : 0.0;
   return std::max({kn, kt, k_gap});
+}
+
+// Damping rate (1/time) of the mollified friction at rest on a node of mass m at the working
+// overlap: its slope 2 F_scrit/eps_v over m, which an explicit step has to resolve as it does a
+// frequency (docs/contact.md §4.7). The cap's parts that do not grow with the load (the
+// adhesion's, the agitation load) set it. 0 for the other tangential models: their spring is
+// in contact_stiffness.
+double friction_rate(const contact::ContactLaw& law, double R, double m) {
+  if (law.models.tangential != contact::TangentialModel::kMollifiedCoulomb) return 0.0;
+  const double v[3] = {1e-6 * law.slip_velocity, 0, 0};
+  double f[3];
+  probe_force(law, R, working_overlap(law, R), v, f);
+  return std::fabs(f[0]) / v[0] / m;
 }
 
 // Multi-rate steps (docs/solvers.md, "Multi-rate floor contact"): the floor keeps the step the
@@ -315,7 +337,9 @@ Model compile(const Scene& s) {
   // Contact is often stiffer than the lattice (docs/model.md §9.2): the lightest node on the floor.
   const double m_min = *std::min_element(m.mass.begin(), m.mass.end());
   const double omega_wall =
-      m.wall.enabled ? std::sqrt(contact_stiffness(m.wall.law, m.wall.radius) / m_min) : 0.0;
+      m.wall.enabled ? std::max(std::sqrt(contact_stiffness(m.wall.law, m.wall.radius) / m_min),
+                                friction_rate(m.wall.law, m.wall.radius, m_min))
+                     : 0.0;
   const double omega_self =
       m.self.enabled ? std::sqrt(contact_stiffness(m.self.law, 0.5 * m.self.radius) / (0.5 * m_min)) : 0.0;
   const double omega = std::max({omega_lattice, omega_wall, omega_self});

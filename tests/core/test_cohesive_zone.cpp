@@ -109,6 +109,35 @@ TEST(CohesiveZoneWall, DampingAndFrictionCapFadeWithTheAdhesion) {
   EXPECT_EQ(h.xi[0], 0.0);  // no tangential spring across a gap
 }
 
+// docs/contact.md §4.8: F_n0 gains F_ag w, in the contact (w = 1) and across the gap, on both
+// caps; the normal force does not change.
+TEST(CohesiveZoneWall, TheAgitationLoadAddsToEveryNodesCapAndFadesWithTheWindow) {
+  const double pulloff = 4 * kPi * 1.5 * kR, agitation = 0.9, mu = 0.7;
+  MaterialParams p = wall_material();
+  p.friction = mu;
+  p.agitation_load = agitation;
+  for (bool legacy : {false, true}) {
+    const ContactModels models{NormalModel::kCohesiveZone, DampingModel::kMassVelocity,
+                               TangentialModel::kMindlinRescale, false, legacy};
+    const ContactLaw with = make_wall_law(models, p, false);
+    MaterialParams q = p;
+    q.agitation_load = 0;
+    const ContactLaw without = make_wall_law(models, q, false);
+    for (double delta : {2e-3, 1e-6, -0.5 * kGap, -0.9 * kGap, -kGap}) {
+      const double s = delta < 0 ? -delta / kGap : 0, w = 1 - 3 * s * s + 2 * s * s * s;
+      const double n[3] = {0, 0, 1}, v[3] = {0.1, 0, 0};
+      TangentialHistory h1, h2;
+      ContactForceParts a, b;
+      double f1[3], f2[3];
+      contact_force(with, delta, kR, kMass, n, v, 1e-3, false, h1, f1, &a);
+      contact_force(without, delta, kR, kMass, n, v, 1e-3, false, h2, f2, &b);
+      EXPECT_NEAR(a.critical_force - b.critical_force, mu * agitation * w, 1e-12) << delta << legacy;
+      EXPECT_EQ(a.normal_total, b.normal_total) << delta;
+      if (delta < 0) EXPECT_NEAR(b.critical_force, mu * pulloff * w, 1e-12) << delta;
+    }
+  }
+}
+
 TEST(CohesiveZoneWall, TheFloorAttractsANodeInTheGapWithoutCountingItAsTouching) {
   WallContact w;
   w.enabled = true;
@@ -139,6 +168,12 @@ TEST(CohesiveZoneWall, ValidationNamesTheZoneLength) {
   EXPECT_FALSE(validate_all(wall_material(), {NormalModel::kCohesiveZone, DampingModel::kMassVelocity,
                                               TangentialModel::kMindlinRescale, true})
                    .empty());  // limit_damping: an adhesive model
+  p = wall_material();
+  p.agitation_load = -0.1;
+  const auto negative = validate_all(p, {NormalModel::kCohesiveZone, DampingModel::kMassVelocity,
+                                         TangentialModel::kMindlinRescale, false});
+  ASSERT_EQ(negative.size(), 1u);
+  EXPECT_NE(negative[0].find("agitation_load_n"), std::string::npos) << negative[0];
 }
 
 }  // namespace

@@ -388,6 +388,13 @@ TEST(SpecValidate, MalformedSpecsReportTheFieldPath) {
       {"a zone length with the decks' DMT", [](JobSpec& s) {
          set_each(s, "contact.wall.", {"enabled=true", "youngs_modulus_pa=1.5e9", "cohesive_zone_length_m=1e-5"});
        }, "contact.wall.cohesive_zone_length_m", "only by normal_model COHESIVE_ZONE"},
+      {"an agitation load with the decks' DMT", [](JobSpec& s) {
+         set_each(s, "contact.wall.", {"enabled=true", "youngs_modulus_pa=1.5e9", "agitation_load_n=0.0009"});
+       }, "contact.wall.agitation_load_n", "only by normal_model COHESIVE_ZONE"},
+      {"an agitation load above 10 mN", [](JobSpec& s) {
+         set_each(s, "contact.wall.", {"enabled=true", "youngs_modulus_pa=1.5e9", "normal_model=COHESIVE_ZONE",
+                                       "cohesive_zone_length_m=1e-5", "agitation_load_n=0.02"});
+       }, "contact.wall.agitation_load_n", "<= 0.01"},
       {"mollified Coulomb without its slip speed", [](JobSpec& s) {
          set_each(s, "contact.wall.", {"enabled=true", "youngs_modulus_pa=1.5e9", "tangential_model=MOLLIFIED_COULOMB"});
        }, "contact.wall.slip_velocity_m_per_s", "missing"},

@@ -1,5 +1,6 @@
 // JobSpec -> Scene: units, meshes and their cilia, magnetization per element, constraints, and
 // the checks that need the mesh.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -237,6 +238,27 @@ TEST(SpecTranslate, DerivedCoefficientsUseMaterialsAndDefaults) {
   EXPECT_NEAR(scene.element_material[0].lame_lambda, 3042, 1e-9);       // default
   EXPECT_NEAR(scene.element_material[4000].shear_modulus, 62.08 / 3, 1e-9);
   EXPECT_NEAR(scene.element_material[4000].density, 1.07, 1e-12);
+}
+
+// docs/contact.md §4.7-4.8: the explicit step resolves the mollified friction's slope at rest,
+// 2 mu F_scrit/eps_v per unit mass on the lightest node, which the agitation load raises.
+TEST(SpecTranslate, TheAgitationLoadShortensTheExplicitStepAsItsFrictionStiffens) {
+  JobSpec s = make_preset("crawl-anti-6d");
+  apply_override(s, "geometry.carpet.cilia_count=3");
+  for (const char* o : {"contact.wall.normal_model=COHESIVE_ZONE", "contact.wall.cohesion_j_per_m2=0.015",
+                        "contact.wall.cohesive_zone_length_m=1e-5", "contact.wall.tangential_model=MOLLIFIED_COULOMB",
+                        "contact.wall.slip_velocity_m_per_s=0.15", "contact.wall.tangential_damping_ratio=0"})
+    apply_override(s, o);
+  const Model plain = compile(to_scene(s));
+  apply_override(s, "contact.wall.agitation_load_n=0.01");
+  const Model agitated = compile(to_scene(s));
+  const double m_min = *std::min_element(agitated.mass.begin(), agitated.mass.end());
+  const double mu = agitated.wall.law.friction, eps_v = agitated.wall.law.slip_velocity;
+  const double rate = 2.0 * mu * agitated.wall.law.agitation_load / (eps_v * m_min);  // its part alone
+  EXPECT_DOUBLE_EQ(agitated.wall.law.agitation_load, 10.0);  // mN
+  EXPECT_LT(agitated.stable_time_step, plain.stable_time_step);
+  EXPECT_LE(agitated.stable_time_step * rate, 2.0);
+  EXPECT_GT(agitated.stable_time_step * rate, 1.8);  // the agitation's part dominates at 10 mN
 }
 
 // materials.regions: the elements whose centroid lies in a box take its fields (the rest of
