@@ -90,6 +90,11 @@ TEST(DesignMode, WarnsWhereARunLeavesItsCalibration) {
   slippery.mutable_contact()->mutable_wall()->set_friction_coefficient(0.5);
   EXPECT_TRUE(contains(design_calibration_warnings(slippery), "this run's is 0.5"));
 
+  v1::JobSpec agitated = design_preset("crawl-anti-6d");  // the mode's own wall with an agitation load
+  agitated.mutable_contact()->mutable_wall()->set_agitation_load_n(9e-4);
+  EXPECT_EQ(resolve_mode(agitated).contact().wall().agitation_load_n(), 9e-4);
+  EXPECT_TRUE(contains(design_calibration_warnings(agitated), "agitation load 0.0009 N"));
+
   EXPECT_TRUE(contains(design_calibration_warnings(design_preset("rolling")), "from preset rolling"));
 }
 
