@@ -10,37 +10,33 @@ contact nodes gives a per-node agitation load for that wall.
     scripts/agitation_load.py RUN [RUN ...] [--from-s 0.3]
 """
 import argparse
+import collections
 import csv
 import os
 import statistics
 
 
+Loads = collections.namedtuple("Loads", "absolute signed touching cilia nodes robot_excess")
+
+
 def per_node_loads(run, from_s):
-    """(mean |F_z|, mean F_z) per contact node in mN, the cilium-frames counted, and per frame
-    the mean number of cilia on the floor, of their contact nodes, and the excess of the cilia's
-    |F_z| over their F_z summed over the robot (mN)."""
-    absolute, signed, frames, nodes_in_all = [], [], set(), 0
-    absolute_total, signed_total = [], []  # per cilium-frame, over all its nodes
+    """Loads: the mean |F_z| and F_z per contact node (mN) over the cilium-frames where a cilium
+    touches (touching: their count), and per frame the cilia on the floor, their contact nodes
+    and the robot's excess (the cilia's |F_z| less their F_z, summed; mN)."""
+    touching, frames = [], set()  # (F_z in mN, contact nodes) of each touching cilium-frame
     with open(os.path.join(run, "friction.csv")) as f:
         for r in csv.DictReader(f):
             if float(r["time_s"]) < from_s or r["cilium"] == "0":  # cilium 0: the body
                 continue
             frames.add(r["frame"])
-            nodes = int(r["contact_nodes"])
-            if nodes == 0:
-                continue
-            nodes_in_all += nodes
-            absolute_total.append(abs(float(r["fz_n"]) * 1e3))
-            signed_total.append(float(r["fz_n"]) * 1e3)
-            fz = float(r["fz_n"]) * 1e3 / nodes
-            absolute.append(abs(fz))
-            signed.append(fz)
-    if not absolute:
+            if int(r["contact_nodes"]) > 0:
+                touching.append((float(r["fz_n"]) * 1e3, int(r["contact_nodes"])))
+    if not touching:
         raise SystemExit(f"{run}: no cilium touches the floor after {from_s} s")
-    per_frame = len(frames)
-    excess_per_frame = (sum(absolute_total) - sum(signed_total)) / per_frame
-    return (statistics.mean(absolute), statistics.mean(signed), len(absolute), len(absolute) / per_frame,
-            nodes_in_all / per_frame, excess_per_frame)
+    n = len(frames)
+    return Loads(statistics.mean(abs(fz) / k for fz, k in touching), statistics.mean(fz / k for fz, k in touching),
+                 len(touching), len(touching) / n, sum(k for _, k in touching) / n,
+                 sum(abs(fz) - fz for fz, _ in touching) / n)
 
 
 def main():
@@ -53,10 +49,10 @@ def main():
           "| per frame: cilia on the floor | their contact nodes | the robot's excess, mN |")
     print("|---|---|---|---|---|---|---|---|")
     for run in args.runs:
-        a, s, n, cilia, nodes, robot_excess = per_node_loads(run, args.from_s)
-        excess.append(a - s)
-        print(f"| {os.path.basename(os.path.normpath(run))} | {a:.3f} | {s:.3f} | {a - s:.3f} | {n} | {cilia:.1f} "
-              f"| {nodes:.1f} | {robot_excess:.2f} |")
+        x = per_node_loads(run, args.from_s)
+        excess.append(x.absolute - x.signed)
+        print(f"| {os.path.basename(os.path.normpath(run))} | {x.absolute:.3f} | {x.signed:.3f} | {excess[-1]:.3f} "
+              f"| {x.touching} | {x.cilia:.1f} | {x.nodes:.1f} | {x.robot_excess:.2f} |")
     if len(excess) > 1:
         print(f"\nexcess over {len(excess)} runs: mean {statistics.mean(excess):.3f} mN, "
               f"range {min(excess):.3f} .. {max(excess):.3f}")
