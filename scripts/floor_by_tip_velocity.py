@@ -1,0 +1,73 @@
+#!/usr/bin/env python3
+"""Which tips are on the floor, by how they move: a run's cilium-frames (friction.csv beside
+tips.csv) binned by the tip's x velocity over the neighbouring frames, backward (below -v0),
+still and forward (above +v0). Per bin: the share of the cilium-frames with a contact node, the
+contact nodes of a touching cilium, the mean F_z per contact node and the mean F_x of a touching
+cilium (the floor's force on it; friction opposes the tip's motion where it is positive for a
+backward tip). Used to compare a noisy run's floor with the design wall's (docs/validation.md,
+"The design mode against the faithful mode").
+
+    scripts/floor_by_tip_velocity.py RUN [RUN ...] [--from-s 0.3] [--to-s 12.3] [--v0-mm-per-s 0.5]
+"""
+import argparse
+import collections
+import csv
+import os
+
+Bin = collections.namedtuple("Bin", "frames touching nodes fz fx")
+
+
+def tip_velocities(run):
+    """{(cilium, frame): tip x velocity in mm/s} from the central difference of tips.csv."""
+    tips = collections.defaultdict(dict)
+    with open(os.path.join(run, "tips.csv")) as f:
+        for r in csv.DictReader(f):
+            tips[r["cilium"]][int(r["frame"])] = (float(r["time_s"]), float(r["x_m"]))
+    v = {}
+    for c, frames in tips.items():
+        for k in frames:
+            a, b = frames.get(k - 1), frames.get(k + 1)
+            if a and b:
+                v[(c, k)] = (b[1] - a[1]) / (b[0] - a[0]) * 1e3
+    return v
+
+
+def bins(run, from_s, to_s, v0):
+    """{name: Bin} for the backward, still and forward tips of the run's frames in [from_s, to_s]."""
+    v = tip_velocities(run)
+    acc = {name: [0, 0, 0, 0.0, 0.0] for name in ("backward", "still", "forward")}
+    with open(os.path.join(run, "friction.csv")) as f:
+        for r in csv.DictReader(f):
+            t, key = float(r["time_s"]), (r["cilium"], int(r["frame"]))
+            if r["cilium"] == "0" or t < from_s or t > to_s or key not in v:
+                continue
+            name = "backward" if v[key] < -v0 else "forward" if v[key] > v0 else "still"
+            a, nodes = acc[name], int(r["contact_nodes"])
+            a[0] += 1
+            if nodes > 0:
+                a[1] += 1
+                a[2] += nodes
+                a[3] += float(r["fz_n"]) * 1e3
+                a[4] += float(r["fx_n"]) * 1e3
+    return {name: Bin(*a) for name, a in acc.items() if a[0]}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="+")
+    ap.add_argument("--from-s", type=float, default=0.3)
+    ap.add_argument("--to-s", type=float, default=12.3)
+    ap.add_argument("--v0-mm-per-s", type=float, default=0.5)
+    args = ap.parse_args()
+    print("| run | tips | cilium-frames | on the floor | contact nodes per touching cilium "
+          "| F_z per contact node, mN | F_x of a touching cilium, mN |")
+    print("|---|---|---|---|---|---|---|")
+    for run in args.runs:
+        for name, b in bins(run, args.from_s, args.to_s, args.v0_mm_per_s).items():
+            t = max(b.touching, 1)
+            print(f"| {os.path.basename(os.path.normpath(run))} | {name} | {b.frames} | {100 * b.touching / b.frames:.0f} % "
+                  f"| {b.nodes / t:.2f} | {b.fz / max(b.nodes, 1):.3f} | {b.fx / t:+.3f} |")
+
+
+if __name__ == "__main__":
+    main()
