@@ -83,15 +83,13 @@ std::vector<std::string> design_calibration_warnings(const v1::JobSpec& spec) {
     v1::WallContact d = wall;  // the wall as the mode runs it (not the whole spec: it may carry a data file)
     put_design_wall(d);
     if (differs(d.cohesion_j_per_m2(), design::kCohesionJPerM2) || differs(d.cohesive_zone_length_m(), design::kZoneLengthM) ||
-        differs(d.slip_velocity_m_per_s(), design::kSlipVelocityMPerS) || d.agitation_load_n() != 0 ||
-        d.hover_load_n() != 0)
+        differs(d.slip_velocity_m_per_s(), design::kSlipVelocityMPerS) || d.agitation_load_n() != 0)
       w.push_back("DESIGN mode outside its calibration: the spec's own design wall (cohesion " +
                   format_number(d.cohesion_j_per_m2()) + " J/m2, zone " + format_number(d.cohesive_zone_length_m()) +
                   " m, slip speed " + format_number(d.slip_velocity_m_per_s()) + " m/s, agitation load " +
-                  format_number(d.agitation_load_n()) + " N, hover load " + format_number(d.hover_load_n()) +
-                  " N) instead of the calibrated " + format_number(design::kCohesionJPerM2) + ", " +
-                  format_number(design::kZoneLengthM) + ", " + format_number(design::kSlipVelocityMPerS) +
-                  ", 0, 0" + where);
+                  format_number(d.agitation_load_n()) + " N) instead of the calibrated " +
+                  format_number(design::kCohesionJPerM2) + ", " + format_number(design::kZoneLengthM) + ", " +
+                  format_number(design::kSlipVelocityMPerS) + ", 0" + where);
   }
   return w;
 }

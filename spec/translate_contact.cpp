@@ -97,7 +97,6 @@ ContactSettings to_contact_settings(const v1::JobSpec& spec) {
   s.wall.legacy_wall_stiffness = k.wall().legacy_wall_stiffness();
   s.wall.material.cohesive_length = k.wall().cohesive_zone_length_m() * units::kLengthPerM;
   s.wall.material.agitation_load = k.wall().agitation_load_n() * units::kForcePerN;
-  s.wall.material.hover_load = k.wall().hover_load_n() * units::kForcePerN;
   s.wall.material.slip_velocity = k.wall().slip_velocity_m_per_s() * units::kLengthPerM / units::kTimePerS;
   s.self = choice(k.self());
   s.node_diameter =

@@ -81,10 +81,6 @@ void validate_contact(const v1::JobSpec& spec, std::vector<FieldError>& out) {
     c.check("contact.wall.agitation_load_n", k.wall().agitation_load_n(), non_negative(0.01));
   else if (k.wall().agitation_load_n() != 0)
     c.add("contact.wall.agitation_load_n", "is used only by normal_model COHESIVE_ZONE");
-  if (k.wall().enabled() && k.wall().normal_model() == C::COHESIVE_ZONE)
-    c.check("contact.wall.hover_load_n", k.wall().hover_load_n(), non_negative(0.01));
-  else if (k.wall().hover_load_n() != 0)
-    c.add("contact.wall.hover_load_n", "is used only by normal_model COHESIVE_ZONE");
   if (k.wall().enabled() && k.wall().tangential_model() == C::MOLLIFIED_COULOMB)
     c.require("contact.wall.slip_velocity_m_per_s", k.wall().slip_velocity_m_per_s(), positive(10),
               "the slip speed in m/s at which MOLLIFIED_COULOMB's full friction acts");

@@ -179,14 +179,6 @@ inline bool tangential_no_history(const double vt[3], double damp_t, double f_sc
   return fs > f_scrit;
 }
 
-// The cohesive zone's hover fraction of the cap (docs/contact.md §4.9) at compression x in
-// units of the hover load: 0 at and below none, a C1 smoothstep to 1 at the hover load.
-inline double hover_fraction(double x) {
-  if (x <= 0.0) return 0.0;
-  if (x >= 1.0) return 1.0;
-  return x * x * (3.0 - 2.0 * x);
-}
-
 // Mollified Coulomb (docs/contact.md §4.7), no history: F_t = -F_scrit f(|v_t|/eps_v) v_t/|v_t|
 // with IPC's C1 mollifier f(y) = y (2 - y) below 1 and 1 beyond, so the force per unit slip
 // speed is F_scrit (2 - y)/eps_v below eps_v (finite at rest) and F_scrit/|v_t| above.
@@ -305,9 +297,6 @@ void contact_force(const ContactLaw& law, double delta, double R_eff, double m_e
       const double f_adh = adhesion_pulloff(NormalModel::kCohesiveZone, law.cohesion, R_eff) * ne.window;
       f_n0 = law.models.legacy_friction_cap ? std::fabs(ne.force) : std::fabs(ne.force + 2.0 * f_adh);
       f_n0 += law.agitation_load * ne.window;
-      // The same kicks lift a node that the body presses only lightly onto the floor: below
-      // the hover load its cap fades smoothly (C1) to zero at no compression.
-      if (law.hover_load > 0) f_n0 *= hover_fraction(ne.force / law.hover_load);
       break;
     }
     default:

@@ -107,7 +107,6 @@ ContactLaw make_wall_law(const ContactModels& models, const MaterialParams& wall
   if (models.normal == NormalModel::kCohesiveZone) {
     law.cohesive_length = wall.cohesive_length;
     law.agitation_load = wall.agitation_load;
-    law.hover_load = wall.hover_load;
   }
   law.eta_n0 = damping_coefficient(wall, models.damping);
   if (uses_history(models.tangential)) {

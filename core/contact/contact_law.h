@@ -58,7 +58,6 @@ struct MaterialParams {
   double cohesion = 0;         // gamma, surface energy N/m (dmt, jkr, cohesive zone)
   double cohesive_length = 0;  // delta_c, mm: the gap over which the cohesive zone's adhesion falls
   double agitation_load = 0;   // F_ag, mN: the cohesive zone's load-independent part of each node's cap
-  double hover_load = 0;       // F_h, mN: the cohesive zone's load below which a node's friction fades
   double normal_damping = 0;   // eta_n0; for tsuji: the coefficient of restitution in (0, 1]
   double tangential_stiffness = 0;      // k_t; 0 = NULL (derived, mindlin* + material model only)
   double tangential_damping_ratio = 0;  // x_gamma_t: gamma_t = x_gamma_t * (normal damping prefactor)
@@ -89,7 +88,6 @@ struct ContactLaw {
   double cohesion = 0;     // gamma
   double cohesive_length = 0;  // delta_c (cohesive zone), mm
   double agitation_load = 0;   // F_ag (cohesive zone), mN: added to F_n0 with the zone's window
-  double hover_load = 0;       // F_h (cohesive zone), mN: the cap fades below this compression
   double eta_n0 = 0;       // normal damping coefficient (tsuji: polynomial of restitution)
   double k_t = 0;          // linear_history: k_T; mindlin*: k_T per contact radius a
   double tangential_damping_ratio = 0;  // x_gamma_t

@@ -115,7 +115,6 @@ std::vector<std::string> validate_all(const MaterialParams& p, const ContactMode
     require_positive(errors, "cohesive_zone_length_m", p.cohesive_length / units::kLengthPerM,
                      "for normal_model cohesive_zone (the gap over which its adhesion falls to 0)");
     require_non_negative(errors, "agitation_load_n", p.agitation_load / units::kForcePerN);
-    require_non_negative(errors, "hover_load_n", p.hover_load / units::kForcePerN);
   }
 
   if (models.damping == DampingModel::kTsuji) {

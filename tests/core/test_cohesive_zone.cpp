@@ -3,10 +3,8 @@
 // Expected values are worked from the formulas of docs/contact.md, not from the implementation.
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <utility>
 
 #include "core/contact/contact_law.h"
 #include "core/contact/wall_contact.h"
@@ -140,43 +138,6 @@ TEST(CohesiveZoneWall, TheAgitationLoadAddsToEveryNodesCapAndFadesWithTheWindow)
       }
     }
   }
-}
-
-TEST(CohesiveZoneWall, TheHoverLoadFadesALightlyPressedNodesCapToZero) {
-  const double agitation = 0.9, mu = 0.7;
-  MaterialParams p = wall_material();
-  p.friction = mu;
-  p.agitation_load = agitation;
-  const ContactModels models{NormalModel::kCohesiveZone, DampingModel::kMassVelocity,
-                             TangentialModel::kMindlinRescale, false, true};
-  MaterialParams q = p;
-  q.hover_load = 0;
-  const ContactLaw without = make_wall_law(models, q, false);
-  const double n[3] = {0, 0, 1}, v[3] = {0.1, 0, 0};
-  auto cap_and_normal = [&](const ContactLaw& law, double delta) {
-    TangentialHistory h;
-    ContactForceParts parts;
-    double f[3];
-    contact_force(law, delta, kR, kMass, n, v, 1e-3, false, h, f, &parts);
-    return std::pair{parts.critical_force, parts.normal_elastic};
-  };
-  // The hover load set at the compression of one overlap: below it the cap is the smoothstep's
-  // share of the cap without it, above it the same cap; the normal force never changes.
-  const double delta_h = 2e-3;
-  p.hover_load = cap_and_normal(without, delta_h).second;
-  ASSERT_GT(p.hover_load, 0);
-  const ContactLaw with = make_wall_law(models, p, false);
-  for (double delta : {4e-3, 2e-3, 1.5e-3, 1e-3, 5e-4, 1e-6, -0.5 * kGap}) {
-    const auto [cap0, fn0] = cap_and_normal(without, delta);
-    const auto [cap1, fn1] = cap_and_normal(with, delta);
-    EXPECT_EQ(fn1, fn0) << delta;
-    const double x = std::clamp(fn0 / p.hover_load, 0.0, 1.0);
-    EXPECT_NEAR(cap1, cap0 * x * x * (3 - 2 * x), 1e-12) << delta;
-    if (fn0 <= 0) {
-      EXPECT_EQ(cap1, 0.0) << delta;  // no compression: no friction
-    }
-  }
-  EXPECT_GT(cap_and_normal(without, 1e-6).first, 0.0);  // the agitation load alone would drag
 }
 
 TEST(CohesiveZoneWall, TheFloorAttractsANodeInTheGapWithoutCountingItAsTouching) {

@@ -95,11 +95,6 @@ TEST(DesignMode, WarnsWhereARunLeavesItsCalibration) {
   EXPECT_EQ(resolve_mode(agitated).contact().wall().agitation_load_n(), 9e-4);
   EXPECT_TRUE(contains(design_calibration_warnings(agitated), "agitation load 0.0009 N"));
 
-  v1::JobSpec hovering = design_preset("crawl-anti-6d");  // and with a hover load
-  hovering.mutable_contact()->mutable_wall()->set_hover_load_n(1.5e-4);
-  EXPECT_EQ(resolve_mode(hovering).contact().wall().hover_load_n(), 1.5e-4);
-  EXPECT_TRUE(contains(design_calibration_warnings(hovering), "hover load 0.00015 N"));
-
   EXPECT_TRUE(contains(design_calibration_warnings(design_preset("rolling")), "from preset rolling"));
 }
 

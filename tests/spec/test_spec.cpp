@@ -395,13 +395,6 @@ TEST(SpecValidate, MalformedSpecsReportTheFieldPath) {
          set_each(s, "contact.wall.", {"enabled=true", "youngs_modulus_pa=1.5e9", "normal_model=COHESIVE_ZONE",
                                        "cohesive_zone_length_m=1e-5", "agitation_load_n=0.02"});
        }, "contact.wall.agitation_load_n", "<= 0.01"},
-      {"a hover load with the decks' DMT", [](JobSpec& s) {
-         set_each(s, "contact.wall.", {"enabled=true", "youngs_modulus_pa=1.5e9", "hover_load_n=0.00015"});
-       }, "contact.wall.hover_load_n", "only by normal_model COHESIVE_ZONE"},
-      {"a negative hover load", [](JobSpec& s) {
-         set_each(s, "contact.wall.", {"enabled=true", "youngs_modulus_pa=1.5e9", "normal_model=COHESIVE_ZONE",
-                                       "cohesive_zone_length_m=1e-5", "hover_load_n=-0.0001"});
-       }, "contact.wall.hover_load_n", ">= 0"},
       {"mollified Coulomb without its slip speed", [](JobSpec& s) {
          set_each(s, "contact.wall.", {"enabled=true", "youngs_modulus_pa=1.5e9", "tangential_model=MOLLIFIED_COULOMB"});
        }, "contact.wall.slip_velocity_m_per_s", "missing"},
