@@ -192,7 +192,8 @@ namespace {
 
 // examples/fields/: each spec validates, compiles and runs its first millisecond with its sources on.
 TEST(FieldExamples, EachCompilesAndRunsItsFirstMilliseconds) {
-  for (const char* name : {"fields/magnet_drag.json", "fields/gradient_steer.json", "fields/pause_program.json"}) {
+  for (const char* name : {"fields/magnet_drag.json", "fields/magnet_tow.json", "fields/gradient_steer.json",
+                           "fields/pause_program.json"}) {
     JobSpec s = load_spec_file(testing::example(name));
     apply_override(s, "solver.duration_s=0.001");
     apply_override(s, "output.frame_interval_s=0.0002");
