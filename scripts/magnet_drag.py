@@ -2,6 +2,8 @@
 """How a robot follows a dragged magnet: one row per run folder (docs/fields.md, "Demonstrations").
 
     scripts/magnet_drag.py RUN [RUN ...] [--source N]
+    scripts/magnet_drag.py --page     # writes docs/fields.md's two drag tables from results/runs
+    scripts/magnet_drag.py --check    # exit 1 when the page is not what the runs give
 
 Reads each folder's spec.json (the source's centre and its program, piecewise linear) and
 centroid.csv, and prints, at the end of the tow (the moving segment, or the run's last frame if earlier), the
@@ -91,24 +93,55 @@ def row(run, source_index):
     front_lag = f"{(at(path, t_end) - value_at(front, t_end)) * 1e3:+.1f}" if front else "—"
     return speed, (f"| {speed * 1e3:g} | {(at(path, t_end) - path[0][1]) * 1e3:.1f} | "
                    f"{(value_at(centroid, t_end) - centroid[0][1]) * 1e3:+.3f} | {lag * 1e3:.1f} | {front_lag} | "
-                   f"{robot_speed * 1e3:.2f} | {follows} | `{run.name}` |")
+                   f"{round(robot_speed * 1e3, 2) + 0.0:.2f} | {follows} | `{run.name}` |")
+
+
+def table(runs, source=0):
+    rows = []
+    for run in runs:
+        if not (run / "spec.json").exists() or not (run / "centroid.csv").exists():
+            sys.exit(f"{run}: not a run folder (needs spec.json and centroid.csv)")
+        rows.append(row(run, source))
+    head = ["| V, mm/s | magnet travel, mm | robot travel, mm | lag of the centroid, mm | "
+            "lag of the front tip, mm | robot speed over the tow's last second, mm/s | follows? | run |",
+            "|---|---|---|---|---|---|---|---|"]
+    return "\n".join(head + [line for _, line in sorted(rows, key=lambda r: r[0])])
+
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+PAGE = ROOT / "docs" / "fields.md"
+# (marker name, the committed runs it is made of)
+TABLES = (("magnet-drag-table", "magnet-drag-design-reduced-v*"), ("magnet-tow-table", "magnet-tow-design-v*"))
+
+
+def page():
+    text = PAGE.read_text()
+    for name, pattern in TABLES:
+        begin, end = f"<!-- {name}: begin (scripts/magnet_drag.py) -->", f"<!-- {name}: end -->"
+        if begin not in text or end not in text:
+            sys.exit(f"magnet_drag.py: {PAGE.name} has no '{begin}' ... '{end}' markers")
+        head, rest = text.split(begin, 1)
+        tail = rest.split(end, 1)[1]
+        runs = sorted((ROOT / "results" / "runs").glob(pattern))
+        if not runs:
+            sys.exit(f"magnet_drag.py: no runs results/runs/{pattern}")
+        text = f"{head}{begin}\n{table(runs)}\n{end}{tail}"
+    return text
 
 
 def main():
+    if sys.argv[1:] in (["--page"], ["--check"]):
+        new = page()
+        if sys.argv[1] == "--page":
+            PAGE.write_text(new)
+        elif new != PAGE.read_text():
+            sys.exit("docs/fields.md's drag tables are not what results/runs gives: run scripts/magnet_drag.py --page")
+        return
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="+", type=pathlib.Path)
     ap.add_argument("--source", type=int, default=0, help="index in field.sources (default 0)")
     a = ap.parse_args()
-    rows = []
-    for run in a.runs:
-        if not (run / "spec.json").exists() or not (run / "centroid.csv").exists():
-            sys.exit(f"{run}: not a run folder (needs spec.json and centroid.csv)")
-        rows.append(row(run, a.source))
-    print("| V, mm/s | magnet travel, mm | robot travel, mm | lag of the centroid, mm | "
-          "lag of the front tip, mm | robot speed over the tow's last second, mm/s | follows? | run |")
-    print("|---|---|---|---|---|---|---|---|")
-    for _, line in sorted(rows, key=lambda r: r[0]):
-        print(line)
+    print(table(a.runs, a.source))
 
 
 if __name__ == "__main__":

@@ -132,6 +132,8 @@ gtest_discover_tests(physics_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 L
 add_test(NAME PaperPage.MatchesItsData COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/paper_page.py --check)
 # docs/validation.md's design-mode table is what the runs in results/runs/design-mode/ give (issue 34).
 add_test(NAME DesignTable.MatchesItsRuns COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/design_table.py --check)
+# docs/fields.md's magnet-drag tables are what the runs in results/runs/magnet-*-design-* give (issue 38).
+add_test(NAME MagnetDragTables.MatchTheirRuns COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/magnet_drag.py --check)
 # The committed results name no machine's paths (results/README.md).
 add_test(NAME Results.HoldNoMachinePaths COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/machine_paths.py --check)
 # README's timings table is what the runs in results/runs/ measured (issue 36).
