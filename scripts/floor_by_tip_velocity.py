@@ -2,8 +2,10 @@
 """Which tips are on the floor, by how they move: a run's cilium-frames (friction.csv beside
 tips.csv) binned by the tip's x velocity over the neighbouring frames, backward (below -v0),
 still and forward (above +v0). Per bin: the share of the cilium-frames with a contact node, the
-contact nodes of a touching cilium, the mean F_z per contact node and the mean F_x of a touching
-cilium (the floor's force on it; friction opposes the tip's motion where it is positive for a
+contact nodes of a touching cilium, the mean F_z per contact node, the mean F_z per cilium-frame
+(the load a tip of the bin carries on average, its frames off the floor counted as 0: what a
+noisy floor's brief contacts and a quiet floor's lasting ones can be compared by), the bin's
+share of the floor's whole F_z, and the mean F_x of a touching cilium (the floor's force on it; friction opposes the tip's motion where it is positive for a
 backward tip). Used to compare a noisy run's floor with the design wall's (docs/validation.md,
 "The design mode against the faithful mode").
 
@@ -60,13 +62,17 @@ def main():
     ap.add_argument("--v0-mm-per-s", type=float, default=0.5)
     args = ap.parse_args()
     print("| run | tips | cilium-frames | on the floor | contact nodes per touching cilium "
-          "| F_z per contact node, mN | F_x of a touching cilium, mN |")
-    print("|---|---|---|---|---|---|---|")
+          "| F_z per contact node, mN | F_z per cilium-frame, mN | share of the floor's F_z "
+          "| F_x of a touching cilium, mN |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for run in args.runs:
-        for name, b in bins(run, args.from_s, args.to_s, args.v0_mm_per_s).items():
+        run_bins = bins(run, args.from_s, args.to_s, args.v0_mm_per_s)
+        total = sum(b.fz for b in run_bins.values()) or 1.0
+        for name, b in run_bins.items():
             t = max(b.touching, 1)
             print(f"| {os.path.basename(os.path.normpath(run))} | {name} | {b.frames} | {100 * b.touching / b.frames:.0f} % "
-                  f"| {b.nodes / t:.2f} | {b.fz / max(b.nodes, 1):.3f} | {b.fx / t:+.3f} |")
+                  f"| {b.nodes / t:.2f} | {b.fz / max(b.nodes, 1):.3f} | {b.fz / b.frames:.3f} | {100 * b.fz / total:.0f} % "
+                  f"| {b.fx / t:+.3f} |")
 
 
 if __name__ == "__main__":
