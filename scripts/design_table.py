@@ -20,6 +20,7 @@ import sys
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 sys.path.insert(0, os.path.join(ROOT, "clients", "python"))
 from metachron.stats import stats  # noqa: E402
+from page_table import put  # noqa: E402
 RUNS = os.path.join(ROOT, "results", "runs", "design-mode")
 CHECKS = os.path.join(ROOT, "results", "paper_checks.json")
 PAGE = os.path.join(ROOT, "docs", "validation.md")
@@ -282,20 +283,12 @@ def wave_table(runs):
     return "\n".join(lines)
 
 
-def put(text, begin, end, body):
-    if begin not in text or end not in text:
-        sys.exit(f"design_table.py: {PAGE} has no '{begin}' ... '{end}' markers")
-    head, rest = text.split(begin, 1)
-    _, tail = rest.split(end, 1)
-    return f"{head}{begin}\n{body}\n{end}{tail}"
-
-
 def page_with_table():
     text, runs = open(PAGE).read(), rows()
     new = text
     for begin, end, make in ((BEGIN, END, table), (MODE_BEGIN, MODE_END, mode_table),
                              (HALVES_BEGIN, HALVES_END, halves_table), (WAVE_BEGIN, WAVE_END, wave_table)):
-        new = put(new, begin, end, make(runs))
+        new = put(new, begin, end, make(runs), PAGE)
     return text, new
 
 

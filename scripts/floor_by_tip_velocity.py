@@ -5,8 +5,8 @@ still and forward (above +v0). Per bin: the share of the cilium-frames with a co
 contact nodes of a touching cilium, the mean F_z per contact node, the mean F_z per cilium-frame
 (the load a tip of the bin carries on average, its frames off the floor counted as 0: what a
 noisy floor's brief contacts and a quiet floor's lasting ones can be compared by), the bin's
-share of the floor's whole F_z, and the mean F_x of a touching cilium (the floor's force on it; friction opposes the tip's motion where it is positive for a
-backward tip). Used to compare a noisy run's floor with the design wall's (docs/validation.md,
+share of the floor's whole F_z, and the mean F_x of a touching cilium (the floor's force on it;
+friction opposes the tip's motion where it is positive for a backward tip). Used to compare a noisy run's floor with the design wall's (docs/validation.md,
 "The design mode against the faithful mode").
 
     scripts/floor_by_tip_velocity.py RUN [RUN ...] [--from-s 0.3] [--to-s 12.3] [--v0-mm-per-s 0.5]

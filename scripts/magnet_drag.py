@@ -6,8 +6,8 @@
     scripts/magnet_drag.py --check    # exit 1 when the page is not what the runs give
 
 Reads each folder's spec.json (the source's centre and its program, piecewise linear) and
-centroid.csv, and prints, at the end of the tow (the moving segment, or the run's last frame if earlier), the
-tow speed, the magnet's and the robot's travel, the lag (magnet x minus the robot's x: its
+centroid.csv, and prints, at the end of the tow (the moving segment, or the run's last frame
+if earlier), the tow speed, the magnet's and the robot's travel, the lag (magnet x minus the robot's x: its
 centroid and its front tip, from tips.csv when the folder has it), the robot's speed over the
 tow's last second, and whether it follows: "yes"
 where its speed over that second is within 20 % of the magnet's or it is closing on the magnet,
@@ -18,6 +18,8 @@ import csv
 import json
 import pathlib
 import sys
+
+from page_table import put
 
 
 def source_centre(source):
@@ -81,7 +83,7 @@ def row(run, source_index):
     spec = json.loads((run / "spec.json").read_text())
     source = spec["field"]["sources"][source_index]
     path = magnet_path(source)
-    start, end, speed = tow_window(path)
+    _, end, speed = tow_window(path)
     centroid = read_series(run / "centroid.csv", "x_m")
     t_end = min(end, centroid[-1][0])
     robot_speed = (value_at(centroid, t_end) - value_at(centroid, t_end - 1.0)) / 1.0
@@ -117,15 +119,11 @@ TABLES = (("magnet-drag-table", "magnet-drag-design-reduced-v*"), ("magnet-tow-t
 def page():
     text = PAGE.read_text()
     for name, pattern in TABLES:
-        begin, end = f"<!-- {name}: begin (scripts/magnet_drag.py) -->", f"<!-- {name}: end -->"
-        if begin not in text or end not in text:
-            sys.exit(f"magnet_drag.py: {PAGE.name} has no '{begin}' ... '{end}' markers")
-        head, rest = text.split(begin, 1)
-        tail = rest.split(end, 1)[1]
         runs = sorted((ROOT / "results" / "runs").glob(pattern))
         if not runs:
             sys.exit(f"magnet_drag.py: no runs results/runs/{pattern}")
-        text = f"{head}{begin}\n{table(runs)}\n{end}{tail}"
+        text = put(text, f"<!-- {name}: begin (scripts/magnet_drag.py) -->", f"<!-- {name}: end -->",
+                   table(runs), PAGE)
     return text
 
 

@@ -11,6 +11,8 @@ import json
 import os
 import sys
 
+from page_table import put
+
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 RUNS = os.path.join(ROOT, "results", "runs")
 README = os.path.join(ROOT, "README.md")
@@ -56,11 +58,7 @@ def table():
 
 
 def with_table(text):
-    if BEGIN not in text or END not in text:
-        raise SystemExit(f"README.md has no timings markers ({BEGIN} ... {END})")
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    return head + BEGIN + "\n" + table() + "\n" + END + tail
+    return put(text, BEGIN, END, table(), "README.md")
 
 
 def main():
