@@ -32,7 +32,9 @@
 //                    every 1/20 of the run), so a study grows across sittings and a run of
 //                    hours survives the end of one: the same command again (more --seeds);
 //                    with more --cycles, a run of fewer cycles there is extended from its last
-//                    checkpoint instead of being run again from t = 0
+//                    checkpoint instead of being run again from t = 0; a checkpoint of
+//                    another spec, of a longer run or that cannot be read is refused, never
+//                    overwritten
 // The crawling and rolling decks need many field cycles of a robot with contact, which the
 // explicit solver cannot do in reasonable time (hours per cycle): `crawl` and `rolling` refuse
 // EXPLICIT at full duration unless --force. Exit status: 0 when every check passes.
@@ -90,13 +92,22 @@ std::vector<std::string> split_list(const std::string& list) {
   return out;
 }
 
+// The directory as one absolute, normal path: a spec records its data files' paths, so
+// `../shared/reference` and its absolute spelling must give the same spec (and --resume the
+// same run).
+std::string canonical_dir(const std::string& dir) {
+  std::error_code ec;
+  const auto p = std::filesystem::weakly_canonical(std::filesystem::absolute(dir), ec);
+  return ec ? dir : p.string();
+}
+
 Options parse(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&] { return bench::flag_value(argc, argv, i, usage); };
     if (a == "--method") o.method = value();
-    else if (a == "--reference-dir") o.reference_dir = value();
+    else if (a == "--reference-dir") o.reference_dir = canonical_dir(value());
     else if (a == "--out") o.out = value();
     else if (a == "--only") o.only = split_list(value());
     else if (a == "--duration-s") o.duration_s = std::atof(value().c_str());
@@ -175,19 +186,11 @@ Run execute(const Options& o, const spec::JobSpec& s, std::string dir = "") {
   const std::string print = spec::fingerprint(s);
   std::optional<Checkpoint> resume;
   bool extend = false;  // the checkpoint is of this run over another duration
-  if (o.resume && std::filesystem::exists(checkpoint)) {
-    try {
-      Checkpoint c = read_checkpoint(checkpoint);
-      const spec::Continuation how = spec::continuation(s, c.fingerprint);
-      if (how != spec::Continuation::kNone && c.state.time * units::kSPerTime < s.solver().duration_s()) {
-        extend = how == spec::Continuation::kOtherDuration;
-        resume = std::move(c);
-      }
-    } catch (const CheckpointError& e) {
-      std::lock_guard<std::mutex> lock(print_lock);
-      std::printf("  %s; starting that run again\n", e.what());
+  if (o.resume)
+    if (std::optional<Resumable> r = resumable_checkpoint(checkpoint, s)) {
+      resume = std::move(r->checkpoint);
+      extend = r->extend;
     }
-  }
   print_start(o, s, !resume ? "running" : extend ? "extending" : "resuming");
   Run r;
   r.model = spec::prepare(s).model;

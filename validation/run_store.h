@@ -5,10 +5,14 @@
 // that very spec: same preset, seed, overrides, reference deck. The same run over a shorter (or
 // longer) duration is extended from its last checkpoint (--cycles 4 after --cycles 1). Anything
 // else is not reused, and not overwritten either (the caller refuses it): a finished run of
-// another spec is somebody's result. Used by bench/paper_checks.cpp, tested in tests/physics/test_run_store.cpp.
+// another spec is somebody's result. An unfinished run goes on from its checkpoint only when the
+// checkpoint is this spec's (or the same run over a shorter duration); any other checkpoint is
+// refused with the reason, never deleted: it may be hours of somebody's run. Used by
+// bench/paper_checks.cpp, tested in tests/physics/test_run_store.cpp.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -17,6 +21,8 @@
 #include <google/protobuf/util/json_util.h>
 #include <google/protobuf/util/message_differencer.h>
 
+#include "core/checkpoint.h"
+#include "core/util/units.h"
 #include "spec/spec_io.h"
 
 namespace metachron::paper {
@@ -104,6 +110,39 @@ inline StoredRun find_stored_run(const std::filesystem::path& dir, const spec::J
   }
   r.summary = read_stored_summary(dir / "summary.json");
   r.state = r.summary.complete ? StoredRun::kSameSpec : StoredRun::kAbsent;  // stopped: resume it
+  return r;
+}
+
+// The checkpoint an unfinished run of `spec` goes on from. Absent file: nullopt (run from t = 0).
+// `extend` is set when it is of the same run over a shorter duration. Throws, naming the file and
+// what to do, when it cannot be read (damaged, another build's format), is of another spec or is
+// already past this run's duration.
+struct Resumable {
+  Checkpoint checkpoint;
+  bool extend = false;
+};
+inline std::optional<Resumable> resumable_checkpoint(const std::filesystem::path& file, const spec::JobSpec& spec) {
+  if (!std::filesystem::exists(file)) return std::nullopt;
+  Resumable r;
+  try {
+    r.checkpoint = read_checkpoint(file.string());
+  } catch (const CheckpointError& e) {
+    throw std::runtime_error(file.string() + ": " + e.what() + "; --resume cannot go on from it: build the revision "
+                             "that wrote it, or move it away (or drop --resume) to start the run again");
+  }
+  const spec::Continuation how = spec::continuation(spec, r.checkpoint.fingerprint);
+  if (how == spec::Continuation::kNone)
+    throw std::runtime_error(file.string() + " is of another spec (its run's spec.json differs from this one, e.g. in "
+                             "--reference-dir or a --set): --resume goes on only from the same spec; use another "
+                             "--out, or move it away to start the run again");
+  const double at_s = r.checkpoint.state.time * units::kSPerTime;
+  if (at_s >= spec.solver().duration_s()) {
+    std::ostringstream why;
+    why << file.string() << " is of a longer run of this spec (at " << at_s << " s, this run lasts "
+        << spec.solver().duration_s() << " s): ask for at least its --cycles, or use another --out";
+    throw std::runtime_error(why.str());
+  }
+  r.extend = how == spec::Continuation::kOtherDuration;
   return r;
 }
 

@@ -8,7 +8,9 @@
 #include "validation/field_sets.h"
 #include "validation/paper_runs.h"
 #include "validation/run_store.h"
+#include "core/checkpoint.h"
 #include "core/observe/output.h"
+#include "core/util/units.h"
 
 namespace metachron::paper {
 namespace {
@@ -118,6 +120,79 @@ TEST_F(RunStore, ABrokenSummaryIsAnErrorNamingTheFile) {
   }
   std::ofstream(dir_ / "summary.json", std::ios::trunc) << "{\"solver\": \"explicit-verlet\"}";
   EXPECT_THROW(find_stored_run(dir_, spec_), std::runtime_error);  // JSON, but no crawl figure
+}
+
+// --resume goes on from a checkpoint only of this spec; any other is refused and left as it was
+// (a restarted run would overwrite hours of somebody's run).
+class ResumeCheckpoint : public RunStore {
+ protected:
+  fs::path file() const { return dir_ / "checkpoint.bin"; }
+  void write_checkpoint_of(const spec::JobSpec& s, double at_s) {
+    fs::create_directories(dir_);
+    Checkpoint c;
+    c.fingerprint = spec::fingerprint(s);
+    c.state.time = at_s * units::kTimePerS;
+    write_checkpoint(file().string(), c);
+  }
+  void expect_refused_and_kept(const spec::JobSpec& s, const std::string& why) {
+    const auto size = fs::file_size(file());
+    try {
+      resumable_checkpoint(file(), s);
+      ADD_FAILURE() << "resumed from a checkpoint it should refuse (" << why << ")";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("checkpoint.bin"), std::string::npos) << e.what();
+    }
+    ASSERT_TRUE(fs::exists(file()));
+    EXPECT_EQ(fs::file_size(file()), size);
+  }
+};
+
+TEST_F(ResumeCheckpoint, NoCheckpointIsARunFromTheStart) {
+  EXPECT_FALSE(resumable_checkpoint(file(), spec_).has_value());
+}
+
+TEST_F(ResumeCheckpoint, ThisSpecsCheckpointGoesOn) {
+  write_checkpoint_of(spec_, 0.5);
+  const auto r = resumable_checkpoint(file(), spec_);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_FALSE(r->extend);
+  EXPECT_NEAR(r->checkpoint.state.time * units::kSPerTime, 0.5, 1e-12);
+  spec::JobSpec two = spec_;  // another thread count is the same run
+  two.mutable_solver()->set_threads(2);
+  EXPECT_TRUE(resumable_checkpoint(file(), two).has_value());
+}
+
+TEST_F(ResumeCheckpoint, AShorterRunOfThisSpecIsExtended) {
+  write_checkpoint_of(spec_, 0.5);
+  spec::JobSpec longer = spec_;
+  longer.mutable_solver()->set_duration_s(spec_.solver().duration_s() * 2);
+  const auto r = resumable_checkpoint(file(), longer);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_TRUE(r->extend);
+}
+
+TEST_F(ResumeCheckpoint, AnotherSpecsCheckpointIsRefusedAndKept) {
+  spec::JobSpec seed = spec_;
+  seed.mutable_solver()->set_seed(8);
+  write_checkpoint_of(seed, 0.5);
+  expect_refused_and_kept(spec_, "another spec");
+  // The decks' mesh named by another path is another spec too: paper_checks makes
+  // --reference-dir absolute so that one directory's two spellings are one spec.
+  write_checkpoint_of(preset("crawl-anti-6d", {"solver.seed=7", "solver.threads=1"}, "/elsewhere/reference"), 0.5);
+  expect_refused_and_kept(preset("crawl-anti-6d", {"solver.seed=7", "solver.threads=1"}, "/work/reference"),
+                          "another spec");
+}
+
+TEST_F(ResumeCheckpoint, ALongerRunsCheckpointIsRefusedAndKept) {
+  write_checkpoint_of(spec_, spec_.solver().duration_s() + 1);
+  expect_refused_and_kept(spec_, "longer run");
+}
+
+TEST_F(ResumeCheckpoint, AnUnreadableCheckpointIsRefusedAndKept) {
+  fs::create_directories(dir_);
+  std::ofstream(file(), std::ios::binary) << "not a checkpoint";
+  expect_refused_and_kept(spec_, "cannot go on from it");
 }
 
 }  // namespace
