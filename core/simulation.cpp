@@ -95,8 +95,16 @@ RunResult run_steps(const Model& m, const RunHooks& hooks, const Checkpoint* res
   SummaryBuilder summary = resume ? resume->summary : SummaryBuilder{};
   const int full_every = m.output.full_state_every;
   std::int64_t last_emitted = resume ? resume->frame_index : -1;
+  // The floor's impulse from this frame time on (a resume starts at a frame: the checkpoint's).
+  auto restart_floor_impulse = [&] {
+    if (!m.wall.enabled) return;
+    s.floor_impulse.assign(s.x.size(), 0.0);
+    s.floor_impulse_from = s.time;
+  };
+  restart_floor_impulse();
   auto emit = [&](std::int64_t index) {
     Frame f = observe(m, s, index, full_every > 0 && index % full_every == 0);
+    restart_floor_impulse();
     summary.add(f);
     last_emitted = index;
     if (index >= hooks.first_frame && hooks.on_frame) hooks.on_frame(f);

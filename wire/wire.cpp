@@ -26,6 +26,7 @@ void put(const CiliumFrame& c, v1::CiliumFrame* out) {
   put(c.contact_force, out->mutable_contact_force_n());
   put(c.contact_tangential, out->mutable_contact_tangential_n());
   out->set_contact_nodes(static_cast<std::uint32_t>(std::max(0, c.contact_nodes)));
+  put(c.mean_contact_force, out->mutable_mean_contact_force_n());
 }
 
 CiliumFrame get(const v1::CiliumFrame& c) {
@@ -34,6 +35,7 @@ CiliumFrame get(const v1::CiliumFrame& c) {
   out.contact_force = get(c.contact_force_n());
   out.contact_tangential = get(c.contact_tangential_n());
   out.contact_nodes = static_cast<int>(c.contact_nodes());
+  out.mean_contact_force = get(c.mean_contact_force_n());
   return out;
 }
 

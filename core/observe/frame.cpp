@@ -29,6 +29,26 @@ double body_rotation(const Model& m, const std::vector<double>& x) {
   return std::atan2(cross, dot_sum);
 }
 
+namespace {
+// Frame::cilia[].mean_contact_force and the substrate's, from State::floor_impulse.
+void mean_floor_forces(const Model& m, const State& s, Frame& f) {
+  const double interval = s.time - s.floor_impulse_from;
+  if (s.floor_impulse.size() != s.x.size() || !(interval > 0)) {
+    for (auto& c : f.cilia) c.mean_contact_force = c.contact_force;
+    f.substrate.mean_contact_force = f.substrate.contact_force;
+    return;
+  }
+  const double* J = s.floor_impulse.data();
+  auto impulse = [&](const std::vector<int>& nodes) {
+    Vec3 sum;
+    for (int i : nodes) sum += Vec3(J[3 * i], J[3 * i + 1], J[3 * i + 2]);
+    return sum * (1.0 / interval);
+  };
+  for (size_t c = 0; c < m.cilia.size(); ++c) f.cilia[c].mean_contact_force = impulse(m.cilia[c].nodes);
+  f.substrate.mean_contact_force = impulse(m.body_nodes);
+}
+}  // namespace
+
 Frame observe(const Model& m, const State& s, std::int64_t index, bool full_state) {
   Frame f;
   f.index = index;
@@ -56,6 +76,7 @@ Frame observe(const Model& m, const State& s, std::int64_t index, bool full_stat
       f.substrate.contact_tangential += Vec3(fw.x, fw.y, 0);
       f.substrate.contact_nodes += s.wall.touching[i];
     }
+    mean_floor_forces(m, s, f);
   }
   Vec3 c;
   for (int i = 0; i < m.node_count; ++i) c += Vec3(s.x[3 * i], s.x[3 * i + 1], s.x[3 * i + 2]);

@@ -14,6 +14,11 @@ struct CiliumFrame {
   Vec3 contact_force;       // summed floor contact force on the cilium's nodes, mN
   Vec3 contact_tangential;  // its tangential (x-y) part, mN
   int contact_nodes = 0;    // nodes touching the floor
+  // The summed floor force averaged over the steps since the previous frame (mN): the frame's
+  // impulse over its interval. Under the decks' noise the instantaneous force is dominated by
+  // the kicks of the step it is sampled at; this mean is what the gait feels. At a run's first
+  // frame (no interval yet) the instantaneous force.
+  Vec3 mean_contact_force;
 };
 
 struct Frame {

@@ -14,6 +14,12 @@ std::ofstream open_csv(const std::string& path, const char* header) {
   f << header << '\n';
   return f;
 }
+std::string first_line(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
 // Results are in SI (m, s, N) like the API.
 std::string g(double v) {
   char b[32];
@@ -27,7 +33,7 @@ ResultWriter::ResultWriter(const std::string& dir) : dir_(dir) {
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot create directory: " + ec.message());
   tips_ = open_csv(dir + "/tips.csv", "frame,time_s,cilium,x_m,y_m,z_m");
-  friction_ = open_csv(dir + "/friction.csv", "frame,time_s,cilium,fx_n,fy_n,fz_n,contact_nodes");
+  friction_ = open_csv(dir + "/friction.csv", "frame,time_s,cilium,fx_n,fy_n,fz_n,contact_nodes,fx_mean_n,fy_mean_n,fz_mean_n");
   centroid_ = open_csv(dir + "/centroid.csv", "frame,time_s,field_angle_deg,x_m,y_m,z_m");
 }
 
@@ -47,6 +53,7 @@ ResultWriter::ResultWriter(const std::string& dir, const FileSizes& resume_from)
     const auto have = std::filesystem::file_size(path, ec);
     if (!recorded || ec || have < size)
       throw std::runtime_error(path + ": missing or shorter than at the checkpoint; cannot resume");
+    if (k == 1) friction_means_ = first_line(path).find(",fx_mean_n") != std::string::npos;
     std::filesystem::resize_file(path, size, ec);
     if (ec) throw std::runtime_error(path + ": cannot cut back to the checkpoint: " + ec.message());
     streams[k]->open(path, std::ios::app);
@@ -68,19 +75,23 @@ ResultWriter::FileSizes ResultWriter::sizes() {
 
 void ResultWriter::write_frame(const Frame& f) {
   const std::string fr = std::to_string(f.index), t = g(f.time * units::kSPerTime);
+  // One friction row: the force at the frame, its nodes on the floor, the interval's mean force.
+  auto friction_row = [&](size_t row, const CiliumFrame& cf) {
+    const Vec3 a = cf.contact_force * units::kNPerForce, b = cf.mean_contact_force * units::kNPerForce;
+    friction_ << fr << ',' << t << ',' << row << ',' << g(a.x) << ',' << g(a.y) << ',' << g(a.z) << ','
+              << cf.contact_nodes;
+    if (friction_means_) friction_ << ',' << g(b.x) << ',' << g(b.y) << ',' << g(b.z);
+    friction_ << '\n';
+  };
   for (size_t c = 0; c < f.cilia.size(); ++c) {
     const auto& cf = f.cilia[c];
     tips_ << fr << ',' << t << ',' << c + 1 << ',' << g(cf.tip.x * units::kMPerLength) << ',' << g(cf.tip.y * units::kMPerLength) << ','
           << g(cf.tip.z * units::kMPerLength) << '\n';
-    friction_ << fr << ',' << t << ',' << c + 1 << ',' << g(cf.contact_force.x * units::kNPerForce) << ','
-              << g(cf.contact_force.y * units::kNPerForce) << ',' << g(cf.contact_force.z * units::kNPerForce) << ',' << cf.contact_nodes
-              << '\n';
+    friction_row(c + 1, cf);
   }
   // Row "cilium 0" is the substrate / body (nodes of no cilium), so the floor force on the
   // whole robot is the sum over all rows of a frame.
-  friction_ << fr << ',' << t << ",0," << g(f.substrate.contact_force.x * units::kNPerForce) << ','
-            << g(f.substrate.contact_force.y * units::kNPerForce) << ',' << g(f.substrate.contact_force.z * units::kNPerForce) << ','
-            << f.substrate.contact_nodes << '\n';
+  friction_row(0, f.substrate);
   centroid_ << fr << ',' << t << ',' << g(f.field_angle * 180.0 / 3.14159265358979323846) << ','
             << g(f.centroid.x * units::kMPerLength) << ',' << g(f.centroid.y * units::kMPerLength) << ',' << g(f.centroid.z * units::kMPerLength) << '\n';
 }

@@ -27,6 +27,9 @@ class ResultWriter {
  private:
   std::string dir_;
   std::ofstream tips_, friction_, centroid_;
+  // friction.csv's interval-mean columns; false when resuming a file begun by a build that
+  // wrote none, which keeps its own columns to the end.
+  bool friction_means_ = true;
 };
 
 }  // namespace metachron

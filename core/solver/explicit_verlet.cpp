@@ -40,7 +40,8 @@ void ExplicitVerlet::step(State& s) {
   const double* im = m.inv_mass.data();
   const std::int64_t next = s.step + 1;
   // Time from the step count (as LAMMPS' elapsed time), not accumulated, so it never drifts.
-  const ForceInputs in{x, v, static_cast<double>(next) * dt, next, dt, false, &s};
+  ForceInputs in{x, v, static_cast<double>(next) * dt, next, dt, false, &s};
+  in.floor_impulse = floor_impulse(s);
   int inverted = -1;
   const int* order = m.node_order.size() == static_cast<size_t>(n) ? m.node_order.data() : nullptr;
   bool pairs_stale = false;

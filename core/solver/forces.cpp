@@ -171,6 +171,10 @@ NodeForceTerms node_force_terms(const Model& m, const ForceWorkspace& ws, const 
       wall_force(m.wall, in.x[3 * i + 2], in.v + 3 * i, m.mass[i], dt, in.setup, w.history[i], fw, w.touching[i]);
     }
     f += load_xyz(fw);
+    // Each evaluation stands for dt of the force (the two half kicks around it); the setup's
+    // is left out (its half kick is the run's first, an end effect of dt/2).
+    if (in.floor_impulse && !in.setup && (fw[0] != 0 || fw[1] != 0 || fw[2] != 0))
+      for (int d = 0; d < 3; ++d) in.floor_impulse[3 * i + d] += dt * fw[d];
   }
   // setforce-style constraints act last, on the total (docs/model.md §8.3: fix order).
   if (const std::uint8_t mask = m.lock_mask[i]) {

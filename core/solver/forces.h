@@ -64,6 +64,10 @@ struct ForceInputs {
   const std::uint8_t* fine = nullptr;
   double fine_dt = 0;
   std::int64_t fine_step = 0;
+  // Explicit integrators: each node's floor force times its step (dt, or fine_dt for a fine
+  // node) is added here (3N, State::floor_impulse); null = not integrated (the implicit solver's
+  // trial evaluations; it integrates the accepted step's force itself).
+  double* floor_impulse = nullptr;
 };
 
 // f = total force (overwritten). Throws SimulationError on an inverted element.

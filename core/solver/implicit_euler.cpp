@@ -359,6 +359,9 @@ bool ImplicitEuler::Impl::snaps() const {
 // Re-evaluates to commit the contact histories of the accepted state.
 void ImplicitEuler::Impl::commit(State& s) {
   evaluate(x, F, R);
+  // Backward Euler applies the end-of-step force over the whole step.
+  if (double* J = floor_impulse(s); J && m.wall.enabled && work.wall.force.size() == s.x.size())
+    for (size_t q = 0; q < s.x.size(); ++q) J[q] += (t1 - s.time) * work.wall.force[q];
   s.x = x;
   for (int q = 0; q < 3 * m.node_count; ++q) s.v[q] = velocity(q, x[q]);
   s.f = F;

@@ -140,6 +140,7 @@ void MultiRateVerlet::fine_substeps(State& s, std::int64_t fine0, int& inverted)
     for (int h = 0; h < nh; ++h)
       for (int d = 0; d < 3; ++d) x[3 * halo_[h] + d] = halo_x0_[3 * h + d] + tj * v[3 * halo_[h] + d];
     ForceInputs in{x, v, t0 + tj, s.step + 1, m.time_step, false, &s};
+    in.floor_impulse = floor_impulse(s);
     in.fine_dt = dt;
     in.fine_step = fine0 + j;
     const int e = fine_node_forces(m, ws_, in, fine_nodes_, fine_elements_, f);
@@ -165,6 +166,7 @@ void MultiRateVerlet::step(State& s) {
   const double* im = m.inv_mass.data();
   const std::int64_t next = s.step + 1, fine0 = s.step * m.substeps;
   ForceInputs in{x, v, static_cast<double>(next) * dT, next, dT, false, &s};
+  in.floor_impulse = floor_impulse(s);
   in.fine = fine_.data();
   in.fine_dt = dt;
   in.fine_step = fine0 + m.substeps;

@@ -17,6 +17,16 @@ struct State {
   bool forces_valid = false;  // f matches (x, time); set by the integrator's setup
   WallContactState wall;      // floor contact histories and last forces (when enabled)
   SelfContactState self;      // node-node candidate pairs with their histories (when enabled)
+  // The floor's force on each node integrated over the steps since floor_impulse_from (3N,
+  // mN·ms; with the floor on): the frames' interval-mean floor force (observe). The run loop
+  // starts it afresh at each frame, and checkpoints are taken at frames, so they need not carry it.
+  std::vector<double> floor_impulse;
+  double floor_impulse_from = 0;  // ms
 };
+
+// Where the integrators add the floor's impulse: null while the state does not keep it.
+inline double* floor_impulse(State& s) {
+  return s.floor_impulse.size() == s.x.size() ? s.floor_impulse.data() : nullptr;
+}
 
 }  // namespace metachron

@@ -74,6 +74,8 @@ void expect_same(const Outcome& a, const Outcome& b) {
       ASSERT_EQ(fa.cilia[c].tip.x, fb.cilia[c].tip.x) << k;
       ASSERT_EQ(fa.cilia[c].tip.z, fb.cilia[c].tip.z) << k;
       ASSERT_EQ(fa.cilia[c].contact_force.x, fb.cilia[c].contact_force.x) << k;
+      ASSERT_EQ(fa.cilia[c].mean_contact_force.x, fb.cilia[c].mean_contact_force.x) << k;
+      ASSERT_EQ(fa.cilia[c].mean_contact_force.z, fb.cilia[c].mean_contact_force.z) << k;
       ASSERT_EQ(fa.cilia[c].contact_nodes, fb.cilia[c].contact_nodes) << k;
     }
   }

@@ -102,7 +102,9 @@ class PlotOfARealRun(unittest.TestCase):
         self.assertEqual(m["cilia"], [1, 2, 3])
         for row, c in enumerate(m["cilia"]):
             rows = [r for r in fr if r["cilium"] == str(c)]
-            self.assertEqual(m["fx_mn"][row], [1e3 * float(r["fx_n"]) for r in rows])
+            # the interval mean (the run is this build's, whose friction.csv has it)
+            self.assertTrue(m["interval_mean"])
+            self.assertEqual(m["fx_mn"][row], [1e3 * float(r["fx_mean_n"]) for r in rows])
             self.assertEqual(m["contact_nodes"][row], [int(r["contact_nodes"]) for r in rows])
         self.assertGreater(max(max(r) for r in m["contact_nodes"]), 0)  # it did land
 

@@ -68,7 +68,8 @@ class Job:
 
     def arrays(self):
         """Every frame as numpy arrays (waits for the end): time_s and field_angle_deg (frames),
-        tips_m, contact_force_n, friction_n (frames x cilia x 3), contact_nodes (frames x cilia),
+        tips_m, contact_force_n, friction_n, mean_contact_force_n (the floor force averaged over
+        the interval since the previous frame) (frames x cilia x 3), contact_nodes (frames x cilia),
         centroid_m (frames x 3). SI units, cilium 1 (smallest x) first."""
         import numpy as np
 
@@ -83,6 +84,8 @@ class Job:
                 len(frames), -1, 3),
             "friction_n": np.array([[vec(c.contact_tangential_n) for c in f.cilia] for f in frames]).reshape(
                 len(frames), -1, 3),
+            "mean_contact_force_n": np.array([[vec(c.mean_contact_force_n) for c in f.cilia] for f in frames]).reshape(
+                len(frames), -1, 3),
             "contact_nodes": np.array([[c.contact_nodes for c in f.cilia] for f in frames], dtype=int).reshape(
                 len(frames), -1),
             "centroid_m": np.array([vec(f.centroid_m) for f in frames]).reshape(len(frames), 3),
@@ -91,7 +94,8 @@ class Job:
     def dataframe(self):
         """The frames as a pandas DataFrame (python3-pandas), one row per frame and cilium:
         frame, time_s, field_angle_deg, cilium (1 = smallest x), tip_{x,y,z}_m,
-        contact_force_{x,y,z}_n, friction_{x,y,z}_n, contact_nodes, centroid_{x,y,z}_m."""
+        contact_force_{x,y,z}_n, friction_{x,y,z}_n, mean_contact_force_{x,y,z}_n, contact_nodes,
+        centroid_{x,y,z}_m."""
         import numpy as np
         import pandas as pd
 
@@ -103,7 +107,7 @@ class Job:
             "field_angle_deg": np.repeat(a["field_angle_deg"], cilia),
             "cilium": np.tile(np.arange(1, cilia + 1), frames),
         }
-        for name in ("tips_m", "contact_force_n", "friction_n"):
+        for name in ("tips_m", "contact_force_n", "friction_n", "mean_contact_force_n"):
             stem, unit = ("tip", "m") if name == "tips_m" else (name[:-2], "n")
             for k, axis in enumerate("xyz"):
                 cols[f"{stem}_{axis}_{unit}"] = a[name][:, :, k].reshape(-1)

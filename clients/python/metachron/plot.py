@@ -80,12 +80,18 @@ class RunData:
             c["x"].append(1e3 * float(r["x_m"]))
             c["z"].append(1e3 * float(r["z_m"]))
         self.friction = {}  # cilium -> {"t", "fx", "contact"}; 0 is the substrate
+        # fx: the interval mean where the file has it (docs/results.md: under noise the force at
+        # the frame's step is that step's kicks), else the force at the frame's step.
+        self.friction_is_interval_mean = False
         fpath = os.path.join(run_dir, "friction.csv")
         if os.path.isfile(fpath):
-            for r in _read_csv(fpath):
+            rows = _read_csv(fpath)
+            self.friction_is_interval_mean = bool(rows) and "fx_mean_n" in rows[0]
+            key = "fx_mean_n" if self.friction_is_interval_mean else "fx_n"
+            for r in rows:
                 c = self.friction.setdefault(int(r["cilium"]), {"t": [], "fx": [], "contact": []})
                 c["t"].append(float(r["time_s"]))
-                c["fx"].append(1e3 * float(r["fx_n"]))
+                c["fx"].append(1e3 * float(r[key]))
                 c["contact"].append(int(r["contact_nodes"]))
         field = self.spec.get("field", {})
         rate = float(field.get("rotationRateDegPerS", field.get("rotation_rate_deg_per_s", 0)) or 0)
@@ -215,7 +221,8 @@ def plot_friction(run, plt, np, out_dir, written, data):
                    interpolation="nearest")
     fig.colorbar(im, ax=a1, label="floor force x (mN)")
     a1.set_ylabel("cilium")
-    a1.set_title("Floor force x per cilium (friction; substrate row left out)" + _partial(run))
+    over = ", mean over each frame interval" if run.friction_is_interval_mean else ", at each frame's step"
+    a1.set_title("Floor force x per cilium (friction" + over + "; substrate row left out)" + _partial(run))
     im2 = a2.imshow(contact, aspect="auto", origin="lower", cmap="viridis", extent=extent, interpolation="nearest")
     fig.colorbar(im2, ax=a2, label="floor contact nodes")
     a2.set_ylabel("cilium")
@@ -227,7 +234,7 @@ def plot_friction(run, plt, np, out_dir, written, data):
     save_figure(fig, out_dir, "friction", written)
     plt.close(fig)
     data["friction"] = {"t_s": t, "cilia": cilia, "fx_mn": fx.tolist(), "contact_nodes": contact.tolist(),
-                        "color_limit_mn": lim}
+                        "color_limit_mn": lim, "interval_mean": run.friction_is_interval_mean}
 
 
 def _wave_vector(spec):
