@@ -250,6 +250,34 @@ class Optimize(unittest.TestCase):
         self.assertEqual(p.returncode, 2, p.stdout + p.stderr)
         self.assertIn("--wall-s", p.stderr)
 
+    def test_a_resume_of_a_study_defined_otherwise_is_refused_naming_what_changed(self):
+        # Trials of two experiments in one ranking would be silently wrong: only the budget may grow.
+        out = os.path.join(self.root, "redefined")
+        doc = study(budget={"trials": 1}, sampler={"name": "random", "seed": 5})
+        path = self.write("redefined.json", doc)
+        self.assertEqual(self.optimize(path, "--out", out, "--local", "1").returncode, 0)
+        for field, value in (("parameters", [{"path": "magnetization.uniform_angle_deg", "float": [0, 90]}]),
+                             ("objective", {"path": OBJECTIVE, "direction": "minimize"})):
+            self.write("redefined.json", {**doc, field: value})
+            p = self.optimize(path, "--out", out, "--local", "1", "--resume")
+            self.assertEqual(p.returncode, 2, p.stdout + p.stderr)
+            self.assertIn("--resume", p.stderr)
+            self.assertIn(f"{field} changed", p.stderr)
+        # The base spec by its content: the same file changed is another study.
+        spec = dict(SPEC, field={**SPEC["field"], "magnitude_t": 0.02})
+        with open(os.path.join(self.root, "spec-b.json"), "w") as f:
+            json.dump(spec, f)
+        self.write("redefined.json", {**doc, "base": {"spec": "spec-b.json"}})
+        p = self.optimize(path, "--out", out, "--local", "1", "--resume")
+        self.assertEqual(p.returncode, 2, p.stdout + p.stderr)
+        self.assertIn("base changed", p.stderr)
+        self.assertEqual(completed(out), [(0, "COMPLETE")])  # nothing ran, nothing lost
+        # A grown budget and more trials in flight go on.
+        self.write("redefined.json", {**doc, "budget": {"trials": 2}, "parallel": 2})
+        p = self.optimize(path, "--out", out, "--local", "1", "--resume")
+        self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+        self.assertEqual(completed(out), [(0, "COMPLETE"), (1, "COMPLETE")])
+
     def test_a_study_archived_by_study_sh_resumes_on_another_machine(self):
         # scripts/study.sh carries a design study between sittings: the database and the finished
         # trials' runs; restored elsewhere, --resume keeps the trials done and runs the rest.

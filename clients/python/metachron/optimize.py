@@ -150,6 +150,23 @@ class Study:
         self.parallel = doc.get("parallel", 1)
         if isinstance(self.parallel, bool) or not isinstance(self.parallel, int) or not 1 <= self.parallel <= 256:
             raise StudyError("parallel", f"{self.parallel!r}: trials in flight at once, 1..256")
+        self.definition = self._definition(doc, study_dir)
+
+    # What a trial's value means: every field but the budget, the trials in flight and the
+    # enqueued trials (stored once, at the start), with a base spec file by its content, not its
+    # path, so that an archived study resumes on another machine. A --resume of a study whose
+    # definition changed would mix two experiments' trials in one ranking: open_study refuses it.
+    DEFINITION_KEYS = ("name", "base", "set", "parameters", "objective", "constraints", "seeds", "sampler")
+
+    @classmethod
+    def _definition(cls, doc, study_dir):
+        d = {k: doc[k] for k in cls.DEFINITION_KEYS if k in doc}
+        spec = d["base"].get("spec")
+        if isinstance(spec, str):
+            path = spec if os.path.isabs(spec) else os.path.join(study_dir, spec)
+            with open(path) as f:  # read by _base already
+                d["base"] = {**d["base"], "spec": json.load(f)}
+        return d
 
     @staticmethod
     def _base(base, study_dir, cli):
@@ -545,6 +562,7 @@ def open_study(study, out_dir, resume, storage_url=None):
     storage = optuna.storages.RDBStorage(storage_url)
     s = optuna.create_study(storage=storage, study_name=study.name, direction=study.direction, sampler=sampler,
                             load_if_exists=True)
+    _check_definition(s, study, out_dir if storage_url.startswith("sqlite:") else storage_url)
     if not resume:  # stored as waiting trials: a resumed study has them already, run or not
         for params in study.enqueue:
             s.enqueue_trial(params)
@@ -555,6 +573,22 @@ def open_study(study, out_dir, resume, storage_url=None):
         storage.set_trial_state_values(t._trial_id, optuna.trial.TrialState.FAIL)
         s.enqueue_trial(t.params)
     return s
+
+
+def _check_definition(s, study, where):
+    """Records the study's definition in its storage, or on --resume refuses one that differs
+    from the recorded, naming the fields (a study stored before definitions were recorded takes
+    this one)."""
+    stored = s.user_attrs.get("definition")
+    if stored is None:
+        s.set_user_attr("definition", study.definition)
+        return
+    changed = [k for k in Study.DEFINITION_KEYS if stored.get(k) != study.definition.get(k)]
+    if changed:
+        raise StudyError("--resume", f"{where} holds study '{study.name}' as it was defined before: "
+                                     f"{', '.join(changed)} changed since (a resume may change only budget, "
+                                     "parallel and enqueue); restore the study file, or give another --out "
+                                     "for the new study")
 
 
 def _finished(s):
