@@ -100,6 +100,8 @@ add_test(NAME DeployIsSecureByDefault COMMAND /usr/bin/python3 ${CMAKE_CURRENT_S
 
 # `metachron plot` on a small real run (tests/python/test_plot.py): Debian's /usr/bin/python3
 # with python3-matplotlib and python3-numpy.
+# The floor-analysis scripts on a synthetic run with a known friction law (no build needed).
+add_test(NAME FloorScripts.ReadTheLawFromTheIntervalMeans COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_floor_scripts.py)
 add_test(NAME PythonPlotOfARealRun COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_plot.py)
 set_tests_properties(PythonPlotOfARealRun PROPERTIES TIMEOUT 300 ENVIRONMENT "METACHRON=$<TARGET_FILE:metachron>")
 
