@@ -8,10 +8,11 @@ the tip face's backward difference over that interval, so force and velocity are
 mostly the step's kicks: the table says which.
 
 Only loaded cilium-frames count (mean F_z > --min-load-mn: the floor pushes up on the cilium
-over the interval). The fit is F_x / F_z = -a v over |v| <= --fit-mm-per-s (least squares through
-0); a mollified Coulomb wall (docs/contact.md §4.7) has a = 2 μ / ε_v at small slips, so the
-table gives ε_v = 2 μ / a, the slip speed a design wall would need to load the same tips the
-same way (μ from the run's spec). Used to set the design wall's friction against the noisy
+over the interval). Two least-squares fits over |v| <= --fit-mm-per-s: F_x / F_z = -a v (through
+0), and F_x / F_z = b - a' v, whose b is the friction a tip at rest carries (a law of the slip
+velocity alone, as the mollified wall, has b = 0). A mollified Coulomb wall (docs/contact.md
+§4.7) has a = 2 μ / ε_v at small slips, so the table gives ε_v = 2 μ / a, the slip speed a design
+wall would need to load the same tips the same way (μ from the run's spec). Used to set the design wall's friction against the noisy
 runs (docs/validation.md, "The design mode against the faithful mode").
 
     scripts/floor_friction_law.py RUN [RUN ...] [--from-s 0.3] [--to-s 12.3] [--fit-mm-per-s 2]
@@ -111,6 +112,15 @@ def main():
         eps = 2 * mu / slope * 1e-3 if slope > 0 else float("inf")  # m/s
         print(f"fit over |v| <= {a.fit_mm_per_s:g} mm/s ({len(fit)} cilium-frames): F_x / F_z = -{slope:.4f} v "
               f"(v in mm/s); with μ {mu:g}, the mollified wall's ε_v = 2 μ / a = {eps:.4g} m/s")
+        n = len(fit)
+        mv, mr = sum(v for v, _ in fit) / n, sum(r for _, r in fit) / n
+        cvv = sum((v - mv) ** 2 for v, _ in fit)
+        if cvv > 0:
+            a1 = -sum((v - mv) * (r - mr) for v, r in fit) / cvv
+            b = mr + a1 * mv
+            eps1 = 2 * mu / a1 * 1e-3 if a1 > 0 else float("inf")
+            print(f"with an intercept: F_x / F_z = {b:+.4f} - {a1:.4f} v: at rest a tip carries {b:+.4f} of its load "
+                  f"(ε_v of the slope alone {eps1:.4g} m/s)")
 
 
 if __name__ == "__main__":
