@@ -15,10 +15,13 @@ interval mean is what the tip feels. Used to compare a noisy run's floor with th
 
     scripts/floor_by_tip_velocity.py RUN [RUN ...] [--from-s 0.3] [--to-s 12.3] [--v0-mm-per-s 0.5]
 """
-import argparse
 import collections
 import csv
 import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import run_window  # noqa: E402
 
 Bin = collections.namedtuple("Bin", "frames touching nodes fz fx fz_mean fx_mean")
 
@@ -64,10 +67,7 @@ def bins(run, from_s, to_s, v0):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("runs", nargs="+")
-    ap.add_argument("--from-s", type=float, default=0.3)
-    ap.add_argument("--to-s", type=float, default=12.3)
+    ap = run_window.parser(__doc__)
     ap.add_argument("--v0-mm-per-s", type=float, default=0.5)
     args = ap.parse_args()
     print("| run | tips | cilium-frames | on the floor | contact nodes per touching cilium "

@@ -18,11 +18,14 @@ runs (docs/validation.md, "The design mode against the faithful mode").
     scripts/floor_friction_law.py RUN [RUN ...] [--from-s 0.3] [--to-s 12.3] [--fit-mm-per-s 2]
         [--min-load-mn 0.02]
 """
-import argparse
 import collections
 import csv
 import json
 import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import run_window  # noqa: E402
 
 EDGES = (-4, -2, -1, -0.5, -0.2, 0.2, 0.5, 1, 2, 4)  # mm/s; outer bins open
 
@@ -78,10 +81,7 @@ def bin_name(i):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("runs", nargs="+")
-    ap.add_argument("--from-s", type=float, default=0.3)
-    ap.add_argument("--to-s", type=float, default=12.3)
+    ap = run_window.parser(__doc__)
     ap.add_argument("--fit-mm-per-s", type=float, default=2.0)
     ap.add_argument("--min-load-mn", type=float, default=0.02)
     a = ap.parse_args()
